@@ -179,6 +179,35 @@ impl<const D: usize> Particles<D> {
         self.state.eps_p.push(0.0);
     }
 
+    /// Reorders a state kept beside the particles (an integrator's previous state) by the same
+    /// `order` as [`Particles::permute`]. A state of another length (none kept) is left alone.
+    pub fn permute_state(state: &mut State<D>, order: &[u32], scratch: &mut PermuteScratch<D>) {
+        if state.len() != order.len() {
+            return;
+        }
+        let PermuteScratch {
+            f64,
+            vector,
+            tensor,
+            f64_b,
+            f64_c,
+            vector_b,
+            ..
+        } = scratch;
+        rayon::join(
+            || {
+                gather(&mut state.x, order, vector);
+                gather(&mut state.v, order, vector_b);
+                gather(&mut state.eps_p, order, f64_c);
+            },
+            || {
+                gather(&mut state.sigma, order, tensor);
+                gather(&mut state.rho, order, f64_b);
+                gather(&mut state.eps_eq, order, f64);
+            },
+        );
+    }
+
     /// Number of particles of a kind.
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
@@ -192,11 +221,6 @@ impl<const D: usize> Particles<D> {
     /// Reorders every field so that particle `order[k]` moves to slot `k`, using `scratch`
     /// buffers that keep their capacity between calls (no allocation once warmed up).
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
-        fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], buf: &mut Vec<T>) {
-            buf.clear();
-            buf.extend(order.iter().map(|&k| v[k as usize]));
-            std::mem::swap(v, buf);
-        }
         let PermuteScratch {
             kind,
             u32,
@@ -256,4 +280,11 @@ pub struct PermuteScratch<const D: usize> {
     f64_b: Vec<f64>,
     f64_c: Vec<f64>,
     vector_b: Vec<Vector<D>>,
+}
+
+/// `v[k] <- v[order[k]]`, through the reusable buffer `buf`.
+fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], buf: &mut Vec<T>) {
+    buf.clear();
+    buf.extend(order.iter().map(|&k| v[k as usize]));
+    std::mem::swap(v, buf);
 }

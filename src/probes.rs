@@ -36,7 +36,9 @@ pub fn field_value<const D: usize>(p: &Particles<D>, i: usize, field: Field) -> 
     }
 }
 
-/// Shepard kernel interpolation of `field` over the soil at point `at` (NaN if no soil is near).
+/// Shepard kernel interpolation of `field` over the material particles (soil and water) at
+/// point `at` (NaN if no material is near). Near a wall the Shepard normalisation makes up for
+/// the missing part of the support, so a wall pressure is the pressure of the adjacent fluid.
 pub fn interpolate<const D: usize>(
     p: &Particles<D>,
     grid: &CellGrid<D>,
@@ -47,7 +49,7 @@ pub fn interpolate<const D: usize>(
     let mut sum = 0.0;
     let mut weight = 0.0;
     grid.for_each_neighbour(at, &p.state.x, kernel.support_radius(), |j, _, r2| {
-        if p.kind[j] == Kind::Soil {
+        if p.kind[j].is_material() {
             let w = p.mass[j] / p.state.rho[j] * kernel.value(r2.sqrt());
             sum += w * field_value(p, j, field);
             weight += w;
@@ -56,7 +58,31 @@ pub fn interpolate<const D: usize>(
     if weight > 0.0 { sum / weight } else { f64::NAN }
 }
 
-/// `sum m |v|^2 / 2` over the soil.
+/// The surge front of the water: the largest abscissa of a water particle that has another water
+/// particle behind it (smaller x) within the kernel support, plus half a spacing for the edge of
+/// its lattice cell; detached droplets ahead of the front do not count. NaN without water.
+pub fn surge_front<const D: usize>(
+    p: &Particles<D>,
+    grid: &CellGrid<D>,
+    kernel: &Kernel,
+    spacing: f64,
+) -> f64 {
+    let x = &p.state.x;
+    let mut water: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Water).collect();
+    water.sort_unstable_by(|&a, &b| x[b][0].total_cmp(&x[a][0]));
+    water
+        .into_iter()
+        .find(|&i| {
+            let mut behind = false;
+            grid.for_each_neighbour(&x[i], x, kernel.support_radius(), |j, _, _| {
+                behind |= j != i && p.kind[j] == Kind::Water && x[j][0] < x[i][0];
+            });
+            behind
+        })
+        .map_or(f64::NAN, |i| x[i][0] + 0.5 * spacing)
+}
+
+/// `sum m |v|^2 / 2` over the material particles.
 pub fn kinetic_energy<const D: usize>(p: &Particles<D>) -> f64 {
     (0..p.len())
         .into_par_iter()
@@ -65,7 +91,7 @@ pub fn kinetic_energy<const D: usize>(p: &Particles<D>) -> f64 {
         .sum()
 }
 
-/// `sum m (-g . x)` over the soil (zero at the origin).
+/// `sum m (-g . x)` over the material particles (zero at the origin).
 pub fn potential_energy<const D: usize>(p: &Particles<D>, gravity: &Vector<D>) -> f64 {
     (0..p.len())
         .into_par_iter()
@@ -186,7 +212,7 @@ impl<const D: usize> Probe<D> {
             ProbeSection::Particle { at, field, .. } => {
                 let target = vec(at);
                 let nearest = (0..p.len())
-                    .filter(|&i| p.kind[i] == Kind::Soil)
+                    .filter(|&i| p.kind[i].is_material())
                     .min_by(|&a, &b| {
                         let da = (p.state.x[a] - target).norm_squared();
                         let db = (p.state.x[b] - target).norm_squared();
@@ -237,6 +263,7 @@ impl<const D: usize> Probe<D> {
                 GlobalQuantity::Runout => profile().runout(2.0),
                 GlobalQuantity::MaxHeight => profile().height.iter().copied().fold(0.0, f64::max),
                 GlobalQuantity::MaxSpeed => crate::integrators::time_step::max_speed(p),
+                GlobalQuantity::SurgeFront => surge_front(p, grid, kernel, geo.spacing),
             },
             Probe::SurfaceHeight(x) => profile().height_at(*x),
         }

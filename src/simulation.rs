@@ -4,22 +4,24 @@
 //! One step:
 //! 1. every `reorder_every` steps, sort the particles by cell so neighbours are near in memory;
 //! 2. every `regularisation_every` steps, Shepard-filter the soil stress (Nguyen et al. 2017);
-//! 3. CFL time step;
+//! 3. time step: adaptive (CFL, force and viscous conditions on the current state) or fixed;
 //! 4. the integrator, whose every force evaluation rebuilds the cell list, extrapolates the wall
-//!    values and evaluates the granular right-hand side, then returns the stress to the yield
-//!    surface;
+//!    values and evaluates the right-hand side of every material, then returns the soil stress
+//!    to the yield surface and sets the water stress from its equation of state;
 //! 5. check that every particle is finite and inside the domain.
 
 use crate::boundaries::WallCondition;
 use crate::boundaries::extrapolation::{WallSetting, WallValues, extrapolate_walls};
 use crate::dynamics::equations::ArtificialViscosity;
-use crate::dynamics::{PairInputs, RatesContext, Terms, granular_rates};
-use crate::integrators::time_step::{cfl_time_step, max_speed};
+use crate::dynamics::{DensityDiffusion, PairInputs, RatesContext, Terms, material_rates};
+use crate::integrators::time_step::{
+    StepSignals, TimeStepKind, adaptive_time_step, fixed_time_step, max_speed,
+};
 use crate::integrators::{
-    IntegratorBuffers, IntegratorKind, ensure_len, leap_frog, rk4, symplectic_euler,
+    IntegratorBuffers, IntegratorKind, ensure_len, leap_frog, rk4, symplectic_euler, verlet,
 };
 use crate::kernel::Kernel;
-use crate::materials::DruckerPrager;
+use crate::materials::Material;
 use crate::math::{Tensor, Vector};
 use crate::neighbour::CellGrid;
 use crate::particles::{Kind, Particles, PermuteScratch, Rates};
@@ -34,8 +36,8 @@ pub struct Physics<const D: usize> {
     pub kernel: Kernel,
     /// Initial particle spacing, m.
     pub spacing: f64,
-    /// Soil materials.
-    pub materials: Vec<DruckerPrager>,
+    /// Materials, indexed by `Particles::material`.
+    pub materials: Vec<Material>,
     /// Body force per unit mass, m/s^2.
     pub gravity: Vector<D>,
     /// Monaghan artificial viscosity, if enabled.
@@ -44,6 +46,8 @@ pub struct Physics<const D: usize> {
     pub damping: Option<f64>,
     /// XSPH coefficient, if enabled.
     pub xsph: Option<f64>,
+    /// delta-SPH density diffusion of water, if enabled.
+    pub density_diffusion: Option<DensityDiffusion>,
     /// Stress regularisation period in steps, if enabled.
     pub regularisation_every: Option<u64>,
     /// Tangential wall condition.
@@ -52,6 +56,8 @@ pub struct Physics<const D: usize> {
     pub integrator: IntegratorKind,
     /// CFL safety factor.
     pub cfl: f64,
+    /// Adaptive or fixed time step.
+    pub time_step: TimeStepKind,
     /// Reorder particles by cell every this many steps.
     pub reorder_every: u64,
 }
@@ -117,8 +123,9 @@ pub struct Simulation<const D: usize> {
     scratch: PermuteScratch<D>,
     damping_rates: Vec<f64>,
     wave_speed: f64,
-    /// Largest material speed at the end of the last step (or at the start).
-    max_speed: f64,
+    viscosity: f64,
+    /// Maxima of the last step (or of the initial state) that limit the next time step.
+    signals: StepSignals,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -134,10 +141,11 @@ impl<const D: usize> Simulation<D> {
         let damping_rates = physics
             .materials
             .iter()
-            .map(|m| {
-                physics.damping.map_or(0.0, |xi| {
+            .map(|m| match (m, physics.damping) {
+                (Material::Soil(m), Some(xi)) => {
                     xi * (m.youngs_modulus / (m.density * h * h)).sqrt()
-                })
+                }
+                _ => 0.0,
             })
             .collect();
         let wave_speed = physics
@@ -145,8 +153,16 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|m| m.wave_speed())
             .fold(0.0, f64::max);
+        let viscosity = physics
+            .materials
+            .iter()
+            .map(|m| match m {
+                Material::Water(w) => w.viscosity,
+                Material::Soil(_) => 0.0,
+            })
+            .fold(0.0, f64::max);
         let buffers = IntegratorBuffers::new(particles.len(), &particles.state, physics.integrator);
-        let initial_speed = max_speed(&particles);
+        let signals = initial_signals(&particles, wave_speed);
         Simulation {
             physics,
             particles,
@@ -161,9 +177,10 @@ impl<const D: usize> Simulation<D> {
             pair_inputs: PairInputs::default(),
             sigma_buffer: Vec::new(),
             scratch: PermuteScratch::default(),
-            max_speed: initial_speed,
+            signals,
             damping_rates,
             wave_speed,
+            viscosity,
         }
     }
 
@@ -174,26 +191,27 @@ impl<const D: usize> Simulation<D> {
         self.particles = particles;
         self.time = time;
         self.steps = steps;
-        self.max_speed = max_speed(&self.particles);
+        self.signals = initial_signals(&self.particles, self.wave_speed);
         self.wall_indices.clear();
         let kinds = &self.particles.kind;
         self.wall_indices
             .extend((0..kinds.len() as u32).filter(|&i| kinds[i as usize] == Kind::Wall));
     }
 
-    /// The fastest elastic wave speed of the materials, m/s.
+    /// The fastest wave speed of the materials at rest, m/s.
     pub fn wave_speed(&self) -> f64 {
         self.wave_speed
     }
 
-    /// The time step the CFL condition allows now.
+    /// The time step of the next step: adaptive on the state of the last step, or fixed.
     pub fn stable_time_step(&self) -> f64 {
-        cfl_time_step(
-            self.physics.cfl,
-            self.physics.kernel.smoothing_length(),
-            self.wave_speed,
-            self.max_speed,
-        )
+        let h = self.physics.kernel.smoothing_length();
+        match self.physics.time_step {
+            TimeStepKind::Adaptive => {
+                adaptive_time_step(self.physics.cfl, h, &self.signals, self.viscosity)
+            }
+            TimeStepKind::Fixed => fixed_time_step(self.physics.cfl, h, self.wave_speed),
+        }
     }
 
     /// The cell grid, as built by the latest force evaluation.
@@ -216,6 +234,13 @@ impl<const D: usize> Simulation<D> {
             self.rebuild_grid()?;
             self.particles
                 .permute(self.grid.sorted_indices(), &mut self.scratch);
+            if self.physics.integrator == IntegratorKind::Verlet {
+                Particles::permute_state(
+                    &mut self.buffers.base,
+                    self.grid.sorted_indices(),
+                    &mut self.scratch,
+                );
+            }
             self.wall_indices.clear();
             let kinds = &self.particles.kind;
             self.wall_indices
@@ -256,7 +281,11 @@ impl<const D: usize> Simulation<D> {
         let wall_setting = WallSetting {
             condition: physics.wall_condition,
             gravity: physics.gravity,
-            rest_density: physics.materials.first().map_or(1000.0, |m| m.density),
+            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
+            water: physics.materials.iter().find_map(|m| match m {
+                Material::Water(w) => Some(*w),
+                Material::Soil(_) => None,
+            }),
         };
         let ctx = RatesContext {
             kernel: &physics.kernel,
@@ -265,6 +294,7 @@ impl<const D: usize> Simulation<D> {
             artificial_viscosity: physics.artificial_viscosity,
             damping: physics.damping.map(|_| damping_rates.as_slice()),
             xsph_epsilon: physics.xsph,
+            density_diffusion: physics.density_diffusion,
         };
         let mut rhs =
             |p: &mut Particles<D>, rates: &mut Rates<D>, terms: Terms| -> Result<(), StepError> {
@@ -280,26 +310,32 @@ impl<const D: usize> Simulation<D> {
                     material_cells,
                 );
                 pair_inputs.update(p);
-                granular_rates(p, pair_inputs, grid, &ctx, rates, terms);
+                material_rates(p, pair_inputs, grid, &ctx, rates, terms);
                 Ok(())
             };
         let materials = &physics.materials;
-        let constrain = |kind: Kind, material: u16, sigma: &mut Tensor, eps_p: &mut f64| {
-            if kind == Kind::Soil {
-                *eps_p += materials[material as usize].return_mapping(sigma);
-            }
-        };
+        let constrain =
+            |kind: Kind, material: u16, rho: f64, sigma: &mut Tensor, eps_p: &mut f64| match (
+                kind,
+                &materials[material as usize],
+            ) {
+                (Kind::Soil, Material::Soil(m)) => *eps_p += m.return_mapping(sigma),
+                (Kind::Water, Material::Water(w)) => *sigma = w.stress(rho),
+                _ => {}
+            };
         match physics.integrator {
             IntegratorKind::SymplecticEuler => {
                 symplectic_euler(particles, dt, buffers, &mut rhs, &constrain)?
             }
             IntegratorKind::LeapFrog => leap_frog(particles, dt, buffers, &mut rhs, &constrain)?,
             IntegratorKind::Rk4 => rk4(particles, dt, buffers, &mut rhs, &constrain)?,
+            IntegratorKind::Verlet => verlet(particles, dt, buffers, &mut rhs, &constrain)?,
         }
         self.time += dt;
         self.dt = dt;
         self.steps += 1;
-        self.max_speed = check_finite(&self.particles)?;
+        self.signals =
+            check_finite(&self.particles, &self.buffers.rates, &self.physics.materials)?;
         Ok(())
     }
 }
@@ -311,9 +347,24 @@ fn left_domain<const D: usize>(p: &Particles<D>, index: usize) -> StepError {
     }
 }
 
+/// The step signals of a state at rest or of a restored state: its speeds and wave speeds, with
+/// no acceleration known yet.
+fn initial_signals<const D: usize>(p: &Particles<D>, wave_speed: f64) -> StepSignals {
+    StepSignals {
+        speed: max_speed(p),
+        sound_speed: wave_speed,
+        acceleration: 0.0,
+    }
+}
+
 /// Checks the material particles in one pass: the first (lowest index) with a non-finite field
-/// is an error; otherwise returns the largest speed, for the next CFL step.
-pub fn check_finite<const D: usize>(p: &Particles<D>) -> Result<f64, StepError> {
+/// is an error; otherwise returns the largest speed, wave speed and acceleration (`rates.v`),
+/// for the next time step.
+pub fn check_finite<const D: usize>(
+    p: &Particles<D>,
+    rates: &Rates<D>,
+    materials: &[Material],
+) -> Result<StepSignals, StepError> {
     let s = &p.state;
     let finite = |i: usize| {
         s.x[i].iter().all(|c| c.is_finite())
@@ -321,21 +372,43 @@ pub fn check_finite<const D: usize>(p: &Particles<D>) -> Result<f64, StepError> 
             && s.sigma[i].iter().all(|c| c.is_finite())
             && s.rho[i].is_finite()
     };
-    let (bad, speed2) = (0..p.len())
+    // Per particle: speed^2, soil P-wave speed^2, water compression rho/rho_0, acceleration^2;
+    // the largest of each is kept and the compression turned into a sound speed afterwards.
+    let none = (usize::MAX, [0.0; 4]);
+    let (bad, max) = (0..p.len())
         .into_par_iter()
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .map(|i| {
             if !p.kind[i].is_material() {
-                (usize::MAX, 0.0)
+                none
             } else if finite(i) {
-                (usize::MAX, s.v[i].norm_squared())
+                let (soil_c2, compression) = match &materials[p.material[i] as usize] {
+                    Material::Water(w) => (0.0, s.rho[i] / w.density),
+                    Material::Soil(m) => (m.wave_speed().powi(2), 0.0),
+                };
+                let a2 = rates.v.get(i).map_or(0.0, |a| a.norm_squared());
+                (usize::MAX, [s.v[i].norm_squared(), soil_c2, compression, a2])
             } else {
-                (i, 0.0)
+                (i, [0.0; 4])
             }
         })
-        .reduce(|| (usize::MAX, 0.0), |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        .reduce(
+            || none,
+            |a, b| (a.0.min(b.0), std::array::from_fn(|k| a.1[k].max(b.1[k]))),
+        );
     if bad == usize::MAX {
-        return Ok(speed2.sqrt());
+        let water_c = materials
+            .iter()
+            .filter_map(|m| match m {
+                Material::Water(w) if max[2] > 0.0 => Some(w.local_sound_speed(max[2] * w.density)),
+                _ => None,
+            })
+            .fold(0.0, f64::max);
+        return Ok(StepSignals {
+            speed: max[0].sqrt(),
+            sound_speed: max[1].sqrt().max(water_c),
+            acceleration: max[3].sqrt(),
+        });
     }
     let i = bad;
     let field = if !s.x[i].iter().all(|c| c.is_finite()) {
@@ -376,7 +449,9 @@ mod tests {
             .unwrap();
         let id = sim.particles.id[i];
         sim.particles.state.sigma[i][(0, 0)] = f64::NAN;
-        match check_finite(&sim.particles) {
+        let rates = Rates::zeros(sim.particles.len());
+        let materials = sim.physics.materials.clone();
+        match check_finite(&sim.particles, &rates, &materials) {
             Err(StepError::NonFinite { id: bad, field, .. }) => {
                 assert_eq!(bad, id);
                 assert_eq!(field, "stress");
@@ -384,7 +459,7 @@ mod tests {
             other => panic!("expected a non-finite error, got {other:?}"),
         }
         sim.particles.state.v[i][1] = f64::INFINITY;
-        let e = check_finite(&sim.particles).unwrap_err();
+        let e = check_finite(&sim.particles, &rates, &materials).unwrap_err();
         assert!(e.to_string().contains("field `velocity`"), "{e}");
     }
 }

@@ -69,6 +69,7 @@ fn wall_stress_continues_the_hydrostatic_gradient_below_the_floor() {
         condition: s.walls.condition,
         gravity: sim.physics.gravity,
         rest_density: RHO,
+        water: None,
     };
     let (mut buffer, mut cells) = (Vec::new(), Vec::new());
     extrapolate_walls(

@@ -11,13 +11,18 @@
 //!   so the hydrostatic gradient carries on into the wall without a kink. At a free-slip wall the
 //!   stress is also mirrored across the wall plane (shear components `sigma_nt` change sign), so the
 //!   wall transmits no shear traction.
-//! - Density: Shepard average of the material density (rest density without neighbours).
+//! - Density: for a wall among water, the density the equation of state gives for the
+//!   extrapolated pressure (Adami et al. 2012, eq. 28), so that the wall pushes back with exactly
+//!   that pressure; otherwise the Shepard average of the material density (rest density without
+//!   neighbours).
 
 use super::WallCondition;
 use crate::kernel::Kernel;
+use crate::materials::Water;
+use crate::materials::invariants::mean_pressure;
 use crate::math::{Tensor, Vector};
 use crate::neighbour::CellGrid;
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
 /// The values a wall particle takes for one force evaluation.
@@ -40,6 +45,8 @@ pub struct WallSetting<const D: usize> {
     pub gravity: Vector<D>,
     /// Density of a wall particle with no material neighbour.
     pub rest_density: f64,
+    /// The water whose equation of state gives the density of walls that mostly see water.
+    pub water: Option<Water>,
 }
 
 /// Extrapolated values at one wall particle `w` (static wall: `v_wall = a_wall = 0`).
@@ -55,6 +62,7 @@ pub fn wall_values<const D: usize>(
         condition,
         gravity,
         rest_density,
+        water,
     } = *setting;
     let s = &particles.state;
     let xw = s.x[w];
@@ -63,6 +71,7 @@ pub fn wall_values<const D: usize>(
     let mut sum_sigma = Tensor::zeros();
     let mut sum_rho = 0.0;
     let mut sum_rho_r = Vector::<D>::zeros();
+    let mut sum_w_water = 0.0;
     grid.for_each_neighbour(&xw, &s.x, kernel.support_radius(), |f, r_wf, r2| {
         if !particles.kind[f].is_material() {
             return;
@@ -73,6 +82,9 @@ pub fn wall_values<const D: usize>(
         sum_sigma += s.sigma[f] * wk;
         sum_rho += s.rho[f] * wk;
         sum_rho_r += r_wf * (s.rho[f] * wk);
+        if particles.kind[f] == Kind::Water {
+            sum_w_water += wk;
+        }
     });
     if sum_w <= 0.0 {
         return WallValues {
@@ -105,11 +117,11 @@ pub fn wall_values<const D: usize>(
             Vector::<D>::from_fn(|a, _| v_smooth[a] * sign[a])
         }
     };
-    WallValues {
-        v,
-        sigma,
-        rho: sum_rho * inv,
-    }
+    let rho = match water {
+        Some(water) if sum_w_water > 0.5 * sum_w => water.density_at(mean_pressure(&sigma)),
+        _ => sum_rho * inv,
+    };
+    WallValues { v, sigma, rho }
 }
 
 /// Computes the values of the wall particles `walls` (indices) into `buffer` and writes them

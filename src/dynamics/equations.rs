@@ -108,3 +108,42 @@ pub fn xsph<const D: usize>(
 pub fn viscous_damping<const D: usize>(mu: f64, v_i: &Vector<D>) -> Vector<D> {
     -v_i * mu
 }
+
+/// Pressure part of the momentum equation for water (paper eq. 6 with `sigma = -p I`):
+/// the contribution `-m_j (p_j/rho_j^2 + Pi_ij) grad_i W_ij` of neighbour `j`, given
+/// `mg = m_j grad_i W_ij`. The `p_i/rho_i^2` part is factored out as for [`MomentumSums`].
+#[inline(always)]
+pub fn pressure_momentum<const D: usize>(
+    pressure_over_rho2_j: f64,
+    pi_ij: f64,
+    mg: &Vector<D>,
+) -> Vector<D> {
+    -mg * (pressure_over_rho2_j + pi_ij)
+}
+
+/// Density diffusion of delta-SPH (Molteni & Colagrossi 2009), the term `delta h c_0 lap(rho)`
+/// in the form `2 delta h c_0 sum_j V_j (rho_i - rho_j - rho^H_ij) F_ij`, with
+/// `grad_i W_ij = r_ij F_ij` (`F_ij = dW/dr / r`). The hydrostatic density difference
+/// `rho^H_ij = rho_0 g . r_ij / c_0^2` (Fourtakas et al. 2019, linearised Tait) stops the
+/// diffusion from flattening the density gradient of a fluid at rest; `hydrostatic` is that
+/// difference (0 without the correction). This is the sum term, without `2 delta h c_0`.
+#[inline(always)]
+pub fn density_diffusion(vol_j: f64, rho_i: f64, rho_j: f64, hydrostatic: f64, f_ij: f64) -> f64 {
+    vol_j * (rho_i - rho_j - hydrostatic) * f_ij
+}
+
+/// Laminar viscosity of Morris et al. (1997), `nu lap(v)` as
+/// `nu sum_j m_j (1/rho_i + 1/rho_j) v_ij F_ij r^2 / (r^2 + 0.01 h^2)`: this returns the
+/// summand without `nu`.
+#[inline(always)]
+pub fn laminar_viscosity<const D: usize>(
+    m_j: f64,
+    rho_i: f64,
+    rho_j: f64,
+    v_ij: &Vector<D>,
+    f_ij: f64,
+    r2: f64,
+    h: f64,
+) -> Vector<D> {
+    v_ij * (m_j * (1.0 / rho_i + 1.0 / rho_j) * f_ij * r2 / (r2 + 0.01 * h * h))
+}

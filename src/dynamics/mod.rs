@@ -1,10 +1,190 @@
 //! The right-hand side of the SPH equations: for every material particle, one pass over its
 //! neighbours accumulates the small named terms of [`equations`] (continuity, velocity gradient,
-//! momentum, artificial viscosity, XSPH); the constitutive model then turns the velocity gradient
-//! into a stress rate. Each pass writes only the outputs of its own particle, so it runs in
-//! parallel without locks and maps one-to-one onto a GPU compute kernel.
+//! momentum, artificial viscosity, XSPH, density diffusion, laminar viscosity); for soil the
+//! constitutive model then turns the velocity gradient into a stress rate. Each particle's rates
+//! come from the physics of its own material ([`granular`], [`water`]); all materials share the
+//! momentum equation, so soil, water and walls interact through the same stresses. Each pass
+//! writes only the outputs of its own particle, so it runs in parallel without locks and maps
+//! one-to-one onto a GPU compute kernel.
 
 pub mod equations;
 pub mod granular;
+pub mod water;
 
-pub use granular::{PairInputs, RatesContext, Terms, granular_rates};
+use crate::kernel::Kernel;
+use crate::materials::Material;
+use crate::math::{Tensor, Vector};
+use crate::neighbour::CellGrid;
+use crate::particles::{Kind, Particles, Rates};
+use equations::ArtificialViscosity;
+use rayon::prelude::*;
+
+/// delta-SPH density diffusion (Molteni & Colagrossi 2009) for water.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DensityDiffusion {
+    /// Non-dimensional coefficient `delta` (0.1 is the usual value).
+    pub delta: f64,
+    /// Subtract the hydrostatic density difference (Fourtakas et al. 2019).
+    pub hydrostatic_correction: bool,
+}
+
+/// Everything the right-hand side needs besides the particles.
+#[derive(Clone, Debug)]
+pub struct RatesContext<'a, const D: usize> {
+    /// Smoothing kernel.
+    pub kernel: &'a Kernel,
+    /// Materials, indexed by `Particles::material`.
+    pub materials: &'a [Material],
+    /// Body force per unit mass.
+    pub gravity: Vector<D>,
+    /// Monaghan viscosity, if enabled.
+    pub artificial_viscosity: Option<ArtificialViscosity>,
+    /// Damping rate `mu` (1/s) of each material, if enabled.
+    pub damping: Option<&'a [f64]>,
+    /// XSPH coefficient, if enabled.
+    pub xsph_epsilon: Option<f64>,
+    /// Density diffusion of water, if enabled.
+    pub density_diffusion: Option<DensityDiffusion>,
+}
+
+/// Per-particle quantities computed once per evaluation so the pair loop does no divisions
+/// by neighbour densities: volume `m/rho`, `sigma/rho^2` and `p/rho^2` (`p` the mean pressure).
+#[derive(Debug, Default)]
+pub struct PairInputs {
+    /// Current volume `m_j / rho_j`.
+    pub volume: Vec<f64>,
+    /// `sigma_j / rho_j^2`.
+    pub stress_over_rho2: Vec<Tensor>,
+    /// `p_j / rho_j^2` with `p = -tr(sigma)/3`.
+    pub pressure_over_rho2: Vec<f64>,
+}
+
+impl PairInputs {
+    /// Recomputes the inputs from the current state.
+    pub fn update<const D: usize>(&mut self, particles: &Particles<D>) {
+        let n = particles.len();
+        self.volume.resize(n, 0.0);
+        self.stress_over_rho2.resize(n, Tensor::zeros());
+        self.pressure_over_rho2.resize(n, 0.0);
+        let s = &particles.state;
+        (
+            self.volume.par_iter_mut(),
+            self.stress_over_rho2.par_iter_mut(),
+            self.pressure_over_rho2.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(crate::parallel::STREAM_CHUNK)
+            .for_each(|(i, (vol, sr, pr))| {
+                let inv_rho = 1.0 / s.rho[i];
+                *vol = particles.mass[i] * inv_rho;
+                *sr = s.sigma[i] * (inv_rho * inv_rho);
+                *pr = -s.sigma[i].trace() / 3.0 * (inv_rho * inv_rho);
+            });
+    }
+}
+
+/// Which terms of the right-hand side to evaluate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Terms {
+    /// Everything, in one fused neighbour pass.
+    All,
+    /// Only the acceleration `rates.v` (momentum, artificial viscosity, body force, damping).
+    Momentum,
+    /// Only the kinematic rates: position (XSPH), density, stress and strains.
+    Kinematics,
+}
+
+/// The rates of one particle.
+#[derive(Clone, Copy, Debug)]
+pub struct ParticleRates<const D: usize> {
+    /// Position rate.
+    pub x: Vector<D>,
+    /// Acceleration.
+    pub v: Vector<D>,
+    /// Density rate.
+    pub rho: f64,
+    /// Stress rate.
+    pub sigma: Tensor,
+    /// Equivalent strain rate.
+    pub eps_eq: f64,
+    /// Equivalent plastic strain rate.
+    pub eps_p: f64,
+}
+
+impl<const D: usize> ParticleRates<D> {
+    /// All rates zero (a wall or rigid particle).
+    #[inline(always)]
+    pub fn zero() -> Self {
+        ParticleRates {
+            x: Vector::<D>::zeros(),
+            v: Vector::<D>::zeros(),
+            rho: 0.0,
+            sigma: Tensor::zeros(),
+            eps_eq: 0.0,
+            eps_p: 0.0,
+        }
+    }
+}
+
+/// Fills `rates` for every material particle from the current state (wall values must already
+/// be extrapolated and `inputs` updated); entries of other particles are zeroed. With
+/// [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
+pub fn material_rates<const D: usize>(
+    particles: &Particles<D>,
+    inputs: &PairInputs,
+    grid: &CellGrid<D>,
+    ctx: &RatesContext<'_, D>,
+    rates: &mut Rates<D>,
+    terms: Terms,
+) {
+    match terms {
+        Terms::All => rates_pass::<D, true, true>(particles, inputs, grid, ctx, rates),
+        Terms::Momentum => rates_pass::<D, true, false>(particles, inputs, grid, ctx, rates),
+        Terms::Kinematics => rates_pass::<D, false, true>(particles, inputs, grid, ctx, rates),
+    }
+}
+
+/// The neighbour pass, compiled once per combination of terms.
+fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    particles: &Particles<D>,
+    inputs: &PairInputs,
+    grid: &CellGrid<D>,
+    ctx: &RatesContext<'_, D>,
+    rates: &mut Rates<D>,
+) {
+    (
+        rates.x.par_iter_mut(),
+        rates.v.par_iter_mut(),
+        rates.rho.par_iter_mut(),
+        rates.sigma.par_iter_mut(),
+        rates.eps_eq.par_iter_mut(),
+        rates.eps_p.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
+        .for_each(|(i, (dx, dv, drho, dsigma, deps, deps_p))| {
+            let r = match (particles.kind[i], &ctx.materials[particles.material[i] as usize]) {
+                (Kind::Soil, Material::Soil(soil)) => granular::soil_rates::<D, MOMENTUM, KINEMATICS>(
+                    i, soil, particles, inputs, grid, ctx,
+                ),
+                (Kind::Water, Material::Water(water)) => {
+                    water::water_rates::<D, MOMENTUM, KINEMATICS>(
+                        i, water, particles, inputs, grid, ctx,
+                    )
+                }
+                _ => ParticleRates::zero(),
+            };
+            if MOMENTUM {
+                *dv = r.v;
+            }
+            if KINEMATICS {
+                *dx = r.x;
+                *drho = r.rho;
+                *dsigma = r.sigma;
+                *deps = r.eps_eq;
+                *deps_p = r.eps_p;
+            }
+        });
+}

@@ -1,6 +1,7 @@
 //! Explicit time integrators (tiSPHi paper, section 2.2): first-order symplectic Euler,
 //! second-order leap-frog in the predictor-corrector form of Bui et al. (2008), and classical
-//! fourth-order Runge-Kutta (as in Chalk et al. 2020). Each is written against two callbacks:
+//! fourth-order Runge-Kutta (as in Chalk et al. 2020), and the one-evaluation Verlet scheme of
+//! Monaghan (1989) that weakly compressible water codes use. Each is written against two callbacks:
 //! `rhs`, which evaluates the rates of the current state, and `constrain`, which projects each
 //! updated particle back onto its constraints (the stress return mapping) in the same pass.
 
@@ -8,6 +9,7 @@ pub mod leap_frog;
 pub mod rk4;
 pub mod symplectic_euler;
 pub mod time_step;
+pub mod verlet;
 
 use crate::math::Tensor;
 use crate::particles::{Kind, Particles, Rates, State};
@@ -17,6 +19,7 @@ use serde::{Deserialize, Serialize};
 pub use leap_frog::leap_frog;
 pub use rk4::rk4;
 pub use symplectic_euler::symplectic_euler;
+pub use verlet::verlet;
 
 /// Which integrator advances the simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -28,6 +31,8 @@ pub enum IntegratorKind {
     LeapFrog,
     /// Classical Runge-Kutta: four force evaluations per step.
     Rk4,
+    /// Verlet (Monaghan 1989): one force evaluation per step.
+    Verlet,
 }
 
 /// Work arrays of the multi-stage integrators, allocated once.
@@ -39,11 +44,14 @@ pub struct IntegratorBuffers<const D: usize> {
     pub rates: Rates<D>,
     /// Weighted sum of stage rates (RK4).
     pub sum: Rates<D>,
+    /// Steps taken by the Verlet scheme since the buffers were made (its state `n-1` is `base`).
+    pub verlet_steps: u64,
 }
 
 impl<const D: usize> IntegratorBuffers<D> {
     /// Buffers for `n` particles and the integrator `kind` (only what it uses is allocated:
-    /// symplectic Euler needs no copy of the state, only RK4 a sum of stage rates).
+    /// symplectic Euler needs no copy of the state, only RK4 a sum of stage rates; for Verlet
+    /// the copy is the state of the previous step).
     pub fn new(n: usize, state: &State<D>, kind: IntegratorKind) -> Self {
         IntegratorBuffers {
             base: match kind {
@@ -55,15 +63,17 @@ impl<const D: usize> IntegratorBuffers<D> {
                 IntegratorKind::Rk4 => Rates::zeros(n),
                 _ => Rates::default(),
             },
+            verlet_steps: 0,
         }
     }
 }
 
-/// Projects the stress of one updated particle (kind, material, stress, plastic strain) back onto
-/// its admissible set, adding the plastic strain the projection implies.
-pub trait Constrain: Fn(Kind, u16, &mut Tensor, &mut f64) + Sync {}
+/// Projects the stress of one updated particle (kind, material, density, stress, plastic strain)
+/// back onto its admissible set, adding the plastic strain the projection implies: the return
+/// mapping for soil, the equation of state `sigma = -p(rho) I` for water.
+pub trait Constrain: Fn(Kind, u16, f64, &mut Tensor, &mut f64) + Sync {}
 
-impl<F: Fn(Kind, u16, &mut Tensor, &mut f64) + Sync> Constrain for F {}
+impl<F: Fn(Kind, u16, f64, &mut Tensor, &mut f64) + Sync> Constrain for F {}
 
 /// `state = base + a * rates`, then `constrain`, for the particles whose motion is integrated.
 pub fn advance<const D: usize>(
@@ -95,7 +105,7 @@ pub fn advance<const D: usize>(
                 *sigma = base.sigma[i] + rates.sigma[i] * a;
                 *eps = base.eps_eq[i] + rates.eps_eq[i] * a;
                 *eps_p = base.eps_p[i] + rates.eps_p[i] * a;
-                constrain(kinds[i], materials[i], sigma, eps_p);
+                constrain(kinds[i], materials[i], *rho, sigma, eps_p);
             }
         });
 }

@@ -1,9 +1,41 @@
-//! The CFL time-step condition: `dt = C h / (c + |v|_max)`, with `c` the fastest elastic wave
-//! speed of the materials and `C` the scene's safety factor.
+//! The time step. Adaptive (the default), recomputed every step from the current state as the
+//! smallest of
+//! - the CFL condition `dt = C h / (c_max + |v|_max)`, `c_max` the fastest wave speed now
+//!   (the P-wave speed of soil, the local sound speed `c_0 (rho/rho_0)^((gamma-1)/2)` of water)
+//!   and `C` the scene's safety factor;
+//! - the force condition `dt = 0.25 sqrt(h / |a|_max)` (Monaghan 1992);
+//! - the viscous condition `dt = 0.125 h^2 / nu_max` (Morris et al. 1997).
+//!
+//! The fixed step is the CFL step for the rest wave speed with the largest flow speed that the
+//! weakly compressible design allows, one tenth of it: `dt = C h / (1.1 c_0)`. It is what a
+//! constant-step code must choose to stay stable for the whole run.
 
 use crate::math::Vector;
 use crate::particles::Particles;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How the time step is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeStepKind {
+    /// Recomputed every step from the current state.
+    #[default]
+    Adaptive,
+    /// Constant: the CFL step for the rest wave speed plus a tenth of it.
+    Fixed,
+}
+
+/// The maxima over the material particles that limit the adaptive step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepSignals {
+    /// Largest speed, m/s.
+    pub speed: f64,
+    /// Largest wave (sound) speed, m/s.
+    pub sound_speed: f64,
+    /// Largest acceleration magnitude, m/s^2.
+    pub acceleration: f64,
+}
 
 /// Largest speed among material particles.
 pub fn max_speed<const D: usize>(particles: &Particles<D>) -> f64 {
@@ -21,4 +53,56 @@ pub fn max_speed<const D: usize>(particles: &Particles<D>) -> f64 {
 /// CFL time step.
 pub fn cfl_time_step(safety: f64, h: f64, wave_speed: f64, max_speed: f64) -> f64 {
     safety * h / (wave_speed + max_speed)
+}
+
+/// Adaptive time step: the smallest of the CFL, force and viscous conditions. `viscosity` is
+/// the largest kinematic viscosity of the materials (0 if none).
+pub fn adaptive_time_step(safety: f64, h: f64, signals: &StepSignals, viscosity: f64) -> f64 {
+    let cfl = cfl_time_step(safety, h, signals.sound_speed, signals.speed);
+    let force = if signals.acceleration > 0.0 {
+        0.25 * (h / signals.acceleration).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    let viscous = if viscosity > 0.0 {
+        0.125 * h * h / viscosity
+    } else {
+        f64::INFINITY
+    };
+    cfl.min(force).min(viscous)
+}
+
+/// Fixed time step `C h / (1.1 c_0)` for the rest wave speed `c_0`.
+pub fn fixed_time_step(safety: f64, h: f64, rest_wave_speed: f64) -> f64 {
+    safety * h / (1.1 * rest_wave_speed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adaptive_step_takes_the_tightest_condition() {
+        let h = 0.03;
+        let calm = StepSignals {
+            speed: 0.0,
+            sound_speed: 60.0,
+            acceleration: 9.81,
+        };
+        // At rest the CFL condition binds: 0.2 * 0.03 / 60 = 1e-4 s.
+        assert!((adaptive_time_step(0.2, h, &calm, 1e-6) - 1e-4).abs() < 1e-15);
+        // Flow speed adds to the sound speed.
+        let flowing = StepSignals { speed: 6.0, ..calm };
+        assert!((adaptive_time_step(0.2, h, &flowing, 1e-6) - 0.006 / 66.0).abs() < 1e-15);
+        // A violent acceleration binds the force condition: 0.25 sqrt(0.03 / 3e6) = 2.5e-5.
+        let impact = StepSignals {
+            acceleration: 3e6,
+            ..calm
+        };
+        assert!((adaptive_time_step(0.2, h, &impact, 0.0) - 2.5e-5).abs() < 1e-12);
+        // A very viscous fluid binds the viscous condition: 0.125 * 9e-4 / 100.
+        assert!((adaptive_time_step(0.2, h, &calm, 100.0) - 1.125e-6).abs() < 1e-15);
+        // The fixed step allows for a flow a tenth as fast as the sound.
+        assert!((fixed_time_step(0.2, h, 60.0) - 0.006 / 66.0).abs() < 1e-15);
+    }
 }

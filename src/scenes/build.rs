@@ -3,9 +3,10 @@
 
 use super::schema::{InitialStress, MaterialSection, Scene};
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
+use crate::dynamics::DensityDiffusion;
 use crate::dynamics::equations::ArtificialViscosity;
 use crate::kernel::Kernel;
-use crate::materials::DruckerPrager;
+use crate::materials::{DruckerPrager, Material, Water};
 use crate::math::{Tensor, Vector, vector_from_slice};
 use crate::particles::{Kind, Particles};
 use crate::simulation::{Physics, Simulation};
@@ -40,11 +41,12 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
     let dx = sim.spacing;
     let kernel = Kernel::new(sim.kernel, sim.smoothing_ratio * dx, D);
     let names: Vec<&String> = scene.materials.keys().collect();
-    let materials: Vec<DruckerPrager> = scene
+    let materials: Vec<Material> = scene
         .materials
         .values()
         .map(|m| match m {
-            MaterialSection::DruckerPrager(p) => DruckerPrager::new(p),
+            MaterialSection::DruckerPrager(p) => Material::Soil(DruckerPrager::new(p)),
+            MaterialSection::Water(p) => Material::Water(Water::new(p)),
         })
         .collect();
     let friction: Vec<f64> = scene
@@ -52,6 +54,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .values()
         .map(|m| match m {
             MaterialSection::DruckerPrager(p) => p.friction_angle,
+            MaterialSection::Water(_) => 0.0,
         })
         .collect();
     let gravity = gravity_of::<D>(scene);
@@ -96,21 +99,28 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
                 continue;
             }
             let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
+            let rest_density = material.density();
+            let vertical = -rest_density * g * (bmax[1] - x[1]);
             let sigma = match block.initial_stress {
                 InitialStress::Zero => Tensor::zeros(),
                 InitialStress::Geostatic => {
-                    let sv = -material.density * g * (bmax[1] - x[1]);
-                    let mut s = Tensor::identity() * (k0 * sv);
-                    s[(1, 1)] = sv;
+                    let mut s = Tensor::identity() * (k0 * vertical);
+                    s[(1, 1)] = vertical;
                     s
                 }
+                InitialStress::Hydrostatic => Tensor::identity() * vertical,
+            };
+            // Water starts at the density its equation of state gives for its pressure.
+            let density = match (material, block.initial_stress) {
+                (Material::Water(w), InitialStress::Hydrostatic) => w.density_at(-vertical),
+                _ => rest_density,
             };
             particles.push(
-                Kind::Soil,
+                material.kind(),
                 mi as u16,
                 x,
                 velocity,
-                material.density,
+                density,
                 volume,
                 sigma,
                 Vector::<D>::zeros(),
@@ -121,7 +131,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .walls
         .layers
         .unwrap_or_else(|| layers_for_support(kernel.support_radius(), dx));
-    let rest_density = materials.first().map_or(1000.0, |m| m.density);
+    let rest_density = materials.first().map_or(1000.0, Material::density);
     for (x, n) in dummy_walls(&lower, &upper, dx, layers, &scene.walls.sides) {
         particles.push(
             Kind::Wall,
@@ -149,10 +159,15 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             }),
         damping: st.damping.enabled.then_some(st.damping.coefficient),
         xsph: st.xsph.enabled.then_some(st.xsph.epsilon),
+        density_diffusion: st.density_diffusion.enabled.then_some(DensityDiffusion {
+            delta: st.density_diffusion.delta,
+            hydrostatic_correction: st.density_diffusion.hydrostatic_correction,
+        }),
         regularisation_every: st.regularisation.enabled.then_some(st.regularisation.every),
         wall_condition: scene.walls.condition,
         integrator: sim.integrator,
         cfl: sim.cfl,
+        time_step: sim.time_step,
         reorder_every: sim.reorder_every,
     };
     // Particles may move within the domain, the wall layers and a margin of one support radius;

@@ -247,6 +247,22 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
                     ));
                 }
             }
+            MaterialSection::Water(p) => {
+                positive(&key("density"), p.density)?;
+                positive(&key("sound_speed"), p.sound_speed)?;
+                if !(p.exponent >= 1.0 && p.exponent.is_finite()) {
+                    return Err(SceneError::new(
+                        key("exponent"),
+                        format!("must be at least 1 (got {})", p.exponent),
+                    ));
+                }
+                if !(p.viscosity >= 0.0 && p.viscosity.is_finite()) {
+                    return Err(SceneError::new(
+                        key("viscosity"),
+                        format!("must be non-negative (got {})", p.viscosity),
+                    ));
+                }
+            }
         }
     }
     if scene.blocks.is_empty() {
@@ -298,6 +314,14 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         if let Some(k0) = b.k0 {
             positive(&key("k0"), k0)?;
         }
+        if matches!(scene.materials[&b.material], MaterialSection::Water(_))
+            && b.initial_stress == super::schema::InitialStress::Geostatic
+        {
+            return Err(SceneError::new(
+                key("initial_stress"),
+                "a water block takes `zero` or `hydrostatic` (water carries no K0 state)",
+            ));
+        }
     }
     let st = &scene.stabilisation;
     if st.artificial_viscosity.alpha < 0.0 || st.artificial_viscosity.beta < 0.0 {
@@ -316,6 +340,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         return Err(SceneError::new(
             "stabilisation.regularisation.every",
             "must be at least 1",
+        ));
+    }
+    if !(st.density_diffusion.delta >= 0.0 && st.density_diffusion.delta <= 1.0) {
+        return Err(SceneError::new(
+            "stabilisation.density_diffusion.delta",
+            "must lie in [0, 1]",
         ));
     }
     if !(0.0..=1.0).contains(&st.xsph.epsilon) {

@@ -3,8 +3,10 @@
 
 use crate::boundaries::{Side, WallCondition};
 use crate::integrators::IntegratorKind;
+use crate::integrators::time_step::TimeStepKind;
 use crate::kernel::KernelKind;
 use crate::materials::drucker_prager::DruckerPragerParameters;
+use crate::materials::water::WaterParameters;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -47,7 +49,7 @@ pub struct SimulationSection {
     pub spacing: f64,
     /// Simulated time to reach, s.
     pub end_time: f64,
-    /// `symplectic_euler`, `leap_frog` (default, the paper's choice) or `rk4`.
+    /// `symplectic_euler`, `leap_frog` (default, the paper's choice), `rk4` or `verlet`.
     #[serde(default = "default_integrator")]
     pub integrator: IntegratorKind,
     /// `wendland_c2` (default) or `cubic_spline`.
@@ -59,6 +61,10 @@ pub struct SimulationSection {
     /// CFL safety factor `C` in `dt = C h / (c + |v|max)`.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    /// `adaptive` (default: CFL, force and viscous conditions every step) or `fixed`
+    /// (`C h / (1.1 c_0)` throughout).
+    #[serde(default)]
+    pub time_step: TimeStepKind,
     /// Body force per unit mass, m/s^2 (default `[0, -9.81(, 0)]`).
     #[serde(default)]
     pub gravity: Option<Vec<f64>>,
@@ -101,6 +107,18 @@ pub struct WallsSection {
 pub enum MaterialSection {
     /// Elastic-perfectly-plastic Drucker-Prager soil.
     DruckerPrager(DruckerPragerParameters),
+    /// Weakly compressible water (Tait equation of state).
+    Water(WaterParameters),
+}
+
+impl MaterialSection {
+    /// Rest density, kg/m^3.
+    pub fn density(&self) -> f64 {
+        match self {
+            MaterialSection::DruckerPrager(p) => p.density,
+            MaterialSection::Water(p) => p.density,
+        }
+    }
 }
 
 /// Initial stress of a block.
@@ -112,6 +130,9 @@ pub enum InitialStress {
     Zero,
     /// Geostatic: `sigma_v = -rho g (top - y)`, horizontal `K0 sigma_v`.
     Geostatic,
+    /// Hydrostatic: `sigma = -rho g (top - y) I`; for water the density follows from the
+    /// equation of state.
+    Hydrostatic,
 }
 
 /// `[[blocks]]`: a box filled with particles on the lattice.
@@ -127,7 +148,7 @@ pub struct BlockSection {
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
-    /// `zero` or `geostatic`.
+    /// `zero`, `geostatic` or `hydrostatic`.
     #[serde(default)]
     pub initial_stress: InitialStress,
     /// Lateral earth-pressure coefficient for `geostatic` (default Jaky's `1 - sin phi`).
@@ -151,6 +172,31 @@ pub struct StabilisationSection {
     /// XSPH position update.
     #[serde(default)]
     pub xsph: XsphSection,
+    /// delta-SPH density diffusion of water.
+    #[serde(default)]
+    pub density_diffusion: DensityDiffusionSection,
+}
+
+/// `[stabilisation.density_diffusion]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DensityDiffusionSection {
+    /// Switch.
+    pub enabled: bool,
+    /// Coefficient `delta` (Molteni & Colagrossi 2009 use 0.1).
+    pub delta: f64,
+    /// Subtract the hydrostatic density difference (Fourtakas et al. 2019).
+    pub hydrostatic_correction: bool,
+}
+
+impl Default for DensityDiffusionSection {
+    fn default() -> Self {
+        DensityDiffusionSection {
+            enabled: true,
+            delta: 0.1,
+            hydrostatic_correction: true,
+        }
+    }
 }
 
 /// `[stabilisation.artificial_viscosity]`.
@@ -311,13 +357,17 @@ pub enum GlobalQuantity {
     MaxHeight,
     /// Largest particle speed, m/s.
     MaxSpeed,
+    /// Surge front of the water: largest x of a water particle with another water particle
+    /// behind it (smaller x) within the kernel support, m.
+    SurgeFront,
 }
 
 /// `[[probes]]`, tagged by `type`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProbeSection {
-    /// Kernel (Shepard) interpolation of a field of the soil at a fixed point.
+    /// Kernel (Shepard) interpolation of a field of the material (soil and water) at a fixed
+    /// point.
     Point {
         /// Column name in probes.csv.
         name: String,

@@ -1,0 +1,78 @@
+//! The Verlet scheme of Monaghan (1989), as used by DualSPHysics: one force evaluation per step,
+//!
+//! `x^{n+1} = x^n + dt x_dot^n + dt^2/2 a^n`,
+//! `phi^{n+1} = phi^{n-1} + 2 dt phi_dot^n` for velocity, density and stress,
+//!
+//! which is the explicit midpoint (leap-frog) rule over two steps: neutrally stable for the
+//! acoustic waves that make explicit Euler grow. Its even and odd steps can drift apart, so every
+//! `euler_every` steps (and on the first step, when there is no `phi^{n-1}`) the fields take an
+//! Euler step `phi^{n+1} = phi^n + dt phi_dot^n` instead (Monaghan 1989; DualSPHysics uses 40).
+//! The accumulated strains always take the Euler step. Second-order in time between
+//! the Euler steps with a constant `dt`; with a varying `dt` the two-step rule uses the current one.
+//!
+//! The previous state lives in the integrator buffers; a run resumed from a checkpoint starts
+//! again with an Euler step, so it is not bit-identical to an uninterrupted run.
+
+use super::{Constrain, IntegratorBuffers};
+use crate::dynamics::Terms;
+use crate::particles::{Particles, Rates};
+use rayon::prelude::*;
+
+/// Steps between Euler steps, the value of Monaghan (1989) and DualSPHysics.
+pub const EULER_EVERY: u64 = 40;
+
+/// One step of length `dt`.
+pub fn verlet<const D: usize, E>(
+    particles: &mut Particles<D>,
+    dt: f64,
+    buffers: &mut IntegratorBuffers<D>,
+    rhs: &mut impl FnMut(&mut Particles<D>, &mut Rates<D>, Terms) -> Result<(), E>,
+    constrain: &impl Constrain,
+) -> Result<(), E> {
+    rhs(particles, &mut buffers.rates, Terms::All)?;
+    let euler = buffers.verlet_steps.is_multiple_of(EULER_EVERY);
+    buffers.verlet_steps += 1;
+    let rates = &buffers.rates;
+    let previous = &mut buffers.base;
+    let kinds = &particles.kind;
+    let materials = &particles.material;
+    let s = &mut particles.state;
+    let half_dt2 = 0.5 * dt * dt;
+    (
+        (s.x.par_iter_mut(), s.v.par_iter_mut(), s.rho.par_iter_mut()),
+        (s.sigma.par_iter_mut(), s.eps_eq.par_iter_mut(), s.eps_p.par_iter_mut()),
+        (
+            previous.v.par_iter_mut(),
+            previous.rho.par_iter_mut(),
+            previous.sigma.par_iter_mut(),
+        ),
+    )
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(
+            |(i, ((x, v, rho), (sigma, eps, eps_p), (v_old, rho_old, sigma_old)))| {
+                if !kinds[i].is_material() {
+                    return;
+                }
+                *x += rates.x[i] * dt + rates.v[i] * half_dt2;
+                let (v_now, rho_now, sigma_now) = (*v, *rho, *sigma);
+                if euler {
+                    *v += rates.v[i] * dt;
+                    *rho += rates.rho[i] * dt;
+                    *sigma += rates.sigma[i] * dt;
+                } else {
+                    *v = *v_old + rates.v[i] * (2.0 * dt);
+                    *rho = *rho_old + rates.rho[i] * (2.0 * dt);
+                    *sigma = *sigma_old + rates.sigma[i] * (2.0 * dt);
+                }
+                *v_old = v_now;
+                *rho_old = rho_now;
+                *sigma_old = sigma_now;
+                *eps += rates.eps_eq[i] * dt;
+                *eps_p += rates.eps_p[i] * dt;
+                constrain(kinds[i], materials[i], *rho, sigma, eps_p);
+            },
+        );
+    Ok(())
+}

@@ -1,0 +1,140 @@
+//! Weakly compressible water (Monaghan 1994; Batchelor's form of the Tait equation):
+//!
+//! `p = B ((rho / rho_0)^gamma - 1)` with `B = rho_0 c_0^2 / gamma`,
+//!
+//! so that the speed of sound at rest is `c_0` and the local one `c = c_0 (rho/rho_0)^((gamma-1)/2)`.
+//! `c_0` is a numerical choice: at least ten times the largest flow speed keeps density
+//! variations near 1% (Monaghan 1994). Pressure enters the shared momentum equation as the
+//! isotropic stress `sigma = -p I`.
+
+use crate::math::Tensor;
+use serde::{Deserialize, Serialize};
+
+/// Water constants as given in a scene (SI units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaterParameters {
+    /// Rest density `rho_0`, kg/m^3.
+    pub density: f64,
+    /// Speed of sound at rest `c_0`, m/s.
+    pub sound_speed: f64,
+    /// Tait exponent `gamma` (default 7).
+    #[serde(default = "default_exponent")]
+    pub exponent: f64,
+    /// Kinematic viscosity `nu`, m^2/s (default 1e-6, water at 20 C; 0 for inviscid).
+    #[serde(default = "default_viscosity")]
+    pub viscosity: f64,
+}
+
+fn default_exponent() -> f64 {
+    7.0
+}
+
+fn default_viscosity() -> f64 {
+    1e-6
+}
+
+/// The model with its derived constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Water {
+    /// Rest density `rho_0`.
+    pub density: f64,
+    /// Speed of sound at rest `c_0`.
+    pub sound_speed: f64,
+    /// Tait exponent `gamma`.
+    pub exponent: f64,
+    /// Stiffness `B = rho_0 c_0^2 / gamma`, Pa.
+    pub stiffness: f64,
+    /// Kinematic viscosity `nu`.
+    pub viscosity: f64,
+}
+
+impl Water {
+    /// Derives the model constants from scene parameters.
+    pub fn new(p: &WaterParameters) -> Self {
+        Water {
+            density: p.density,
+            sound_speed: p.sound_speed,
+            exponent: p.exponent,
+            stiffness: p.density * p.sound_speed * p.sound_speed / p.exponent,
+            viscosity: p.viscosity,
+        }
+    }
+
+    /// Tait equation of state: pressure at density `rho`.
+    #[inline(always)]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        self.stiffness * ((rho / self.density).powf(self.exponent) - 1.0)
+    }
+
+    /// Inverse of [`Water::pressure`]: the density at pressure `p`. Pressures below `-B` (which
+    /// no density reaches) are clamped to a density of `1e-3 rho_0`.
+    #[inline(always)]
+    pub fn density_at(&self, p: f64) -> f64 {
+        let ratio = (p / self.stiffness + 1.0).max(1e-3f64.powf(self.exponent));
+        self.density * ratio.powf(1.0 / self.exponent)
+    }
+
+    /// Local speed of sound `c_0 (rho/rho_0)^((gamma-1)/2)`, which is `sqrt(dp/drho)`.
+    #[inline(always)]
+    pub fn local_sound_speed(&self, rho: f64) -> f64 {
+        self.sound_speed * (rho / self.density).powf(0.5 * (self.exponent - 1.0))
+    }
+
+    /// The stress `-p(rho) I` of a particle of density `rho`.
+    #[inline(always)]
+    pub fn stress(&self, rho: f64) -> Tensor {
+        Tensor::identity() * -self.pressure(rho)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn water() -> Water {
+        Water::new(&WaterParameters {
+            density: 1000.0,
+            sound_speed: 60.0,
+            exponent: 7.0,
+            viscosity: 1e-6,
+        })
+    }
+
+    #[test]
+    fn pressure_vanishes_at_rest_density_and_follows_the_sound_speed() {
+        let w = water();
+        assert_eq!(w.pressure(1000.0), 0.0);
+        assert!((w.stiffness - 1000.0 * 3600.0 / 7.0).abs() < 1e-9);
+        // dp/drho at rest is c0^2: central difference.
+        let e = 1e-4;
+        let slope = (w.pressure(1000.0 + e) - w.pressure(1000.0 - e)) / (2.0 * e);
+        assert!((slope - 3600.0).abs() < 1e-6 * 3600.0, "{slope}");
+        // And away from rest the local sound speed squared.
+        let rho = 1030.0;
+        let slope = (w.pressure(rho + e) - w.pressure(rho - e)) / (2.0 * e);
+        let c = w.local_sound_speed(rho);
+        assert!((slope - c * c).abs() < 1e-6 * c * c, "{slope} vs {}", c * c);
+        // Exact value: B ((1.03)^7 - 1).
+        let exact = 1000.0 * 3600.0 / 7.0 * (1.03f64.powi(7) - 1.0);
+        assert!((w.pressure(1030.0) - exact).abs() < 1e-9 * exact);
+    }
+
+    #[test]
+    fn density_at_inverts_the_equation_of_state() {
+        let w = water();
+        for rho in [950.0, 990.0, 1000.0, 1001.0, 1050.0] {
+            let back = w.density_at(w.pressure(rho));
+            assert!((back - rho).abs() < 1e-9 * rho, "{rho} -> {back}");
+        }
+        // Hydrostatic pressure of 1 m of water: density rises by about p / c0^2.
+        let p = 1000.0 * 9.81;
+        let rho = w.density_at(p);
+        assert!((rho - 1000.0 - p / 3600.0).abs() < 0.01 * p / 3600.0, "{rho}");
+        // Beyond the tension limit the density stays positive and finite.
+        let rho = w.density_at(-10.0 * w.stiffness);
+        assert!(rho > 0.0 && rho.is_finite());
+        assert_eq!(w.stress(1000.0), Tensor::zeros() * 1.0);
+        assert!((w.stress(1030.0)[(1, 1)] + w.pressure(1030.0)).abs() < 1e-9);
+    }
+}
