@@ -13,7 +13,8 @@
 //!   wall transmits no shear traction.
 //! - Density: for a wall among water, the density the equation of state gives for the
 //!   extrapolated pressure (Adami et al. 2012, eq. 28), so that the wall pushes back with exactly
-//!   that pressure; otherwise the Shepard average of the material density (rest density without
+//!   that pressure; the wall pressure is not allowed below zero, since a wall cannot pull on
+//!   water; otherwise the Shepard average of the material density (rest density without
 //!   neighbours).
 
 use super::WallCondition;
@@ -118,7 +119,15 @@ pub fn wall_values<const D: usize>(
         }
     };
     let rho = match water {
-        Some(water) if sum_w_water > 0.5 * sum_w => water.density_at(mean_pressure(&sigma)),
+        Some(water) if sum_w_water > 0.5 * sum_w => {
+            // A wall cannot pull on water: tension extrapolated from the fluid (near a free
+            // surface or in a splash) would hold particles against the wall or let them through.
+            let p = mean_pressure(&sigma);
+            if p < 0.0 {
+                sigma += Tensor::identity() * p;
+            }
+            water.density_at(p.max(0.0))
+        }
         _ => sum_rho * inv,
     };
     WallValues { v, sigma, rho }

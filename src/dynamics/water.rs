@@ -2,13 +2,20 @@
 //! neighbours (Monaghan 1994; Adami et al. 2012 for the walls):
 //!
 //! - continuity `d rho_i/dt = rho_i sum_j V_j v_ij . grad_i W_ij` (paper eq. 5), plus the
-//!   delta-SPH density diffusion among water particles ([`equations::density_diffusion`]);
+//!   delta-SPH density diffusion among water particles ([`equations::density_diffusion`]),
+//!   left out for particles within a kernel support of a wall: the dummy-particle wall stops
+//!   the water by the local compression that the continuity equation builds against it, and
+//!   diffusing that compression away let a dam-break surge run into the wall (measured: 0.7-1.5
+//!   spacings of penetration at the right wall of `dambreak.toml`, none without);
 //! - momentum `dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij + g`
 //!   (paper eq. 6 with `sigma = -p I`), plus the laminar viscosity of Morris et al. (1997);
 //! - position `dx_i/dt = v_i`, with XSPH among water particles if enabled.
 //!
 //! The stress is not integrated: after each update it is set from the density by the equation
-//! of state. Wall particles enter with their extrapolated pressure and velocity.
+//! of state. Wall particles enter with their extrapolated pressure and velocity. A wall cannot
+//! pull on water: in a pair with a wall particle the water's own pressure counts only when
+//! positive, so the tension of a free surface or a thin jet does not draw the water into
+//! the wall (the wall pressure itself is extrapolated non-negative).
 //!
 //! [`equations::density_diffusion`]: super::equations::density_diffusion
 
@@ -42,8 +49,10 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         _ => Vector::<D>::zeros(),
     };
     let mut divergence = 0.0;
+    let mut near_wall = false;
     let mut diffusion = 0.0;
     let mut mass_gradient = Vector::<D>::zeros();
+    let mut wall_mass_gradient = Vector::<D>::zeros();
     let mut neighbour_terms = Vector::<D>::zeros();
     let mut viscous = Vector::<D>::zeros();
     let mut xsph_correction = Vector::<D>::zeros();
@@ -57,6 +66,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         let (m_j, vol_j, rho_j) = (particles.mass[j], inputs.volume[j], s.rho[j]);
         let v_ij = vi - s.v[j];
         let is_water = particles.kind[j] == Kind::Water;
+        near_wall |= particles.kind[j] == Kind::Wall;
         if KINEMATICS {
             divergence += vol_j * v_ij.dot(&grad_w);
             if ctx.density_diffusion.is_some() && is_water {
@@ -75,7 +85,11 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
                 None => 0.0,
             };
             let mg = grad_w * m_j;
-            mass_gradient += mg;
+            if particles.kind[j] == Kind::Wall {
+                wall_mass_gradient += mg;
+            } else {
+                mass_gradient += mg;
+            }
             neighbour_terms += pressure_momentum(inputs.pressure_over_rho2[j], pi_ij, &mg);
             if nu > 0.0 {
                 viscous += laminar_viscosity(m_j, rho_i, rho_j, &v_ij, factor, r2, h);
@@ -84,14 +98,17 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     });
     let mut out = ParticleRates::zero();
     if MOMENTUM {
-        out.v = neighbour_terms - mass_gradient * inputs.pressure_over_rho2[i]
+        let own = inputs.pressure_over_rho2[i];
+        out.v = neighbour_terms - mass_gradient * own - wall_mass_gradient * own.max(0.0)
             + viscous * nu
             + ctx.gravity;
     }
     if KINEMATICS {
         out.x = vi + xsph_correction;
         out.rho = rho_i * divergence;
-        if let Some(d) = ctx.density_diffusion {
+        if let Some(d) = ctx.density_diffusion
+            && !near_wall
+        {
             out.rho += 2.0 * d.delta * h * c0 * diffusion;
         }
     }
