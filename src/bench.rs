@@ -1,6 +1,7 @@
-//! `tisphi bench`: wall-clock cost of the time step of the bundled column-collapse scenes at
-//! several resolutions and thread counts. Prints, per case, particles, threads, ms per step,
-//! particle-steps per second and resident memory per particle.
+//! `tisphi bench`: wall-clock cost of the time step of the bundled column-collapse and
+//! dam-break scenes at several resolutions and thread counts. Prints, per case, particles,
+//! threads, ms per step, particle-steps per second, simulated seconds per wall-clock second and
+//! resident memory per particle.
 
 use crate::scenes::{build, parse_scene};
 use std::time::Instant;
@@ -14,14 +15,15 @@ pub struct BenchOptions {
     pub steps: u64,
     /// Include the million-particle 2D case.
     pub large: bool,
-    /// Integrator name as in scene files.
-    pub integrator: String,
+    /// Integrator name as in scene files (default: each scene's own).
+    pub integrator: Option<String>,
     /// Only the cases whose label contains this text.
     pub filter: Option<String>,
 }
 
 const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
 const COLUMN_3D: &str = include_str!("../scenes/column_collapse_3d.toml");
+const DAMBREAK: &str = include_str!("../scenes/dambreak.toml");
 
 /// Resident set size of this process in bytes (Linux), if known.
 fn resident_bytes() -> Option<f64> {
@@ -44,6 +46,8 @@ pub struct BenchResult {
     pub ms_per_step: f64,
     /// Particle-steps per second.
     pub particle_steps_per_second: f64,
+    /// Simulated seconds per wall-clock second.
+    pub simulated_per_wall_second: f64,
     /// Resident memory growth per particle, bytes.
     pub bytes_per_particle: f64,
 }
@@ -62,7 +66,7 @@ fn measure(
         .map_err(|e| e.to_string())?;
     pool.install(|| {
         let before = resident_bytes();
-        let (particles, seconds, after) =
+        let (particles, seconds, simulated, after) =
             crate::parallel::with_active_workers(|| match scene.simulation.dimension {
                 2 => time_steps::<2>(&scene, steps),
                 _ => time_steps::<3>(&scene, steps),
@@ -78,6 +82,7 @@ fn measure(
             threads,
             ms_per_step: ms,
             particle_steps_per_second: particles as f64 * steps as f64 / seconds,
+            simulated_per_wall_second: simulated / seconds,
             bytes_per_particle: bytes,
         })
     })
@@ -86,30 +91,37 @@ fn measure(
 fn time_steps<const D: usize>(
     scene: &crate::scenes::Scene,
     steps: u64,
-) -> Result<(usize, f64, Option<f64>), String> {
+) -> Result<(usize, f64, f64, Option<f64>), String> {
     let mut sim = build::<D>(scene).simulation;
     let n = sim.particles.len();
     for _ in 0..3 {
         sim.step().map_err(|e| e.to_string())?;
     }
     let after = resident_bytes();
+    let t0 = sim.time;
     let t = Instant::now();
     for _ in 0..steps {
         sim.step().map_err(|e| e.to_string())?;
     }
     let el = t.elapsed().as_secs_f64();
-    Ok((n, el, after))
+    Ok((n, el, sim.time - t0, after))
 }
 
 /// Runs the benchmark table and prints it.
 pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
-    let integ = format!("simulation.integrator={}", options.integrator);
+    let with_spacing = |dx: f64| {
+        let mut o = vec![format!("simulation.spacing={dx}")];
+        if let Some(i) = &options.integrator {
+            o.push(format!("simulation.integrator={i}"));
+        }
+        o
+    };
     let mut cases: Vec<(String, &str, Vec<String>, u64)> = Vec::new();
     for dx in [0.004, 0.002, 0.001] {
         cases.push((
             format!("column 2D dx={dx}"),
             COLUMN_2D,
-            vec![format!("simulation.spacing={dx}"), integ.clone()],
+            with_spacing(dx),
             options.steps,
         ));
     }
@@ -117,21 +129,39 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
         cases.push((
             format!("column 3D dx={dx}"),
             COLUMN_3D,
-            vec![format!("simulation.spacing={dx}"), integ.clone()],
+            with_spacing(dx),
             (options.steps / 5).max(3),
+        ));
+    }
+    for (dx, steps) in [
+        (0.02, options.steps),
+        (0.01, options.steps / 2),
+        (0.005, options.steps / 5),
+    ] {
+        cases.push((
+            format!("dambreak 2D dx={dx}"),
+            DAMBREAK,
+            with_spacing(dx),
+            steps.max(3),
         ));
     }
     if options.large {
         cases.push((
             "column 2D dx=0.00014 (1M)".into(),
             COLUMN_2D,
-            vec!["simulation.spacing=0.00014".into(), integ.clone()],
+            with_spacing(0.00014),
             3,
         ));
     }
     println!(
-        "{:<28} {:>10} {:>7} {:>11} {:>16} {:>12}",
-        "case", "particles", "threads", "ms/step", "particle-steps/s", "bytes/part."
+        "{:<28} {:>10} {:>7} {:>11} {:>16} {:>12} {:>12}",
+        "case",
+        "particles",
+        "threads",
+        "ms/step",
+        "particle-steps/s",
+        "sim s/wall s",
+        "bytes/part."
     );
     if let Some(f) = &options.filter {
         cases.retain(|c| c.0.contains(f.as_str()));
@@ -140,12 +170,13 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
         for &threads in &options.threads {
             let r = measure(case, text, overrides, threads, *steps)?;
             println!(
-                "{:<28} {:>10} {:>7} {:>11.3} {:>16.3e} {:>12.0}",
+                "{:<28} {:>10} {:>7} {:>11.3} {:>16.3e} {:>12.4} {:>12.0}",
                 r.case,
                 r.particles,
                 r.threads,
                 r.ms_per_step,
                 r.particle_steps_per_second,
+                r.simulated_per_wall_second,
                 r.bytes_per_particle
             );
         }

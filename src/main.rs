@@ -75,9 +75,10 @@ enum Command {
         /// Also run the million-particle 2D case.
         #[arg(long)]
         large: bool,
-        /// Integrator of the benchmark.
-        #[arg(long, default_value = "leap_frog")]
-        integrator: String,
+        /// Integrator of the benchmark (default: each scene's own: leap-frog for the soil
+        /// columns, the one of dambreak.toml for the water).
+        #[arg(long)]
+        integrator: Option<String>,
         /// Only the cases whose label contains this text (e.g. "2D").
         #[arg(long)]
         filter: Option<String>,
@@ -148,8 +149,13 @@ fn main() -> ExitCode {
                         .iter()
                         .map(|(k, v)| format!("{k} = {v:.5e}"))
                         .collect();
+                    let collisions = if s.wall_collisions > 0 {
+                        format!("; {} wall collisions", s.wall_collisions)
+                    } else {
+                        String::new()
+                    };
                     println!(
-                        "{}: {} steps to t = {:.4} s in {:.1} s ({} particles: {}; dt {:.3e}..{:.3e} s) -> {}{}{}",
+                        "{}: {} steps to t = {:.4} s in {:.1} s ({} particles: {}; dt {:.3e}..{:.3e} s{}) -> {}{}{}",
                         s.name,
                         s.steps,
                         s.time,
@@ -158,6 +164,7 @@ fn main() -> ExitCode {
                         counts.join(", "),
                         s.dt_range.0,
                         s.dt_range.1,
+                        collisions,
                         out_dir.display(),
                         if probes.is_empty() { "" } else { "; " },
                         probes.join(", ")

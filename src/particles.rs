@@ -71,6 +71,11 @@ pub struct Rates<const D: usize> {
     pub eps_eq: Vec<f64>,
     /// Equivalent plastic strain rate.
     pub eps_p: Vec<f64>,
+    /// The part of `rho` that is density diffusion (already included in `rho`), which the
+    /// Verlet scheme treats apart.
+    pub rho_diffusion: Vec<f64>,
+    /// Largest pair approach rate `|mu_ij|` of each particle, m/s, for the time step.
+    pub approach: Vec<f64>,
 }
 
 impl<const D: usize> State<D> {
@@ -117,6 +122,8 @@ impl<const D: usize> Rates<D> {
             sigma: vec![Tensor::zeros(); n],
             eps_eq: vec![0.0; n],
             eps_p: vec![0.0; n],
+            rho_diffusion: vec![0.0; n],
+            approach: vec![0.0; n],
         }
     }
 }

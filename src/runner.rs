@@ -47,6 +47,8 @@ pub struct RunSummary {
     pub dt_range: (f64, f64),
     /// Final probe values by name.
     pub final_probes: Vec<(String, f64)>,
+    /// Particles the wall collision backstop put back onto a wall face, over all steps.
+    pub wall_collisions: u64,
 }
 
 /// Why a run stopped early.
@@ -148,7 +150,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
                 sim.particles.len()
             )));
         }
-        sim.restore(c.particles, c.time, c.steps);
+        sim.restore(c.particles, c.time, c.steps, c.signals);
         rows = read_probe_rows(&out.join("probes.csv"), sim.time);
         frames = read_pvd_frames(&out.join("particles.pvd"), sim.time);
     }
@@ -177,6 +179,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             &sim.particles,
             sim.time,
             sim.steps,
+            &sim.signals(),
         )?;
         if !scene.output.vtk {
             return Ok(());
@@ -316,6 +319,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "time": sim.time,
         "dt_min": if dt_range.0.is_finite() { dt_range.0 } else { 0.0 },
         "dt_max": dt_range.1,
+        "wall_collisions": sim.wall_collisions,
         "smoothing_length": sim.physics.kernel.smoothing_length(),
         "wall_layers": setup.wall_layers,
         "wave_speed": sim.wave_speed(),
@@ -336,6 +340,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         counts,
         dt_range,
         final_probes,
+        wall_collisions: sim.wall_collisions,
     })
 }
 

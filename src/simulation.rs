@@ -8,14 +8,16 @@
 //! 4. the integrator, whose every force evaluation rebuilds the cell list, extrapolates the wall
 //!    values and evaluates the right-hand side of every material, then returns the soil stress
 //!    to the yield surface and sets the water stress from its equation of state;
-//! 5. check that every particle is finite and inside the domain.
+//! 5. put back any particle that got through a wall face ([`crate::boundaries::collision`]);
+//! 6. check that every particle is finite and inside the domain.
 
 use crate::boundaries::WallCondition;
+use crate::boundaries::collision::{WallBox, enforce_walls};
 use crate::boundaries::extrapolation::{WallSetting, WallValues, extrapolate_walls};
 use crate::dynamics::equations::ArtificialViscosity;
 use crate::dynamics::{DensityDiffusion, PairInputs, RatesContext, Terms, material_rates};
 use crate::integrators::time_step::{
-    StepSignals, TimeStepKind, adaptive_time_step, fixed_time_step, max_speed,
+    StepSignals, TimeStepKind, adaptive_time_step, fixed_time_step,
 };
 use crate::integrators::{
     IntegratorBuffers, IntegratorKind, ensure_len, leap_frog, rk4, symplectic_euler, verlet,
@@ -52,6 +54,8 @@ pub struct Physics<const D: usize> {
     pub regularisation_every: Option<u64>,
     /// Tangential wall condition.
     pub wall_condition: WallCondition,
+    /// The wall faces, for the collision backstop.
+    pub walls: WallBox<D>,
     /// Time integrator.
     pub integrator: IntegratorKind,
     /// CFL safety factor.
@@ -113,6 +117,8 @@ pub struct Simulation<const D: usize> {
     pub steps: u64,
     /// Last time step, s.
     pub dt: f64,
+    /// Particles put back onto a wall face by the collision backstop, summed over the steps.
+    pub wall_collisions: u64,
     grid: CellGrid<D>,
     buffers: IntegratorBuffers<D>,
     wall_buffer: Vec<WallValues<D>>,
@@ -162,13 +168,14 @@ impl<const D: usize> Simulation<D> {
             })
             .fold(0.0, f64::max);
         let buffers = IntegratorBuffers::new(particles.len(), &particles.state, physics.integrator);
-        let signals = initial_signals(&particles, wave_speed);
+        let signals = StepSignals::default();
         Simulation {
             physics,
             particles,
             time: 0.0,
             steps: 0,
             dt: 0.0,
+            wall_collisions: 0,
             grid,
             buffers,
             wall_buffer: Vec::new(),
@@ -184,14 +191,25 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Replaces the particles and the clock by those of a checkpoint.
-    pub fn restore(&mut self, particles: Particles<D>, time: f64, steps: u64) {
+    /// The maxima of the last step that limit the next time step (kept in checkpoints).
+    pub fn signals(&self) -> StepSignals {
+        self.signals
+    }
+
+    /// Replaces the particles, the clock and the step signals by those of a checkpoint.
+    pub fn restore(
+        &mut self,
+        particles: Particles<D>,
+        time: f64,
+        steps: u64,
+        signals: StepSignals,
+    ) {
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
         self.particles = particles;
         self.time = time;
         self.steps = steps;
-        self.signals = initial_signals(&self.particles, self.wave_speed);
+        self.signals = signals;
         self.wall_indices.clear();
         let kinds = &self.particles.kind;
         self.wall_indices
@@ -207,9 +225,13 @@ impl<const D: usize> Simulation<D> {
     pub fn stable_time_step(&self) -> f64 {
         let h = self.physics.kernel.smoothing_length();
         match self.physics.time_step {
-            TimeStepKind::Adaptive => {
-                adaptive_time_step(self.physics.cfl, h, &self.signals, self.viscosity)
-            }
+            TimeStepKind::Adaptive => adaptive_time_step(
+                self.physics.cfl,
+                h,
+                self.wave_speed,
+                &self.signals,
+                self.viscosity,
+            ),
             TimeStepKind::Fixed => fixed_time_step(self.physics.cfl, h, self.wave_speed),
         }
     }
@@ -331,11 +353,16 @@ impl<const D: usize> Simulation<D> {
             IntegratorKind::Rk4 => rk4(particles, dt, buffers, &mut rhs, &constrain)?,
             IntegratorKind::Verlet => verlet(particles, dt, buffers, &mut rhs, &constrain)?,
         }
+        let previous_v: &mut [Vector<D>] = if physics.integrator == IntegratorKind::Verlet {
+            &mut buffers.base.v
+        } else {
+            &mut []
+        };
+        self.wall_collisions += enforce_walls(particles, &physics.walls, previous_v) as u64;
         self.time += dt;
         self.dt = dt;
         self.steps += 1;
-        self.signals =
-            check_finite(&self.particles, &self.buffers.rates, &self.physics.materials)?;
+        self.signals = check_finite(&self.particles, &self.buffers.rates)?;
         Ok(())
     }
 }
@@ -347,23 +374,12 @@ fn left_domain<const D: usize>(p: &Particles<D>, index: usize) -> StepError {
     }
 }
 
-/// The step signals of a state at rest or of a restored state: its speeds and wave speeds, with
-/// no acceleration known yet.
-fn initial_signals<const D: usize>(p: &Particles<D>, wave_speed: f64) -> StepSignals {
-    StepSignals {
-        speed: max_speed(p),
-        sound_speed: wave_speed,
-        acceleration: 0.0,
-    }
-}
-
 /// Checks the material particles in one pass: the first (lowest index) with a non-finite field
-/// is an error; otherwise returns the largest speed, wave speed and acceleration (`rates.v`),
-/// for the next time step.
+/// is an error; otherwise returns the largest acceleration and pair approach rate of the latest
+/// rates, for the next time step.
 pub fn check_finite<const D: usize>(
     p: &Particles<D>,
     rates: &Rates<D>,
-    materials: &[Material],
 ) -> Result<StepSignals, StepError> {
     let s = &p.state;
     let finite = |i: usize| {
@@ -372,9 +388,8 @@ pub fn check_finite<const D: usize>(
             && s.sigma[i].iter().all(|c| c.is_finite())
             && s.rho[i].is_finite()
     };
-    // Per particle: speed^2, soil P-wave speed^2, water compression rho/rho_0, acceleration^2;
-    // the largest of each is kept and the compression turned into a sound speed afterwards.
-    let none = (usize::MAX, [0.0; 4]);
+    // Per particle: acceleration^2 and approach rate, of which the largest are kept.
+    let none = (usize::MAX, [0.0; 2]);
     let (bad, max) = (0..p.len())
         .into_par_iter()
         .with_min_len(crate::parallel::STREAM_CHUNK)
@@ -382,32 +397,21 @@ pub fn check_finite<const D: usize>(
             if !p.kind[i].is_material() {
                 none
             } else if finite(i) {
-                let (soil_c2, compression) = match &materials[p.material[i] as usize] {
-                    Material::Water(w) => (0.0, s.rho[i] / w.density),
-                    Material::Soil(m) => (m.wave_speed().powi(2), 0.0),
-                };
                 let a2 = rates.v.get(i).map_or(0.0, |a| a.norm_squared());
-                (usize::MAX, [s.v[i].norm_squared(), soil_c2, compression, a2])
+                let approach = rates.approach.get(i).copied().unwrap_or(0.0);
+                (usize::MAX, [a2, approach])
             } else {
-                (i, [0.0; 4])
+                (i, [0.0; 2])
             }
         })
         .reduce(
             || none,
-            |a, b| (a.0.min(b.0), std::array::from_fn(|k| a.1[k].max(b.1[k]))),
+            |a, b| (a.0.min(b.0), [a.1[0].max(b.1[0]), a.1[1].max(b.1[1])]),
         );
     if bad == usize::MAX {
-        let water_c = materials
-            .iter()
-            .filter_map(|m| match m {
-                Material::Water(w) if max[2] > 0.0 => Some(w.local_sound_speed(max[2] * w.density)),
-                _ => None,
-            })
-            .fold(0.0, f64::max);
         return Ok(StepSignals {
-            speed: max[0].sqrt(),
-            sound_speed: max[1].sqrt().max(water_c),
-            acceleration: max[3].sqrt(),
+            approach: max[1],
+            acceleration: max[0].sqrt(),
         });
     }
     let i = bad;
@@ -450,8 +454,7 @@ mod tests {
         let id = sim.particles.id[i];
         sim.particles.state.sigma[i][(0, 0)] = f64::NAN;
         let rates = Rates::zeros(sim.particles.len());
-        let materials = sim.physics.materials.clone();
-        match check_finite(&sim.particles, &rates, &materials) {
+        match check_finite(&sim.particles, &rates) {
             Err(StepError::NonFinite { id: bad, field, .. }) => {
                 assert_eq!(bad, id);
                 assert_eq!(field, "stress");
@@ -459,7 +462,7 @@ mod tests {
             other => panic!("expected a non-finite error, got {other:?}"),
         }
         sim.particles.state.v[i][1] = f64::INFINITY;
-        let e = check_finite(&sim.particles, &rates, &materials).unwrap_err();
+        let e = check_finite(&sim.particles, &rates).unwrap_err();
         assert!(e.to_string().contains("field `velocity`"), "{e}");
     }
 }

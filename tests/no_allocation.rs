@@ -41,13 +41,15 @@ fn steps_allocate_nothing_after_warm_up() {
         .build()
         .unwrap();
     pool.install(|| {
-        for (scene_text, dim) in [
-            (include_str!("../scenes/column_collapse.toml"), 2),
-            (include_str!("../scenes/column_collapse_3d.toml"), 3),
+        for (scene_text, dim, spacing) in [
+            (include_str!("../scenes/column_collapse.toml"), 2, 0.01),
+            (include_str!("../scenes/column_collapse_3d.toml"), 3, 0.02),
+            (include_str!("../scenes/dambreak.toml"), 2, 0.1),
+            (include_str!("../scenes/dambreak_3d.toml"), 3, 0.2),
         ] {
-            for integrator in ["symplectic_euler", "leap_frog", "rk4"] {
+            for integrator in ["symplectic_euler", "leap_frog", "rk4", "verlet"] {
                 let overrides = vec![
-                    format!("simulation.spacing={}", if dim == 2 { 0.01 } else { 0.02 }),
+                    format!("simulation.spacing={spacing}"),
                     format!("simulation.integrator={integrator}"),
                     "stabilisation.regularisation.every=2".to_string(),
                 ];

@@ -20,6 +20,10 @@ fn bundled_scenes_are_valid() {
         "hydrostatic_3d.toml",
         "column_collapse.toml",
         "column_collapse_3d.toml",
+        "hydrostatic_water.toml",
+        "dambreak.toml",
+        "dambreak_ko.toml",
+        "dambreak_3d.toml",
     ] {
         let text =
             std::fs::read_to_string(format!("{}/scenes/{f}", env!("CARGO_MANIFEST_DIR"))).unwrap();
@@ -181,4 +185,33 @@ fn a_particle_leaving_the_domain_stops_the_run_with_status_3_and_keeps_its_outpu
     let report = std::fs::read_to_string(dir.join("run.json")).unwrap();
     assert!(report.contains("failed"), "{report}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_water_parameters_are_named() {
+    let water = include_str!("../scenes/dambreak.toml");
+    let e = error_of(water, &["materials.water.sound_speed=0"]);
+    assert!(
+        e.starts_with("key `materials.water.sound_speed`: must be positive"),
+        "{e}"
+    );
+    let e = error_of(water, &["materials.water.viscosity=-1e-6"]);
+    assert!(
+        e.starts_with("key `materials.water.viscosity`: must be non-negative"),
+        "{e}"
+    );
+    let e = error_of(water, &["materials.water.exponent=0.5"]);
+    assert!(e.starts_with("key `materials.water.exponent`"), "{e}");
+    let e = error_of(water, &["blocks.0.initial_stress=geostatic"]);
+    assert!(
+        e.starts_with("key `blocks[0].initial_stress`: a water block takes"),
+        "{e}"
+    );
+    let e = error_of(water, &["stabilisation.density_diffusion.delta=2"]);
+    assert!(
+        e.starts_with("key `stabilisation.density_diffusion.delta`"),
+        "{e}"
+    );
+    let e = error_of(water, &["simulation.time_step=\"sometimes\""]);
+    assert!(e.contains("simulation.time_step"), "{e}");
 }

@@ -3,8 +3,10 @@
 //! [`dummy_walls`] lays several layers of wall particles outside the domain faces that are
 //! walls; [`extrapolation`] gives them, at every force evaluation, the velocity and stress the
 //! soil field implies at their positions, so that the kernel support of a soil particle near a
-//! wall is full and the wall condition (no-slip or free-slip) holds.
+//! wall is full and the wall condition (no-slip or free-slip) holds; [`collision`] puts back a
+//! particle that got through a wall face all the same.
 
+pub mod collision;
 pub mod dummy_walls;
 pub mod extrapolation;
 

@@ -58,9 +58,16 @@ impl<const D: usize> MomentumSums<D> {
     }
 }
 
+/// The pair's rate of approach `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` (m/s; negative
+/// while the pair closes), shared by the artificial viscosity and the time-step condition.
+#[inline(always)]
+pub fn approach_rate<const D: usize>(v_ij: &Vector<D>, r_ij: &Vector<D>, r2: f64, h: f64) -> f64 {
+    h * v_ij.dot(r_ij) / (r2 + 0.01 * h * h)
+}
+
 /// Monaghan's artificial viscosity (Monaghan 1992), active for approaching pairs:
-/// `Pi_ij = (-alpha c mu_ij + beta mu_ij^2) / rho_ij` with
-/// `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` when `v_ij . r_ij < 0`, else 0.
+/// `Pi_ij = (-alpha c mu_ij + beta mu_ij^2) / rho_ij` with `mu_ij` the [`approach_rate`] when
+/// negative, else 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArtificialViscosity {
     /// Linear (bulk-viscosity) coefficient.
@@ -70,21 +77,12 @@ pub struct ArtificialViscosity {
 }
 
 impl ArtificialViscosity {
-    /// `Pi_ij` for sound speed `c`, smoothing length `h` and `inv_rho_ij = 1/rho_ij`, the
-    /// inverse mean density of the pair.
+    /// `Pi_ij` for the pair's approach rate `mu_ij`, sound speed `c` and `inv_rho_ij = 1/rho_ij`,
+    /// the inverse mean density of the pair.
     #[inline(always)]
-    pub fn pi<const D: usize>(
-        &self,
-        v_ij: &Vector<D>,
-        r_ij: &Vector<D>,
-        r2: f64,
-        h: f64,
-        c: f64,
-        inv_rho_ij: f64,
-    ) -> f64 {
-        // Written without a branch on the sign of `v_ij . r_ij`, which is unpredictable.
-        let vr = v_ij.dot(r_ij).min(0.0);
-        let mu = h * vr / (r2 + 0.01 * h * h);
+    pub fn pi(&self, approach: f64, c: f64, inv_rho_ij: f64) -> f64 {
+        // Written without a branch on the sign of `mu_ij`, which is unpredictable.
+        let mu = approach.min(0.0);
         (-self.alpha * c * mu + self.beta * mu * mu) * inv_rho_ij
     }
 }

@@ -2,7 +2,9 @@
 //! velocity gradient (paper eq. 4), continuity (eq. 5), momentum with artificial viscosity
 //! (eq. 6), XSPH among soil particles, and the stress rate of the constitutive model.
 
-use super::equations::{MomentumSums, continuity, velocity_gradient, viscous_damping, xsph};
+use super::equations::{
+    MomentumSums, approach_rate, continuity, velocity_gradient, viscous_damping, xsph,
+};
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::DruckerPrager;
 use crate::math::{Matrix, Vector, embed};
@@ -28,6 +30,7 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     let mut grad_v = Matrix::<D>::zeros();
     let mut momentum = MomentumSums::<D>::zero();
     let mut xsph_correction = Vector::<D>::zeros();
+    let mut max_approach = 0.0f64;
     grid.for_each_neighbour(&xi, &s.x, radius, |j, r_ij, r2| {
         if j == i {
             return;
@@ -47,8 +50,10 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
             }
         }
         if MOMENTUM {
+            let approach = approach_rate(&v_ij, &r_ij, r2, h);
+            max_approach = max_approach.max(approach.abs());
             let pi_ij = match &ctx.artificial_viscosity {
-                Some(av) => av.pi(&v_ij, &r_ij, r2, h, c, inv_rho_ij),
+                Some(av) => av.pi(approach, c, inv_rho_ij),
                 None => 0.0,
             };
             momentum.add(m_j, &inputs.stress_over_rho2[j], pi_ij, &grad_w);
@@ -56,6 +61,7 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     });
     let mut out = ParticleRates::zero();
     if MOMENTUM {
+        out.approach = max_approach;
         let mut acc = momentum.acceleration(&inputs.stress_over_rho2[i]);
         acc += ctx.gravity;
         if let Some(mu) = ctx.damping {

@@ -110,6 +110,10 @@ pub struct ParticleRates<const D: usize> {
     pub eps_eq: f64,
     /// Equivalent plastic strain rate.
     pub eps_p: f64,
+    /// The density-diffusion part of `rho`.
+    pub rho_diffusion: f64,
+    /// Largest `|mu_ij|` over the neighbours (momentum terms only), for the time step.
+    pub approach: f64,
 }
 
 impl<const D: usize> ParticleRates<D> {
@@ -123,6 +127,8 @@ impl<const D: usize> ParticleRates<D> {
             sigma: Tensor::zeros(),
             eps_eq: 0.0,
             eps_p: 0.0,
+            rho_diffusion: 0.0,
+            approach: 0.0,
         }
     }
 }
@@ -160,31 +166,42 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         rates.sigma.par_iter_mut(),
         rates.eps_eq.par_iter_mut(),
         rates.eps_p.par_iter_mut(),
+        rates.rho_diffusion.par_iter_mut(),
+        rates.approach.par_iter_mut(),
     )
         .into_par_iter()
         .enumerate()
         .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-        .for_each(|(i, (dx, dv, drho, dsigma, deps, deps_p))| {
-            let r = match (particles.kind[i], &ctx.materials[particles.material[i] as usize]) {
-                (Kind::Soil, Material::Soil(soil)) => granular::soil_rates::<D, MOMENTUM, KINEMATICS>(
-                    i, soil, particles, inputs, grid, ctx,
-                ),
-                (Kind::Water, Material::Water(water)) => {
-                    water::water_rates::<D, MOMENTUM, KINEMATICS>(
-                        i, water, particles, inputs, grid, ctx,
-                    )
+        .for_each(
+            |(i, (dx, dv, drho, dsigma, deps, deps_p, drho_diffusion, approach))| {
+                let r = match (
+                    particles.kind[i],
+                    &ctx.materials[particles.material[i] as usize],
+                ) {
+                    (Kind::Soil, Material::Soil(soil)) => {
+                        granular::soil_rates::<D, MOMENTUM, KINEMATICS>(
+                            i, soil, particles, inputs, grid, ctx,
+                        )
+                    }
+                    (Kind::Water, Material::Water(water)) => {
+                        water::water_rates::<D, MOMENTUM, KINEMATICS>(
+                            i, water, particles, inputs, grid, ctx,
+                        )
+                    }
+                    _ => ParticleRates::zero(),
+                };
+                if MOMENTUM {
+                    *dv = r.v;
+                    *approach = r.approach;
                 }
-                _ => ParticleRates::zero(),
-            };
-            if MOMENTUM {
-                *dv = r.v;
-            }
-            if KINEMATICS {
-                *dx = r.x;
-                *drho = r.rho;
-                *dsigma = r.sigma;
-                *deps = r.eps_eq;
-                *deps_p = r.eps_p;
-            }
-        });
+                if KINEMATICS {
+                    *dx = r.x;
+                    *drho = r.rho;
+                    *dsigma = r.sigma;
+                    *deps = r.eps_eq;
+                    *deps_p = r.eps_p;
+                    *drho_diffusion = r.rho_diffusion;
+                }
+            },
+        );
 }

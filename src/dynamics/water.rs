@@ -12,14 +12,16 @@
 //! - position `dx_i/dt = v_i`, with XSPH among water particles if enabled.
 //!
 //! The stress is not integrated: after each update it is set from the density by the equation
-//! of state. Wall particles enter with their extrapolated pressure and velocity. A wall cannot
-//! pull on water: in a pair with a wall particle the water's own pressure counts only when
-//! positive, so the tension of a free surface or a thin jet does not draw the water into
-//! the wall (the wall pressure itself is extrapolated non-negative).
+//! of state (without tension by default, see [`Water::stress`]). Wall particles enter with their
+//! extrapolated pressure and velocity.
+//!
+//! [`Water::stress`]: crate::materials::Water::stress
 //!
 //! [`equations::density_diffusion`]: super::equations::density_diffusion
 
-use super::equations::{density_diffusion, laminar_viscosity, pressure_momentum, xsph};
+use super::equations::{
+    approach_rate, density_diffusion, laminar_viscosity, pressure_momentum, xsph,
+};
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::Water;
 use crate::math::Vector;
@@ -52,10 +54,10 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     let mut near_wall = false;
     let mut diffusion = 0.0;
     let mut mass_gradient = Vector::<D>::zeros();
-    let mut wall_mass_gradient = Vector::<D>::zeros();
     let mut neighbour_terms = Vector::<D>::zeros();
     let mut viscous = Vector::<D>::zeros();
     let mut xsph_correction = Vector::<D>::zeros();
+    let mut max_approach = 0.0f64;
     grid.for_each_neighbour(&xi, &s.x, radius, |j, r_ij, r2| {
         if j == i {
             return;
@@ -70,8 +72,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         if KINEMATICS {
             divergence += vol_j * v_ij.dot(&grad_w);
             if ctx.density_diffusion.is_some() && is_water {
-                diffusion +=
-                    density_diffusion(vol_j, rho_i, rho_j, hydrostatic.dot(&r_ij), factor);
+                diffusion += density_diffusion(vol_j, rho_i, rho_j, hydrostatic.dot(&r_ij), factor);
             }
             if let Some(eps) = ctx.xsph_epsilon
                 && is_water
@@ -80,16 +81,14 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
             }
         }
         if MOMENTUM {
+            let approach = approach_rate(&v_ij, &r_ij, r2, h);
+            max_approach = max_approach.max(approach.abs());
             let pi_ij = match &ctx.artificial_viscosity {
-                Some(av) => av.pi(&v_ij, &r_ij, r2, h, c0, 2.0 / (rho_i + rho_j)),
+                Some(av) => av.pi(approach, c0, 2.0 / (rho_i + rho_j)),
                 None => 0.0,
             };
             let mg = grad_w * m_j;
-            if particles.kind[j] == Kind::Wall {
-                wall_mass_gradient += mg;
-            } else {
-                mass_gradient += mg;
-            }
+            mass_gradient += mg;
             neighbour_terms += pressure_momentum(inputs.pressure_over_rho2[j], pi_ij, &mg);
             if nu > 0.0 {
                 viscous += laminar_viscosity(m_j, rho_i, rho_j, &v_ij, factor, r2, h);
@@ -98,8 +97,8 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     });
     let mut out = ParticleRates::zero();
     if MOMENTUM {
-        let own = inputs.pressure_over_rho2[i];
-        out.v = neighbour_terms - mass_gradient * own - wall_mass_gradient * own.max(0.0)
+        out.approach = max_approach;
+        out.v = neighbour_terms - mass_gradient * inputs.pressure_over_rho2[i]
             + viscous * nu
             + ctx.gravity;
     }
@@ -109,7 +108,8 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         if let Some(d) = ctx.density_diffusion
             && !near_wall
         {
-            out.rho += 2.0 * d.delta * h * c0 * diffusion;
+            out.rho_diffusion = 2.0 * d.delta * h * c0 * diffusion;
+            out.rho += out.rho_diffusion;
         }
     }
     out

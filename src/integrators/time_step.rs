@@ -1,8 +1,11 @@
 //! The time step. Adaptive (the default), recomputed every step from the current state as the
 //! smallest of
-//! - the CFL condition `dt = C h / (c_max + |v|_max)`, `c_max` the fastest wave speed now
-//!   (the P-wave speed of soil, the local sound speed `c_0 (rho/rho_0)^((gamma-1)/2)` of water)
-//!   and `C` the scene's safety factor;
+//! - the CFL condition `dt = C h / (c_0 + max |mu_ij|)` with the pairs' approach rates
+//!   `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` (Monaghan 1992; the form of DualSPHysics),
+//!   `c_0` the fastest rest wave speed of the materials (the P-wave speed of soil, the sound speed
+//!   of water) and `C` the scene's safety factor. The relative velocity of neighbours, not the
+//!   speed of the flow, limits a Lagrangian step: a body of water sliding as a whole takes the
+//!   step of water at rest;
 //! - the force condition `dt = 0.25 sqrt(h / |a|_max)` (Monaghan 1992);
 //! - the viscous condition `dt = 0.125 h^2 / nu_max` (Morris et al. 1997).
 //!
@@ -29,10 +32,8 @@ pub enum TimeStepKind {
 /// The maxima over the material particles that limit the adaptive step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepSignals {
-    /// Largest speed, m/s.
-    pub speed: f64,
-    /// Largest wave (sound) speed, m/s.
-    pub sound_speed: f64,
+    /// Largest pair approach rate `|mu_ij|`, m/s.
+    pub approach: f64,
     /// Largest acceleration magnitude, m/s^2.
     pub acceleration: f64,
 }
@@ -51,14 +52,20 @@ pub fn max_speed<const D: usize>(particles: &Particles<D>) -> f64 {
 }
 
 /// CFL time step.
-pub fn cfl_time_step(safety: f64, h: f64, wave_speed: f64, max_speed: f64) -> f64 {
-    safety * h / (wave_speed + max_speed)
+pub fn cfl_time_step(safety: f64, h: f64, wave_speed: f64, approach: f64) -> f64 {
+    safety * h / (wave_speed + approach)
 }
 
-/// Adaptive time step: the smallest of the CFL, force and viscous conditions. `viscosity` is
-/// the largest kinematic viscosity of the materials (0 if none).
-pub fn adaptive_time_step(safety: f64, h: f64, signals: &StepSignals, viscosity: f64) -> f64 {
-    let cfl = cfl_time_step(safety, h, signals.sound_speed, signals.speed);
+/// Adaptive time step: the smallest of the CFL, force and viscous conditions for rest wave speed
+/// `wave_speed`. `viscosity` is the largest kinematic viscosity of the materials (0 if none).
+pub fn adaptive_time_step(
+    safety: f64,
+    h: f64,
+    wave_speed: f64,
+    signals: &StepSignals,
+    viscosity: f64,
+) -> f64 {
+    let cfl = cfl_time_step(safety, h, wave_speed, signals.approach);
     let force = if signals.acceleration > 0.0 {
         0.25 * (h / signals.acceleration).sqrt()
     } else {
@@ -85,23 +92,27 @@ mod tests {
     fn adaptive_step_takes_the_tightest_condition() {
         let h = 0.03;
         let calm = StepSignals {
-            speed: 0.0,
-            sound_speed: 60.0,
+            approach: 0.0,
             acceleration: 9.81,
         };
         // At rest the CFL condition binds: 0.2 * 0.03 / 60 = 1e-4 s.
-        assert!((adaptive_time_step(0.2, h, &calm, 1e-6) - 1e-4).abs() < 1e-15);
-        // Flow speed adds to the sound speed.
-        let flowing = StepSignals { speed: 6.0, ..calm };
-        assert!((adaptive_time_step(0.2, h, &flowing, 1e-6) - 0.006 / 66.0).abs() < 1e-15);
+        assert!((adaptive_time_step(0.2, h, 60.0, &calm, 1e-6) - 1e-4).abs() < 1e-15);
+        // Neighbours closing on each other add their approach rate to the sound speed.
+        let closing = StepSignals {
+            approach: 6.0,
+            ..calm
+        };
+        let dt = adaptive_time_step(0.2, h, 60.0, &closing, 1e-6);
+        assert!((dt - 0.006 / 66.0).abs() < 1e-15);
         // A violent acceleration binds the force condition: 0.25 sqrt(0.03 / 3e6) = 2.5e-5.
         let impact = StepSignals {
             acceleration: 3e6,
             ..calm
         };
-        assert!((adaptive_time_step(0.2, h, &impact, 0.0) - 2.5e-5).abs() < 1e-12);
+        assert!((adaptive_time_step(0.2, h, 60.0, &impact, 0.0) - 2.5e-5).abs() < 1e-12);
         // A very viscous fluid binds the viscous condition: 0.125 * 9e-4 / 100.
-        assert!((adaptive_time_step(0.2, h, &calm, 100.0) - 1.125e-6).abs() < 1e-15);
+        let dt = adaptive_time_step(0.2, h, 60.0, &calm, 100.0);
+        assert!((dt - 1.125e-6).abs() < 1e-15);
         // The fixed step allows for a flow a tenth as fast as the sound.
         assert!((fixed_time_step(0.2, h, 60.0) - 0.006 / 66.0).abs() < 1e-15);
     }

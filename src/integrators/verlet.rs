@@ -7,6 +7,12 @@
 //! acoustic waves that make explicit Euler grow. Its even and odd steps can drift apart, so every
 //! `euler_every` steps (and on the first step, when there is no `phi^{n-1}`) the fields take an
 //! Euler step `phi^{n+1} = phi^n + dt phi_dot^n` instead (Monaghan 1989; DualSPHysics uses 40).
+//! A two-step rule of this kind amplifies diffusive terms (its parasitic root grows by about
+//! `1 + k dt` per step for a decay rate `k`): with delta-SPH density diffusion and a fixed step it
+//! blew up within 0.1 s in every dam break tried. The diffusion is therefore lagged, as in
+//! leap-frog ocean and atmosphere models: `rho^{n+1} = rho^{n-1} + 2 dt (C^n + D^{n-1})`, `C` the
+//! continuity rate and `D` the diffusion, which is stable for `2 k dt < 1`; the buffer keeps
+//! `rho^n + 2 dt D^n` in place of `rho^n`.
 //! The accumulated strains always take the Euler step. Second-order in time between
 //! the Euler steps with a constant `dt`; with a varying `dt` the two-step rule uses the current one.
 //!
@@ -40,7 +46,11 @@ pub fn verlet<const D: usize, E>(
     let half_dt2 = 0.5 * dt * dt;
     (
         (s.x.par_iter_mut(), s.v.par_iter_mut(), s.rho.par_iter_mut()),
-        (s.sigma.par_iter_mut(), s.eps_eq.par_iter_mut(), s.eps_p.par_iter_mut()),
+        (
+            s.sigma.par_iter_mut(),
+            s.eps_eq.par_iter_mut(),
+            s.eps_p.par_iter_mut(),
+        ),
         (
             previous.v.par_iter_mut(),
             previous.rho.par_iter_mut(),
@@ -57,17 +67,18 @@ pub fn verlet<const D: usize, E>(
                 }
                 *x += rates.x[i] * dt + rates.v[i] * half_dt2;
                 let (v_now, rho_now, sigma_now) = (*v, *rho, *sigma);
+                let diffusion = rates.rho_diffusion[i];
                 if euler {
                     *v += rates.v[i] * dt;
                     *rho += rates.rho[i] * dt;
                     *sigma += rates.sigma[i] * dt;
                 } else {
                     *v = *v_old + rates.v[i] * (2.0 * dt);
-                    *rho = *rho_old + rates.rho[i] * (2.0 * dt);
+                    *rho = *rho_old + (rates.rho[i] - diffusion) * (2.0 * dt);
                     *sigma = *sigma_old + rates.sigma[i] * (2.0 * dt);
                 }
                 *v_old = v_now;
-                *rho_old = rho_now;
+                *rho_old = rho_now + diffusion * (2.0 * dt);
                 *sigma_old = sigma_now;
                 *eps += rates.eps_eq[i] * dt;
                 *eps_p += rates.eps_p[i] * dt;

@@ -24,6 +24,10 @@ pub struct WaterParameters {
     /// Kinematic viscosity `nu`, m^2/s (default 1e-6, water at 20 C; 0 for inviscid).
     #[serde(default = "default_viscosity")]
     pub viscosity: f64,
+    /// Let the pressure go negative (tension) where the density falls below `rho_0`
+    /// (default false: the pressure is clipped at zero).
+    #[serde(default)]
+    pub tension: bool,
 }
 
 fn default_exponent() -> f64 {
@@ -47,6 +51,8 @@ pub struct Water {
     pub stiffness: f64,
     /// Kinematic viscosity `nu`.
     pub viscosity: f64,
+    /// Whether the stress may be tensile.
+    pub tension: bool,
 }
 
 impl Water {
@@ -58,6 +64,7 @@ impl Water {
             exponent: p.exponent,
             stiffness: p.density * p.sound_speed * p.sound_speed / p.exponent,
             viscosity: p.viscosity,
+            tension: p.tension,
         }
     }
 
@@ -81,10 +88,15 @@ impl Water {
         self.sound_speed * (rho / self.density).powf(0.5 * (self.exponent - 1.0))
     }
 
-    /// The stress `-p(rho) I` of a particle of density `rho`.
+    /// The stress `-p(rho) I` of a particle of density `rho`. Without `tension` the pressure is
+    /// clipped at zero (as PySPH's clamped Tait equation): water under a free surface, in a thin
+    /// jet or leaving a wall would otherwise pull its neighbours and the wall particles towards
+    /// it, which made dam-break surges cling to and run into the walls (tensile instability);
+    /// the density itself still evolves freely.
     #[inline(always)]
     pub fn stress(&self, rho: f64) -> Tensor {
-        Tensor::identity() * -self.pressure(rho)
+        let p = self.pressure(rho);
+        Tensor::identity() * -(if self.tension { p } else { p.max(0.0) })
     }
 }
 
@@ -98,6 +110,7 @@ mod tests {
             sound_speed: 60.0,
             exponent: 7.0,
             viscosity: 1e-6,
+            tension: true,
         })
     }
 
@@ -130,11 +143,24 @@ mod tests {
         // Hydrostatic pressure of 1 m of water: density rises by about p / c0^2.
         let p = 1000.0 * 9.81;
         let rho = w.density_at(p);
-        assert!((rho - 1000.0 - p / 3600.0).abs() < 0.01 * p / 3600.0, "{rho}");
+        assert!(
+            (rho - 1000.0 - p / 3600.0).abs() < 0.01 * p / 3600.0,
+            "{rho}"
+        );
         // Beyond the tension limit the density stays positive and finite.
         let rho = w.density_at(-10.0 * w.stiffness);
         assert!(rho > 0.0 && rho.is_finite());
         assert_eq!(w.stress(1000.0), Tensor::zeros() * 1.0);
         assert!((w.stress(1030.0)[(1, 1)] + w.pressure(1030.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn without_tension_the_stress_never_pulls() {
+        let mut w = water();
+        w.tension = false;
+        assert_eq!(w.stress(990.0), Tensor::zeros());
+        assert!((w.stress(1010.0)[(0, 0)] + w.pressure(1010.0)).abs() < 1e-9);
+        w.tension = true;
+        assert!(w.stress(990.0)[(0, 0)] > 0.0);
     }
 }

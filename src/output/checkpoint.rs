@@ -4,15 +4,20 @@
 //!
 //! Format (little endian): magic `TSPHCKP1`, `u32` dimension, `u64` particle count, `f64` time,
 //! `u64` steps, then per field all particles: kind `u8`, id `u32`, material `u16`, volume, mass,
-//! wall normal (D), x (D), v (D), rho, sigma (9), eps_eq, eps_p as `f64`.
+//! wall normal (D), x (D), v (D), rho, sigma (9), eps_eq, eps_p as `f64`; then the step signals
+//! that set the next adaptive time step (approach rate, acceleration) as `f64`.
+//!
+//! The Verlet integrator's previous state is not kept: a resumed Verlet run starts with an Euler
+//! step, so it is not bit-identical to an uninterrupted one (the other integrators are).
 
 use super::write_atomic;
+use crate::integrators::time_step::StepSignals;
 use crate::math::{Tensor, Vector};
 use crate::particles::{Kind, Particles};
 use std::io::{Read, Write};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"TSPHCKP1";
+const MAGIC: &[u8; 8] = b"TSPHCKP2";
 
 /// The clock and particles of a run.
 pub struct Checkpoint<const D: usize> {
@@ -22,6 +27,8 @@ pub struct Checkpoint<const D: usize> {
     pub steps: u64,
     /// The particles.
     pub particles: Particles<D>,
+    /// The step signals at the checkpoint.
+    pub signals: StepSignals,
 }
 
 /// Writes a checkpoint.
@@ -30,6 +37,7 @@ pub fn write_checkpoint<const D: usize>(
     p: &Particles<D>,
     time: f64,
     steps: u64,
+    signals: &StepSignals,
 ) -> std::io::Result<()> {
     write_atomic(path, |w| {
         w.write_all(MAGIC)?;
@@ -66,6 +74,8 @@ pub fn write_checkpoint<const D: usize>(
         for &v in p.state.eps_eq.iter().chain(&p.state.eps_p) {
             f(w, v)?;
         }
+        f(w, signals.approach)?;
+        f(w, signals.acceleration)?;
         Ok(())
     })
 }
@@ -137,9 +147,14 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
         .collect();
     p.state.eps_eq = floats(n)?;
     p.state.eps_p = floats(n)?;
+    let s = floats(2)?;
     Ok(Checkpoint {
         time,
         steps,
         particles: p,
+        signals: StepSignals {
+            approach: s[0],
+            acceleration: s[1],
+        },
     })
 }

@@ -2,6 +2,7 @@
 //! initial stress and the physics parameters.
 
 use super::schema::{InitialStress, MaterialSection, Scene};
+use crate::boundaries::collision::WallBox;
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
 use crate::dynamics::DensityDiffusion;
 use crate::dynamics::equations::ArtificialViscosity;
@@ -165,6 +166,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         }),
         regularisation_every: st.regularisation.enabled.then_some(st.regularisation.every),
         wall_condition: scene.walls.condition,
+        walls: WallBox::new(lower, upper, &scene.walls.sides),
         integrator: sim.integrator,
         cfl: sim.cfl,
         time_step: sim.time_step,
