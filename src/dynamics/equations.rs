@@ -58,11 +58,24 @@ impl<const D: usize> MomentumSums<D> {
     }
 }
 
-/// The pair's rate of approach `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` (m/s; negative
-/// while the pair closes), shared by the artificial viscosity and the time-step condition.
+/// `1 / (r_ij^2 + 0.01 h^2)`: the inverse square distance, kept finite for coincident
+/// particles, that the approach rate and the laminar viscosity share.
 #[inline(always)]
-pub fn approach_rate<const D: usize>(v_ij: &Vector<D>, r_ij: &Vector<D>, r2: f64, h: f64) -> f64 {
-    h * v_ij.dot(r_ij) / (r2 + 0.01 * h * h)
+pub fn regularised_inverse_square(r2: f64, h: f64) -> f64 {
+    1.0 / (r2 + 0.01 * h * h)
+}
+
+/// The pair's rate of approach `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` (m/s; negative
+/// while the pair closes), shared by the artificial viscosity and the time-step condition;
+/// `inv_r2` is [`regularised_inverse_square`].
+#[inline(always)]
+pub fn approach_rate<const D: usize>(
+    v_ij: &Vector<D>,
+    r_ij: &Vector<D>,
+    h: f64,
+    inv_r2: f64,
+) -> f64 {
+    h * v_ij.dot(r_ij) * inv_r2
 }
 
 /// Monaghan's artificial viscosity (Monaghan 1992), active for approaching pairs:
@@ -131,17 +144,18 @@ pub fn density_diffusion(vol_j: f64, rho_i: f64, rho_j: f64, hydrostatic: f64, f
 }
 
 /// Laminar viscosity of Morris et al. (1997), `nu lap(v)` as
-/// `nu sum_j m_j (1/rho_i + 1/rho_j) v_ij F_ij r^2 / (r^2 + 0.01 h^2)`: this returns the
-/// summand without `nu`.
+/// `nu sum_j m_j (1/rho_i + 1/rho_j) v_ij F_ij r^2 / (r^2 + 0.01 h^2)`, written with
+/// `m_j / rho_j = V_j` and `inv_r2` the [`regularised_inverse_square`]: this returns the summand
+/// without `nu`.
 #[inline(always)]
 pub fn laminar_viscosity<const D: usize>(
     m_j: f64,
-    rho_i: f64,
-    rho_j: f64,
+    inv_rho_i: f64,
+    vol_j: f64,
     v_ij: &Vector<D>,
     f_ij: f64,
     r2: f64,
-    h: f64,
+    inv_r2: f64,
 ) -> Vector<D> {
-    v_ij * (m_j * (1.0 / rho_i + 1.0 / rho_j) * f_ij * r2 / (r2 + 0.01 * h * h))
+    v_ij * ((m_j * inv_rho_i + vol_j) * f_ij * r2 * inv_r2)
 }

@@ -3,7 +3,8 @@
 //! (eq. 6), XSPH among soil particles, and the stress rate of the constitutive model.
 
 use super::equations::{
-    MomentumSums, approach_rate, continuity, velocity_gradient, viscous_damping, xsph,
+    MomentumSums, approach_rate, continuity, regularised_inverse_square, velocity_gradient,
+    viscous_damping, xsph,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::DruckerPrager;
@@ -50,7 +51,7 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
             }
         }
         if MOMENTUM {
-            let approach = approach_rate(&v_ij, &r_ij, r2, h);
+            let approach = approach_rate(&v_ij, &r_ij, h, regularised_inverse_square(r2, h));
             max_approach = max_approach.max(approach.abs());
             let pi_ij = match &ctx.artificial_viscosity {
                 Some(av) => av.pi(approach, c, inv_rho_ij),

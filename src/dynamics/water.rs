@@ -20,7 +20,8 @@
 //! [`equations::density_diffusion`]: super::equations::density_diffusion
 
 use super::equations::{
-    approach_rate, density_diffusion, laminar_viscosity, pressure_momentum, xsph,
+    approach_rate, density_diffusion, laminar_viscosity, pressure_momentum,
+    regularised_inverse_square, xsph,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::Water;
@@ -45,6 +46,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     let c0 = water.sound_speed;
     let nu = water.viscosity;
     let (xi, vi, rho_i) = (s.x[i], s.v[i], s.rho[i]);
+    let inv_rho_i = 1.0 / rho_i;
     // Hydrostatic density difference per unit of r_ij: rho^H_ij = (rho_0 g / c0^2) . r_ij.
     let hydrostatic = match ctx.density_diffusion {
         Some(d) if d.hydrostatic_correction => ctx.gravity * (water.density / (c0 * c0)),
@@ -81,7 +83,8 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
             }
         }
         if MOMENTUM {
-            let approach = approach_rate(&v_ij, &r_ij, r2, h);
+            let inv_r2 = regularised_inverse_square(r2, h);
+            let approach = approach_rate(&v_ij, &r_ij, h, inv_r2);
             max_approach = max_approach.max(approach.abs());
             let pi_ij = match &ctx.artificial_viscosity {
                 Some(av) => av.pi(approach, c0, 2.0 / (rho_i + rho_j)),
@@ -91,7 +94,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
             mass_gradient += mg;
             neighbour_terms += pressure_momentum(inputs.pressure_over_rho2[j], pi_ij, &mg);
             if nu > 0.0 {
-                viscous += laminar_viscosity(m_j, rho_i, rho_j, &v_ij, factor, r2, h);
+                viscous += laminar_viscosity(m_j, inv_rho_i, vol_j, &v_ij, factor, r2, inv_r2);
             }
         }
     });

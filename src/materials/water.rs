@@ -68,10 +68,18 @@ impl Water {
         }
     }
 
-    /// Tait equation of state: pressure at density `rho`.
+    /// Tait equation of state: pressure at density `rho` (an integer exponent, 7 as a rule, is
+    /// raised by multiplication rather than by `powf`, which cost 3% of a dam-break step).
     #[inline(always)]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.stiffness * ((rho / self.density).powf(self.exponent) - 1.0)
+        let ratio = rho / self.density;
+        let power = if self.exponent == 7.0 {
+            let r2 = ratio * ratio;
+            r2 * r2 * r2 * ratio
+        } else {
+            ratio.powf(self.exponent)
+        };
+        self.stiffness * (power - 1.0)
     }
 
     /// Inverse of [`Water::pressure`]: the density at pressure `p`. Pressures below `-B` (which
