@@ -337,12 +337,12 @@ impl<const D: usize> Simulation<D> {
             };
         let materials = &physics.materials;
         let constrain =
-            |kind: Kind, material: u16, rho: f64, sigma: &mut Tensor, eps_p: &mut f64| match (
+            |kind: Kind, material: u16, rho: &mut f64, sigma: &mut Tensor, eps_p: &mut f64| match (
                 kind,
                 &materials[material as usize],
             ) {
                 (Kind::Soil, Material::Soil(m)) => *eps_p += m.return_mapping(sigma),
-                (Kind::Water, Material::Water(w)) => *sigma = w.stress(rho),
+                (Kind::Water, Material::Water(w)) => *sigma = w.constrain(rho),
                 _ => {}
             };
         match physics.integrator {

@@ -68,12 +68,13 @@ impl<const D: usize> IntegratorBuffers<D> {
     }
 }
 
-/// Projects the stress of one updated particle (kind, material, density, stress, plastic strain)
-/// back onto its admissible set, adding the plastic strain the projection implies: the return
-/// mapping for soil, the equation of state `sigma = -p(rho) I` for water.
-pub trait Constrain: Fn(Kind, u16, f64, &mut Tensor, &mut f64) + Sync {}
+/// Projects one updated particle (kind, material, density, stress, plastic strain) back onto its
+/// admissible set, adding the plastic strain the projection implies: the return mapping for soil,
+/// the equation of state `sigma = -p(rho) I` (and the density floor of tension-free water) for
+/// water.
+pub trait Constrain: Fn(Kind, u16, &mut f64, &mut Tensor, &mut f64) + Sync {}
 
-impl<F: Fn(Kind, u16, f64, &mut Tensor, &mut f64) + Sync> Constrain for F {}
+impl<F: Fn(Kind, u16, &mut f64, &mut Tensor, &mut f64) + Sync> Constrain for F {}
 
 /// `state = base + a * rates`, then `constrain`, for the particles whose motion is integrated.
 pub fn advance<const D: usize>(
@@ -105,7 +106,7 @@ pub fn advance<const D: usize>(
                 *sigma = base.sigma[i] + rates.sigma[i] * a;
                 *eps = base.eps_eq[i] + rates.eps_eq[i] * a;
                 *eps_p = base.eps_p[i] + rates.eps_p[i] * a;
-                constrain(kinds[i], materials[i], *rho, sigma, eps_p);
+                constrain(kinds[i], materials[i], rho, sigma, eps_p);
             }
         });
 }

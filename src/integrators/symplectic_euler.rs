@@ -61,7 +61,7 @@ pub fn symplectic_euler<const D: usize, E>(
                 *sigma += rates.sigma[i] * dt;
                 *eps += rates.eps_eq[i] * dt;
                 *eps_p += rates.eps_p[i] * dt;
-                constrain(kinds[i], materials[i], *rho, sigma, eps_p);
+                constrain(kinds[i], materials[i], rho, sigma, eps_p);
             }
         });
     Ok(())

@@ -82,7 +82,7 @@ pub fn verlet<const D: usize, E>(
                 *sigma_old = sigma_now;
                 *eps += rates.eps_eq[i] * dt;
                 *eps_p += rates.eps_p[i] * dt;
-                constrain(kinds[i], materials[i], *rho, sigma, eps_p);
+                constrain(kinds[i], materials[i], rho, sigma, eps_p);
             },
         );
     Ok(())

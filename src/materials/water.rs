@@ -96,6 +96,19 @@ impl Water {
         self.sound_speed * (rho / self.density).powf(0.5 * (self.exponent - 1.0))
     }
 
+    /// Keeps an updated density admissible and returns the stress that goes with it: without
+    /// `tension` the density does not fall below `rho_0` (a splash particle flying off the bulk
+    /// would otherwise keep expanding, its volume `m/rho` growing without bound: measured, a
+    /// particle at 45 kg/m^3 in the dam break whose accelerations cut the time step a
+    /// hundredfold), with `tension` it is left alone. The stress is [`Water::stress`].
+    #[inline(always)]
+    pub fn constrain(&self, rho: &mut f64) -> Tensor {
+        if !self.tension {
+            *rho = rho.max(self.density);
+        }
+        self.stress(*rho)
+    }
+
     /// The stress `-p(rho) I` of a particle of density `rho`. Without `tension` the pressure is
     /// clipped at zero (as PySPH's clamped Tait equation): water under a free surface, in a thin
     /// jet or leaving a wall would otherwise pull its neighbours and the wall particles towards
@@ -168,7 +181,13 @@ mod tests {
         w.tension = false;
         assert_eq!(w.stress(990.0), Tensor::zeros());
         assert!((w.stress(1010.0)[(0, 0)] + w.pressure(1010.0)).abs() < 1e-9);
+        let mut rho = 990.0;
+        assert_eq!(w.constrain(&mut rho), Tensor::zeros());
+        assert_eq!(rho, 1000.0);
         w.tension = true;
         assert!(w.stress(990.0)[(0, 0)] > 0.0);
+        let mut rho = 990.0;
+        assert!(w.constrain(&mut rho)[(0, 0)] > 0.0);
+        assert_eq!(rho, 990.0);
     }
 }
