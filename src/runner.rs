@@ -150,7 +150,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
                 sim.particles.len()
             )));
         }
-        sim.restore(c.particles, c.time, c.steps, c.signals);
+        sim.restore(c);
         rows = read_probe_rows(&out.join("probes.csv"), sim.time);
         frames = read_pvd_frames(&out.join("particles.pvd"), sim.time);
     }
@@ -174,13 +174,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let write_frame = |sim: &crate::simulation::Simulation<D>,
                        frames: &mut Vec<(f64, String)>|
      -> std::io::Result<()> {
-        write_checkpoint(
-            &out.join("checkpoint.bin"),
-            &sim.particles,
-            sim.time,
-            sim.steps,
-            &sim.signals(),
-        )?;
+        write_checkpoint(&out.join("checkpoint.bin"), &sim.checkpoint())?;
         if !scene.output.vtk {
             return Ok(());
         }

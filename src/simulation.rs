@@ -20,12 +20,14 @@ use crate::integrators::time_step::{
     StepSignals, TimeStepKind, adaptive_time_step, fixed_time_step,
 };
 use crate::integrators::{
-    IntegratorBuffers, IntegratorKind, ensure_len, leap_frog, rk4, symplectic_euler, verlet,
+    IntegratorBuffers, IntegratorKind, VerletMemory, ensure_len, leap_frog, rk4, symplectic_euler,
+    verlet,
 };
 use crate::kernel::Kernel;
 use crate::materials::Material;
 use crate::math::{Tensor, Vector};
 use crate::neighbour::CellGrid;
+use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch, Rates};
 use crate::stabilisation::stress_regularisation;
 use rayon::prelude::*;
@@ -191,25 +193,52 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// The maxima of the last step that limit the next time step (kept in checkpoints).
-    pub fn signals(&self) -> StepSignals {
-        self.signals
+    /// Everything a checkpoint keeps: clock, particles, step signals and the Verlet scheme's
+    /// previous state, so that a run resumed from it continues bit-identically.
+    pub fn checkpoint(&self) -> Checkpoint<D> {
+        let verlet = (self.physics.integrator == IntegratorKind::Verlet).then(|| VerletMemory {
+            steps: self.buffers.verlet_steps,
+            v: self.buffers.base.v.clone(),
+            rho: self.buffers.base.rho.clone(),
+            sigma: self.buffers.base.sigma.clone(),
+        });
+        Checkpoint {
+            time: self.time,
+            steps: self.steps,
+            particles: self.particles.clone(),
+            signals: self.signals,
+            wall_collisions: self.wall_collisions,
+            verlet,
+        }
     }
 
-    /// Replaces the particles, the clock and the step signals by those of a checkpoint.
-    pub fn restore(
-        &mut self,
-        particles: Particles<D>,
-        time: f64,
-        steps: u64,
-        signals: StepSignals,
-    ) {
+    /// Replaces the particles, the clock, the step signals and the integrator's memory by those of
+    /// a checkpoint.
+    pub fn restore(&mut self, checkpoint: Checkpoint<D>) {
+        let Checkpoint {
+            time,
+            steps,
+            particles,
+            signals,
+            wall_collisions,
+            verlet,
+        } = checkpoint;
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
+        if let Some(memory) = verlet
+            && self.physics.integrator == IntegratorKind::Verlet
+            && memory.v.len() == particles.len()
+        {
+            self.buffers.verlet_steps = memory.steps;
+            self.buffers.base.v = memory.v;
+            self.buffers.base.rho = memory.rho;
+            self.buffers.base.sigma = memory.sigma;
+        }
         self.particles = particles;
         self.time = time;
         self.steps = steps;
         self.signals = signals;
+        self.wall_collisions = wall_collisions;
         self.wall_indices.clear();
         let kinds = &self.particles.kind;
         self.wall_indices

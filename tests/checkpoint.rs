@@ -5,12 +5,16 @@ use std::path::Path;
 use std::process::Command;
 
 fn run(out: &Path, end_time: &str, resume: bool) {
+    run_scene("column_collapse.toml", "0.01", out, end_time, resume);
+}
+
+fn run_scene(scene: &str, spacing: &str, out: &Path, end_time: &str, resume: bool) {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_tisphi"));
     cmd.args([
         "run",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/column_collapse.toml"),
+        &format!("{}/scenes/{scene}", env!("CARGO_MANIFEST_DIR")),
         "--set",
-        "simulation.spacing=0.01",
+        &format!("simulation.spacing={spacing}"),
         "--set",
         &format!("simulation.end_time={end_time}"),
         "--set",
@@ -75,5 +79,23 @@ fn resumed_run_matches_an_uninterrupted_one() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("cannot resume"), "{err}");
+    std::fs::remove_dir_all(&base).ok();
+}
+
+#[test]
+fn resumed_verlet_water_run_matches_an_uninterrupted_one() {
+    // The Verlet scheme remembers the previous step; the checkpoint keeps that memory.
+    let base = std::env::temp_dir().join(format!("tisphi-ckpt-verlet-{}", std::process::id()));
+    let (straight, split) = (base.join("straight"), base.join("split"));
+    run_scene("dambreak_ko.toml", "0.0146", &straight, "0.03", false);
+    run_scene("dambreak_ko.toml", "0.0146", &split, "0.015", false);
+    run_scene("dambreak_ko.toml", "0.0146", &split, "0.03", true);
+    let a = std::fs::read_to_string(straight.join("final.csv")).unwrap();
+    let b = std::fs::read_to_string(split.join("final.csv")).unwrap();
+    assert!(a.lines().count() > 100);
+    assert_eq!(
+        a, b,
+        "resumed Verlet state differs from the uninterrupted run"
+    );
     std::fs::remove_dir_all(&base).ok();
 }

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 pub use leap_frog::leap_frog;
 pub use rk4::rk4;
 pub use symplectic_euler::symplectic_euler;
-pub use verlet::verlet;
+pub use verlet::{VerletMemory, verlet};
 
 /// Which integrator advances the simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

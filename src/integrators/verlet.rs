@@ -16,16 +16,31 @@
 //! The accumulated strains always take the Euler step. Second-order in time between
 //! the Euler steps with a constant `dt`; with a varying `dt` the two-step rule uses the current one.
 //!
-//! The previous state lives in the integrator buffers; a run resumed from a checkpoint starts
-//! again with an Euler step, so it is not bit-identical to an uninterrupted run.
+//! The previous state lives in the integrator buffers; checkpoints keep it as [`VerletMemory`]
+//! so that a resumed run continues bit-identically.
 
 use super::{Constrain, IntegratorBuffers};
 use crate::dynamics::Terms;
+use crate::math::{Tensor, Vector};
 use crate::particles::{Particles, Rates};
 use rayon::prelude::*;
 
 /// Steps between Euler steps, the value of Monaghan (1989) and DualSPHysics.
 pub const EULER_EVERY: u64 = 40;
+
+/// What the scheme remembers between steps: the fields of step `n-1` (the density with the lagged
+/// diffusion added) and the number of steps taken, which sets the Euler cadence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VerletMemory<const D: usize> {
+    /// Steps taken since the scheme started.
+    pub steps: u64,
+    /// Velocities of the previous step.
+    pub v: Vec<Vector<D>>,
+    /// Densities of the previous step plus `2 dt` times their diffusion rate.
+    pub rho: Vec<f64>,
+    /// Stresses of the previous step.
+    pub sigma: Vec<Tensor>,
+}
 
 /// One step of length `dt`.
 pub fn verlet<const D: usize, E>(

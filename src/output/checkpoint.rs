@@ -5,19 +5,19 @@
 //! Format (little endian): magic `TSPHCKP1`, `u32` dimension, `u64` particle count, `f64` time,
 //! `u64` steps, then per field all particles: kind `u8`, id `u32`, material `u16`, volume, mass,
 //! wall normal (D), x (D), v (D), rho, sigma (9), eps_eq, eps_p as `f64`; then the step signals
-//! that set the next adaptive time step (approach rate, acceleration) as `f64`.
-//!
-//! The Verlet integrator's previous state is not kept: a resumed Verlet run starts with an Euler
-//! step, so it is not bit-identical to an uninterrupted one (the other integrators are).
+//! that set the next adaptive time step (approach rate, acceleration) as `f64`, the wall
+//! collision count `u64`, and a `u64` flag followed, when 1, by the Verlet scheme's memory: its step
+//! count `u64`, then v (D), rho, sigma (9) of the previous step for all particles as `f64`.
 
 use super::write_atomic;
+use crate::integrators::VerletMemory;
 use crate::integrators::time_step::StepSignals;
 use crate::math::{Tensor, Vector};
 use crate::particles::{Kind, Particles};
 use std::io::{Read, Write};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"TSPHCKP2";
+const MAGIC: &[u8; 8] = b"TSPHCKP3";
 
 /// The clock and particles of a run.
 pub struct Checkpoint<const D: usize> {
@@ -29,16 +29,22 @@ pub struct Checkpoint<const D: usize> {
     pub particles: Particles<D>,
     /// The step signals at the checkpoint.
     pub signals: StepSignals,
+    /// Wall collisions so far.
+    pub wall_collisions: u64,
+    /// The Verlet scheme's previous state, for a Verlet run.
+    pub verlet: Option<VerletMemory<D>>,
 }
 
 /// Writes a checkpoint.
-pub fn write_checkpoint<const D: usize>(
-    path: &Path,
-    p: &Particles<D>,
-    time: f64,
-    steps: u64,
-    signals: &StepSignals,
-) -> std::io::Result<()> {
+pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::io::Result<()> {
+    let Checkpoint {
+        time,
+        steps,
+        particles: p,
+        signals,
+        wall_collisions,
+        verlet,
+    } = c;
     write_atomic(path, |w| {
         w.write_all(MAGIC)?;
         w.write_all(&(D as u32).to_le_bytes())?;
@@ -76,6 +82,27 @@ pub fn write_checkpoint<const D: usize>(
         }
         f(w, signals.approach)?;
         f(w, signals.acceleration)?;
+        w.write_all(&wall_collisions.to_le_bytes())?;
+        match verlet {
+            None => w.write_all(&0u64.to_le_bytes())?,
+            Some(m) => {
+                w.write_all(&1u64.to_le_bytes())?;
+                w.write_all(&m.steps.to_le_bytes())?;
+                for v in &m.v {
+                    for &c in v.iter() {
+                        f(w, c)?;
+                    }
+                }
+                for &r in &m.rho {
+                    f(w, r)?;
+                }
+                for t in &m.sigma {
+                    for &c in t.iter() {
+                        f(w, c)?;
+                    }
+                }
+            }
+        }
         Ok(())
     })
 }
@@ -148,6 +175,28 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
     p.state.eps_eq = floats(n)?;
     p.state.eps_p = floats(n)?;
     let s = floats(2)?;
+    // The trailing integers are read through `floats`, which owns the reader: same bytes.
+    let mut integer = || -> std::io::Result<u64> { Ok(floats(1)?[0].to_bits()) };
+    let wall_collisions = integer()?;
+    let verlet = match integer()? {
+        0 => None,
+        1 => {
+            let steps = integer()?;
+            let v = vectors(floats(n * D)?);
+            let rho = floats(n)?;
+            let sigma = floats(9 * n)?
+                .chunks_exact(9)
+                .map(Tensor::from_column_slice)
+                .collect();
+            Some(VerletMemory {
+                steps,
+                v,
+                rho,
+                sigma,
+            })
+        }
+        f => return Err(invalid(format!("unknown integrator memory flag {f}"))),
+    };
     Ok(Checkpoint {
         time,
         steps,
@@ -156,5 +205,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
             approach: s[0],
             acceleration: s[1],
         },
+        wall_collisions,
+        verlet,
     })
 }
