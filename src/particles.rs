@@ -193,26 +193,13 @@ impl<const D: usize> Particles<D> {
             return;
         }
         let PermuteScratch {
-            f64,
-            vector,
             tensor,
             f64_b,
             f64_c,
             vector_b,
             ..
         } = scratch;
-        rayon::join(
-            || {
-                gather(&mut state.x, order, vector);
-                gather(&mut state.v, order, vector_b);
-                gather(&mut state.eps_p, order, f64_c);
-            },
-            || {
-                gather(&mut state.sigma, order, tensor);
-                gather(&mut state.rho, order, f64_b);
-                gather(&mut state.eps_eq, order, f64);
-            },
-        );
+        gather_state(state, order, vector_b, tensor, f64_b, f64_c);
     }
 
     /// Number of particles of a kind.
@@ -257,20 +244,7 @@ impl<const D: usize> Particles<D> {
                     },
                 )
             },
-            || {
-                rayon::join(
-                    || {
-                        gather(&mut s.x, order, vector_b);
-                        gather(&mut s.v, order, vector_b);
-                        gather(&mut s.eps_p, order, f64_c);
-                    },
-                    || {
-                        gather(&mut s.sigma, order, tensor);
-                        gather(&mut s.rho, order, f64_b);
-                        gather(&mut s.eps_eq, order, f64_b);
-                    },
-                )
-            },
+            || gather_state(s, order, vector_b, tensor, f64_b, f64_c),
         );
     }
 }
@@ -294,4 +268,27 @@ fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], buf: &mut Vec<T>
     buf.clear();
     buf.extend(order.iter().map(|&k| v[k as usize]));
     std::mem::swap(v, buf);
+}
+
+/// Gathers the fields of a state by `order`, in two parallel tasks with their own buffers.
+fn gather_state<const D: usize>(
+    s: &mut State<D>,
+    order: &[u32],
+    vectors: &mut Vec<Vector<D>>,
+    tensors: &mut Vec<Tensor>,
+    scalars: &mut Vec<f64>,
+    scalars_b: &mut Vec<f64>,
+) {
+    rayon::join(
+        || {
+            gather(&mut s.x, order, vectors);
+            gather(&mut s.v, order, vectors);
+            gather(&mut s.eps_p, order, scalars_b);
+        },
+        || {
+            gather(&mut s.sigma, order, tensors);
+            gather(&mut s.rho, order, scalars);
+            gather(&mut s.eps_eq, order, scalars);
+        },
+    );
 }
