@@ -294,15 +294,34 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let mut colour_max = None;
     if failure.is_none() && scene.output.png {
         let p = &sim.particles;
-        colour_max = Some(write_png(
-            &out.join("final.png"),
-            p,
-            sim.physics.spacing,
-            1200,
-            |i| p.state.eps_eq[i],
-            None,
-            Scale::Log,
-        )?);
+        // Soil is coloured by its equivalent strain, a scene of water alone by its pressure.
+        let soil = p.count(Kind::Soil) > 0;
+        let max = if soil {
+            write_png(
+                &out.join("final.png"),
+                p,
+                sim.physics.spacing,
+                1200,
+                |i| p.state.eps_eq[i],
+                None,
+                Scale::Log,
+            )?
+        } else {
+            write_png(
+                &out.join("final.png"),
+                p,
+                sim.physics.spacing,
+                1200,
+                |i| crate::materials::invariants::mean_pressure(&p.state.sigma[i]),
+                None,
+                Scale::Linear,
+            )?
+        };
+        colour_max = Some(if soil {
+            ("final_png_eps_eq_log_range", [max / 1000.0, max])
+        } else {
+            ("final_png_pressure_range_pa", [0.0, max])
+        });
     }
     let report = json!({
         "version": env!("CARGO_PKG_VERSION"),
@@ -319,7 +338,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "wave_speed": sim.wave_speed(),
         "threads": rayon::current_num_threads(),
         "wall_seconds": wall_seconds,
-        "final_png_eps_eq_log_range": colour_max.map(|m| [m / 1000.0, m]),
+        "final_png_colour_range": colour_max.map(|(name, range)| json!({ name: range })),
         "final_probes": final_probes.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
     });
     write_json(&out.join("run.json"), &report)?;

@@ -81,7 +81,7 @@ pub fn write_png<const D: usize>(
     let mut img = vec![255u8; (width * total_h * 3) as usize];
     let vmax = max_value.unwrap_or_else(|| {
         let mut v: Vec<f64> = (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Soil)
+            .filter(|&i| p.kind[i].is_material())
             .map(&value)
             .filter(|v| v.is_finite())
             .collect();
