@@ -2,11 +2,7 @@
 //! neighbours (Monaghan 1994; Adami et al. 2012 for the walls):
 //!
 //! - continuity `d rho_i/dt = rho_i sum_j V_j v_ij . grad_i W_ij` (paper eq. 5), plus the
-//!   delta-SPH density diffusion among water particles ([`equations::density_diffusion`]),
-//!   left out for particles within a kernel support of a wall: the dummy-particle wall stops
-//!   the water by the local compression that the continuity equation builds against it, and
-//!   diffusing that compression away let a dam-break surge run into the wall (measured: 0.7-1.5
-//!   spacings of penetration at the right wall of `dambreak.toml`, none without);
+//!   delta-SPH density diffusion among water particles ([`equations::density_diffusion`]);
 //! - momentum `dv_i/dt = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij + g`
 //!   (paper eq. 6 with `sigma = -p I`), plus the laminar viscosity of Morris et al. (1997);
 //! - position `dx_i/dt = v_i`, with XSPH among water particles if enabled.
@@ -53,7 +49,6 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         _ => Vector::<D>::zeros(),
     };
     let mut divergence = 0.0;
-    let mut near_wall = false;
     let mut diffusion = 0.0;
     let mut mass_gradient = Vector::<D>::zeros();
     let mut neighbour_terms = Vector::<D>::zeros();
@@ -70,7 +65,6 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         let (m_j, vol_j, rho_j) = (particles.mass[j], inputs.volume[j], s.rho[j]);
         let v_ij = vi - s.v[j];
         let is_water = particles.kind[j] == Kind::Water;
-        near_wall |= particles.kind[j] == Kind::Wall;
         if KINEMATICS {
             divergence += vol_j * v_ij.dot(&grad_w);
             if ctx.density_diffusion.is_some() && is_water {
@@ -108,9 +102,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     if KINEMATICS {
         out.x = vi + xsph_correction;
         out.rho = rho_i * divergence;
-        if let Some(d) = ctx.density_diffusion
-            && !near_wall
-        {
+        if let Some(d) = ctx.density_diffusion {
             out.rho_diffusion = 2.0 * d.delta * h * c0 * diffusion;
             out.rho += out.rho_diffusion;
         }
