@@ -172,7 +172,7 @@ fn koshizuka_oka_surge_front_follows_the_published_curves() {
     let (samples, _) = koshizuka_oka_front(&["simulation.end_time=0.26"]);
     let read = |name: &str| -> Vec<(f64, f64)> {
         let path = format!(
-            "{}/../shared/reference/data/koshizuka_oka_1996_{name}_surge.csv",
+            "{}/validation/data/koshizuka_oka_1996_{name}_surge.csv",
             env!("CARGO_MANIFEST_DIR")
         );
         std::fs::read_to_string(path)

@@ -7,12 +7,12 @@ usage:
 
 Fronts come from the `front` column of OUT_DIR/probes.csv (largest x of water with water
 behind it), in the non-dimensional form Z = x / a, T = t sqrt(2 g / a) of the experiments,
-a the initial column width. Reference data: ../shared/reference/data/.
+a the initial column width. Reference data: validation/data/ (copies of ../shared/reference/data/).
 """
 import csv, math, os, sys
 
 G = 9.81
-DATA = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "reference", "data")
+DATA = os.path.join(os.path.dirname(__file__), "data")
 
 
 def series(out, column):
