@@ -10,7 +10,7 @@ import csv, math, os, sys
 out = sys.argv[1]
 dx = float(sys.argv[2]) if len(sys.argv) > 2 else 0.002
 here = os.path.dirname(os.path.abspath(__file__))
-ref_dir = os.path.join(here, "..", "..", "shared", "reference", "data")
+ref_dir = os.path.join(here, "data")
 
 rows = [r for r in csv.DictReader(open(os.path.join(out, "final.csv"))) if r["kind"] == "soil"]
 pts = [(float(r["x"]), float(r["y"]), float(r["eps_eq"])) for r in rows]
