@@ -6,11 +6,12 @@
 //! - [`kernel`]: smoothing kernels (Wendland C2, cubic spline);
 //! - [`neighbour`]: cell-list neighbour search by counting sort and prefix sum;
 //! - [`particles`]: struct-of-arrays particle storage;
-//! - [`materials`]: constitutive models (Drucker-Prager elastoplasticity);
-//! - [`boundaries`]: dummy-particle walls with velocity and stress extrapolation;
-//! - [`dynamics`]: the discrete conservation equations (the right-hand side);
+//! - [`materials`]: constitutive models (Drucker-Prager elastoplastic soil, Tait water);
+//! - [`boundaries`]: dummy-particle walls with velocity and stress extrapolation, and the
+//!   collision backstop at the wall faces;
+//! - [`dynamics`]: the discrete conservation equations (the right-hand side of soil and water);
 //! - [`stabilisation`]: stress regularisation (damping, viscosity and XSPH are in `dynamics`);
-//! - [`integrators`]: symplectic Euler, leap-frog, RK4 and the CFL step;
+//! - [`integrators`]: symplectic Euler, leap-frog, RK4, Verlet and the adaptive time step;
 //! - [`simulation`]: the time loop composing all of the above;
 //! - [`scenes`]: TOML scene files, validation and particle generation;
 //! - [`probes`], [`output`]: what a run records and writes.
