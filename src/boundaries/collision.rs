@@ -103,3 +103,63 @@ pub fn enforce_walls<const D: usize>(
             .count()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Tensor;
+    use crate::particles::Kind;
+
+    #[test]
+    fn particles_beyond_a_wall_face_are_put_back_without_their_normal_velocity() {
+        let walls = WallBox::<2>::new(
+            Vector::<2>::new(0.0, 0.0),
+            Vector::<2>::new(1.0, 1.0),
+            &[Side::Left, Side::Right, Side::Bottom],
+        );
+        let mut p = Particles::<2>::default();
+        let cases = [
+            // (position, velocity): inside; through the right face moving out; through the
+            // floor-left corner; above the open top (no wall there).
+            ([0.5, 0.5], [1.0, -1.0]),
+            ([1.02, 0.3], [2.0, 0.5]),
+            ([-0.01, -0.02], [-1.0, -3.0]),
+            ([0.5, 1.1], [0.0, 1.0]),
+        ];
+        for (x, v) in cases {
+            p.push(
+                Kind::Water,
+                0,
+                Vector::<2>::from(x),
+                Vector::<2>::from(v),
+                1000.0,
+                1e-4,
+                Tensor::zeros(),
+                Vector::<2>::zeros(),
+            );
+        }
+        let mut previous = vec![Vector::<2>::new(3.0, 0.0); 4];
+        assert_eq!(enforce_walls(&mut p, &walls, &mut previous), 2);
+        let s = &p.state;
+        assert_eq!(
+            (s.x[0], s.v[0]),
+            (Vector::<2>::new(0.5, 0.5), Vector::<2>::new(1.0, -1.0))
+        );
+        assert_eq!(
+            (s.x[1], s.v[1]),
+            (Vector::<2>::new(1.0, 0.3), Vector::<2>::new(0.0, 0.5))
+        );
+        assert_eq!(
+            (s.x[2], s.v[2]),
+            (Vector::<2>::new(0.0, 0.0), Vector::<2>::new(0.0, 0.0))
+        );
+        assert_eq!(
+            (s.x[3], s.v[3]),
+            (Vector::<2>::new(0.5, 1.1), Vector::<2>::new(0.0, 1.0))
+        );
+        // The earlier velocity of a multi-step integrator loses its outward part too.
+        assert_eq!(previous[1], Vector::<2>::new(0.0, 0.0));
+        assert_eq!(previous[2], Vector::<2>::new(3.0, 0.0));
+        assert_eq!(previous[0], Vector::<2>::new(3.0, 0.0));
+    }
+}
