@@ -70,6 +70,8 @@ pub fn wall_values<const D: usize>(
     let mut sum_w = 0.0;
     let mut sum_v = Vector::<D>::zeros();
     let mut sum_sigma = Tensor::zeros();
+    // Water's stress is isotropic: its pressure is summed as a scalar (one term, not nine).
+    let mut sum_water_pressure = 0.0;
     let mut sum_rho = 0.0;
     let mut sum_rho_r = Vector::<D>::zeros();
     let mut sum_w_water = 0.0;
@@ -80,12 +82,14 @@ pub fn wall_values<const D: usize>(
         let wk = kernel.value(r2.sqrt());
         sum_w += wk;
         sum_v += s.v[f] * wk;
-        sum_sigma += s.sigma[f] * wk;
+        if particles.kind[f] == Kind::Water {
+            sum_water_pressure -= s.sigma[f][(0, 0)] * wk;
+            sum_w_water += wk;
+        } else {
+            sum_sigma += s.sigma[f] * wk;
+        }
         sum_rho += s.rho[f] * wk;
         sum_rho_r += r_wf * (s.rho[f] * wk);
-        if particles.kind[f] == Kind::Water {
-            sum_w_water += wk;
-        }
     });
     if sum_w <= 0.0 {
         return WallValues {
@@ -97,7 +101,7 @@ pub fn wall_values<const D: usize>(
     let inv = 1.0 / sum_w;
     let v_smooth = sum_v * inv;
     let body = gravity.dot(&sum_rho_r);
-    let mut sigma = (sum_sigma - Tensor::identity() * body) * inv;
+    let mut sigma = (sum_sigma - Tensor::identity() * (body + sum_water_pressure)) * inv;
     let v = match condition {
         WallCondition::NoSlip => -v_smooth,
         WallCondition::FreeSlip => {
