@@ -19,6 +19,10 @@ pub struct BenchOptions {
     pub integrator: Option<String>,
     /// Only the cases whose label contains this text.
     pub filter: Option<String>,
+    /// Untimed steps before the timed ones (at least 3). The first steps of a scene run on the
+    /// initial lattice, where the neighbour search branches predictably; a few thousand steps
+    /// put the material in motion and time a representative step.
+    pub warm_up: u64,
 }
 
 const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
@@ -58,6 +62,7 @@ fn measure(
     overrides: &[String],
     threads: usize,
     steps: u64,
+    warm_up: u64,
 ) -> Result<BenchResult, String> {
     let scene = parse_scene(text, overrides).map_err(|e| e.to_string())?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -68,8 +73,8 @@ fn measure(
         let before = resident_bytes();
         let (particles, seconds, simulated, after) =
             crate::parallel::with_active_workers(|| match scene.simulation.dimension {
-                2 => time_steps::<2>(&scene, steps),
-                _ => time_steps::<3>(&scene, steps),
+                2 => time_steps::<2>(&scene, steps, warm_up),
+                _ => time_steps::<3>(&scene, steps, warm_up),
             })?;
         let bytes = match (before, after) {
             (Some(b), Some(a)) => (a - b).max(0.0) / particles as f64,
@@ -91,10 +96,11 @@ fn measure(
 fn time_steps<const D: usize>(
     scene: &crate::scenes::Scene,
     steps: u64,
+    warm_up: u64,
 ) -> Result<(usize, f64, f64, Option<f64>), String> {
     let mut sim = build::<D>(scene).simulation;
     let n = sim.particles.len();
-    for _ in 0..3 {
+    for _ in 0..warm_up.max(3) {
         sim.step().map_err(|e| e.to_string())?;
     }
     let after = resident_bytes();
@@ -168,7 +174,7 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
     }
     for (case, text, overrides, steps) in &cases {
         for &threads in &options.threads {
-            let r = measure(case, text, overrides, threads, *steps)?;
+            let r = measure(case, text, overrides, threads, *steps, options.warm_up)?;
             println!(
                 "{:<28} {:>10} {:>7} {:>11.3} {:>16.3e} {:>12.4} {:>12.0}",
                 r.case,

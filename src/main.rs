@@ -82,6 +82,10 @@ enum Command {
         /// Only the cases whose label contains this text (e.g. "2D").
         #[arg(long)]
         filter: Option<String>,
+        /// Untimed steps before the timed ones: the first steps run on the initial lattice,
+        /// which flatters the neighbour search; a few thousand time the material in motion.
+        #[arg(long, default_value_t = 3)]
+        warm_up: u64,
     },
 }
 
@@ -213,6 +217,7 @@ fn main() -> ExitCode {
             large,
             integrator,
             filter,
+            warm_up,
         } => {
             let options = BenchOptions {
                 threads,
@@ -220,6 +225,7 @@ fn main() -> ExitCode {
                 large,
                 integrator,
                 filter,
+                warm_up,
             };
             match run_benchmarks(&options) {
                 Ok(()) => ExitCode::SUCCESS,
