@@ -4,8 +4,7 @@
 mod common;
 
 use common::{scene, soil};
-use tisphi::boundaries::extrapolation::{WallSetting, extrapolate_walls};
-use tisphi::particles::Kind;
+use tisphi::boundaries::extrapolation::WallSetting;
 use tisphi::scenes::build;
 
 const RHO: f64 = 2040.0;
@@ -60,27 +59,13 @@ fn wall_stress_continues_the_hydrostatic_gradient_below_the_floor() {
         ],
     );
     let mut sim = build::<2>(&s).simulation;
-    sim.rebuild_grid().unwrap();
-    let grid = sim.grid().clone();
-    let walls: Vec<u32> = (0..sim.particles.len() as u32)
-        .filter(|&i| sim.particles.kind[i as usize] == Kind::Wall)
-        .collect();
     let setting = WallSetting {
         condition: s.walls.condition,
         gravity: sim.physics.gravity,
         rest_density: RHO,
         water: None,
     };
-    let (mut buffer, mut cells) = (Vec::new(), Vec::new());
-    extrapolate_walls(
-        &mut sim.particles,
-        &walls,
-        &grid,
-        &sim.physics.kernel,
-        &setting,
-        &mut buffer,
-        &mut cells,
-    );
+    let walls = common::extrapolated_walls(&mut sim, &setting);
     let mut checked = 0;
     let support = sim.physics.kernel.support_radius();
     for &w in &walls {

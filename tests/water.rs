@@ -5,7 +5,7 @@
 mod common;
 
 use common::scene;
-use tisphi::boundaries::extrapolation::{WallSetting, extrapolate_walls};
+use tisphi::boundaries::extrapolation::WallSetting;
 use tisphi::materials::Material;
 use tisphi::materials::invariants::mean_pressure;
 use tisphi::particles::Kind;
@@ -38,27 +38,13 @@ fn wall_pressure_continues_the_hydrostatic_profile_into_the_wall() {
         assert!((p - RHO * G * (h - y)).abs() < 1e-9 * RHO * G * h);
         assert!((water.pressure(sim.particles.state.rho[i]) - p).abs() < 1e-6 * RHO * G * h);
     }
-    sim.rebuild_grid().unwrap();
-    let grid = sim.grid().clone();
-    let walls: Vec<u32> = (0..sim.particles.len() as u32)
-        .filter(|&i| sim.particles.kind[i as usize] == Kind::Wall)
-        .collect();
     let setting = WallSetting {
         condition: s.walls.condition,
         gravity: sim.physics.gravity,
         rest_density: RHO,
         water: Some(water),
     };
-    let (mut buffer, mut cells) = (Vec::new(), Vec::new());
-    extrapolate_walls(
-        &mut sim.particles,
-        &walls,
-        &grid,
-        &sim.physics.kernel,
-        &setting,
-        &mut buffer,
-        &mut cells,
-    );
+    let walls = common::extrapolated_walls(&mut sim, &setting);
     let mut checked = 0;
     let mut worst: f64 = 0.0;
     for &w in &walls {

@@ -2,6 +2,7 @@
 
 #![allow(dead_code)]
 
+use tisphi::boundaries::extrapolation::{WallSetting, extrapolate_walls};
 use tisphi::particles::Kind;
 use tisphi::scenes::{Scene, build, parse_scene};
 use tisphi::simulation::Simulation;
@@ -29,4 +30,28 @@ pub fn soil<const D: usize>(sim: &Simulation<D>) -> Vec<usize> {
     (0..sim.particles.len())
         .filter(|&i| sim.particles.kind[i] == Kind::Soil)
         .collect()
+}
+
+/// Extrapolates the wall values of `sim` on its current positions with `setting` and returns the
+/// indices of the wall particles.
+pub fn extrapolated_walls<const D: usize>(
+    sim: &mut Simulation<D>,
+    setting: &WallSetting<D>,
+) -> Vec<u32> {
+    sim.rebuild_grid().unwrap();
+    let grid = sim.grid().clone();
+    let walls: Vec<u32> = (0..sim.particles.len() as u32)
+        .filter(|&i| sim.particles.kind[i as usize] == Kind::Wall)
+        .collect();
+    let (mut buffer, mut cells) = (Vec::new(), Vec::new());
+    extrapolate_walls(
+        &mut sim.particles,
+        &walls,
+        &grid,
+        &sim.physics.kernel,
+        setting,
+        &mut buffer,
+        &mut cells,
+    );
+    walls
 }
