@@ -2,7 +2,8 @@
 //!
 //! `p = B ((rho / rho_0)^gamma - 1)` with `B = rho_0 c_0^2 / gamma`,
 //!
-//! so that the speed of sound at rest is `c_0` and the local one `c = c_0 (rho/rho_0)^((gamma-1)/2)`.
+//! so that the speed of sound at rest is `c_0` and the local one `c = c_0 (rho/rho_0)^((gamma-1)/2)`
+//! (the time step uses `c_0`, see `integrators::time_step`).
 //! `c_0` is a numerical choice: at least ten times the largest flow speed keeps density
 //! variations near 1% (Monaghan 1994). Pressure enters the shared momentum equation as the
 //! isotropic stress `sigma = -p I`.
@@ -90,12 +91,6 @@ impl Water {
         self.density * ratio.powf(1.0 / self.exponent)
     }
 
-    /// Local speed of sound `c_0 (rho/rho_0)^((gamma-1)/2)`, which is `sqrt(dp/drho)`.
-    #[inline(always)]
-    pub fn local_sound_speed(&self, rho: f64) -> f64 {
-        self.sound_speed * (rho / self.density).powf(0.5 * (self.exponent - 1.0))
-    }
-
     /// Keeps an updated density admissible and returns the stress that goes with it: without
     /// `tension` the density does not fall below `rho_0` (a splash particle flying off the bulk
     /// would otherwise keep expanding, its volume `m/rho` growing without bound: measured, a
@@ -144,11 +139,11 @@ mod tests {
         let e = 1e-4;
         let slope = (w.pressure(1000.0 + e) - w.pressure(1000.0 - e)) / (2.0 * e);
         assert!((slope - 3600.0).abs() < 1e-6 * 3600.0, "{slope}");
-        // And away from rest the local sound speed squared.
+        // And away from rest the local sound speed squared, c0^2 (rho/rho0)^(gamma-1).
         let rho = 1030.0;
         let slope = (w.pressure(rho + e) - w.pressure(rho - e)) / (2.0 * e);
-        let c = w.local_sound_speed(rho);
-        assert!((slope - c * c).abs() < 1e-6 * c * c, "{slope} vs {}", c * c);
+        let c2 = 3600.0 * 1.03f64.powi(6);
+        assert!((slope - c2).abs() < 1e-6 * c2, "{slope} vs {c2}");
         // Exact value: B ((1.03)^7 - 1).
         let exact = 1000.0 * 3600.0 / 7.0 * (1.03f64.powi(7) - 1.0);
         assert!((w.pressure(1030.0) - exact).abs() < 1e-9 * exact);

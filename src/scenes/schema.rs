@@ -111,16 +111,6 @@ pub enum MaterialSection {
     Water(WaterParameters),
 }
 
-impl MaterialSection {
-    /// Rest density, kg/m^3.
-    pub fn density(&self) -> f64 {
-        match self {
-            MaterialSection::DruckerPrager(p) => p.density,
-            MaterialSection::Water(p) => p.density,
-        }
-    }
-}
-
 /// Initial stress of a block.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
