@@ -23,6 +23,8 @@ pub struct BenchOptions {
     /// initial lattice, where the neighbour search branches predictably; a few thousand steps
     /// put the material in motion and time a representative step.
     pub warm_up: u64,
+    /// `KEY=VALUE` overrides applied to every case's scene.
+    pub overrides: Vec<String>,
 }
 
 const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
@@ -120,6 +122,7 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
         if let Some(i) = &options.integrator {
             o.push(format!("simulation.integrator={i}"));
         }
+        o.extend(options.overrides.iter().cloned());
         o
     };
     let mut cases: Vec<(String, &str, Vec<String>, u64)> = Vec::new();

@@ -86,6 +86,10 @@ enum Command {
         /// which flatters the neighbour search; a few thousand time the material in motion.
         #[arg(long, default_value_t = 3)]
         warm_up: u64,
+        /// Override a scalar of every benchmarked scene, as for `run` (e.g.
+        /// `--set simulation.neighbour_skin=0.1`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
 }
 
@@ -218,6 +222,7 @@ fn main() -> ExitCode {
             integrator,
             filter,
             warm_up,
+            set,
         } => {
             let options = BenchOptions {
                 threads,
@@ -226,6 +231,7 @@ fn main() -> ExitCode {
                 integrator,
                 filter,
                 warm_up,
+                overrides: set,
             };
             match run_benchmarks(&options) {
                 Ok(()) => ExitCode::SUCCESS,

@@ -171,7 +171,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         } else {
             end_time / 100.0
         });
-    let write_frame = |sim: &crate::simulation::Simulation<D>,
+    let write_frame = |sim: &mut crate::simulation::Simulation<D>,
                        frames: &mut Vec<(f64, String)>|
      -> std::io::Result<()> {
         write_checkpoint(&out.join("checkpoint.bin"), &sim.checkpoint())?;
@@ -194,7 +194,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         rows.push((sim.time, values));
     };
     if !options.resume {
-        write_frame(&sim, &mut frames)?;
+        write_frame(&mut sim, &mut frames)?;
         sample(&mut sim, &mut rows);
     }
 
@@ -248,7 +248,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             next_probe += probe_interval;
         }
         if frame_interval > 0.0 && sim.time >= next_frame - eps {
-            write_frame(&sim, &mut frames)?;
+            write_frame(&mut sim, &mut frames)?;
             write_probes(&out.join("probes.csv"), &probe_names, &rows)?;
             next_frame += frame_interval;
         }
@@ -272,7 +272,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         sample(&mut sim, &mut rows);
     }
     if healthy && frames.last().is_none_or(|(t, _)| *t < sim.time) {
-        write_frame(&sim, &mut frames)?;
+        write_frame(&mut sim, &mut frames)?;
     }
     write_probes(&out.join("probes.csv"), &probe_names, &rows)?;
     let wall_seconds = started.elapsed().as_secs_f64();
@@ -333,6 +333,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "dt_min": if dt_range.0.is_finite() { dt_range.0 } else { 0.0 },
         "dt_max": dt_range.1,
         "wall_collisions": sim.wall_collisions,
+        "neighbour_list_builds": sim.neighbours().builds(),
         "smoothing_length": sim.physics.kernel.smoothing_length(),
         "wall_layers": setup.wall_layers,
         "wave_speed": sim.wave_speed(),

@@ -5,9 +5,11 @@
 //! 1. every `reorder_every` steps, sort the particles by cell so neighbours are near in memory;
 //! 2. every `regularisation_every` steps, Shepard-filter the soil stress (Nguyen et al. 2017);
 //! 3. time step: adaptive (CFL, force and viscous conditions on the current state) or fixed;
-//! 4. the integrator, whose every force evaluation rebuilds the cell list, extrapolates the wall
-//!    values and evaluates the right-hand side of every material, then returns the soil stress
-//!    to the yield surface and sets the water stress from its equation of state;
+//! 4. the integrator, whose every force evaluation brings the neighbour list up to date
+//!    (rebuilding the cell list and the Verlet list once some particle has moved half the skin),
+//!    extrapolates the wall values and evaluates the right-hand side of every material, then
+//!    returns the soil stress to the yield surface and sets the water stress from its equation
+//!    of state;
 //! 5. put back any particle that got through a wall face ([`crate::boundaries::collision`]);
 //! 6. check that every particle is finite and inside the domain.
 
@@ -26,7 +28,7 @@ use crate::integrators::{
 use crate::kernel::Kernel;
 use crate::materials::Material;
 use crate::math::{Tensor, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::{CellGrid, NeighbourList};
 use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch, Rates};
 use crate::stabilisation::stress_regularisation;
@@ -66,6 +68,9 @@ pub struct Physics<const D: usize> {
     pub time_step: TimeStepKind,
     /// Reorder particles by cell every this many steps.
     pub reorder_every: u64,
+    /// Skin of the neighbour list, m: the list is rebuilt once some particle has moved half of
+    /// it.
+    pub neighbour_skin: f64,
 }
 
 /// Why a step could not be completed.
@@ -122,10 +127,10 @@ pub struct Simulation<const D: usize> {
     /// Particles put back onto a wall face by the collision backstop, summed over the steps.
     pub wall_collisions: u64,
     grid: CellGrid<D>,
+    neighbours: NeighbourList<D>,
     buffers: IntegratorBuffers<D>,
     wall_buffer: Vec<WallValues<D>>,
     wall_indices: Vec<u32>,
-    material_cells: Vec<bool>,
     pair_inputs: PairInputs,
     sigma_buffer: Vec<Tensor>,
     scratch: PermuteScratch<D>,
@@ -144,7 +149,9 @@ impl<const D: usize> Simulation<D> {
         lower: Vector<D>,
         upper: Vector<D>,
     ) -> Self {
-        let grid = CellGrid::new(lower, upper, 0.5 * physics.kernel.support_radius());
+        let neighbours =
+            NeighbourList::new(physics.kernel.support_radius(), physics.neighbour_skin);
+        let grid = CellGrid::new(lower, upper, 0.5 * neighbours.build_radius());
         let h = physics.kernel.smoothing_length();
         let damping_rates = physics
             .materials
@@ -179,10 +186,10 @@ impl<const D: usize> Simulation<D> {
             dt: 0.0,
             wall_collisions: 0,
             grid,
+            neighbours,
             buffers,
             wall_buffer: Vec::new(),
             wall_indices: Vec::new(),
-            material_cells: Vec::new(),
             pair_inputs: PairInputs::default(),
             sigma_buffer: Vec::new(),
             scratch: PermuteScratch::default(),
@@ -194,8 +201,11 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Everything a checkpoint keeps: clock, particles, step signals and the Verlet scheme's
-    /// previous state, so that a run resumed from it continues bit-identically.
-    pub fn checkpoint(&self) -> Checkpoint<D> {
+    /// previous state, so that a run resumed from it continues bit-identically. The neighbour
+    /// list is not kept: taking a checkpoint makes this run rebuild it at the next evaluation,
+    /// as the resumed run will, so that both sum the same pairs in the same order.
+    pub fn checkpoint(&mut self) -> Checkpoint<D> {
+        self.neighbours.invalidate();
         let verlet = (self.physics.integrator == IntegratorKind::Verlet).then(|| VerletMemory {
             steps: self.buffers.verlet_steps,
             v: self.buffers.base.v.clone(),
@@ -235,6 +245,7 @@ impl<const D: usize> Simulation<D> {
             self.buffers.base.sigma = memory.sigma;
         }
         self.particles = particles;
+        self.neighbours.invalidate();
         self.time = time;
         self.steps = steps;
         self.signals = signals;
@@ -270,6 +281,21 @@ impl<const D: usize> Simulation<D> {
         &self.grid
     }
 
+    /// The neighbour list of the latest force evaluation.
+    pub fn neighbours(&self) -> &NeighbourList<D> {
+        &self.neighbours
+    }
+
+    /// Brings the neighbour list up to date with the current positions (rebuilding the grid
+    /// and the list only if some particle has moved more than half the skin).
+    pub fn refresh_neighbours(&mut self) -> Result<(), StepError> {
+        let particles = &self.particles;
+        self.neighbours
+            .update(&mut self.grid, &particles.state.x, &particles.kind)
+            .map(|_| ())
+            .map_err(|e| left_domain(particles, e.index))
+    }
+
     /// Rebuilds the cell list on the current positions.
     pub fn rebuild_grid(&mut self) -> Result<(), StepError> {
         let particles = &self.particles;
@@ -292,6 +318,7 @@ impl<const D: usize> Simulation<D> {
                     &mut self.scratch,
                 );
             }
+            self.neighbours.invalidate();
             self.wall_indices.clear();
             let kinds = &self.particles.kind;
             self.wall_indices
@@ -301,15 +328,13 @@ impl<const D: usize> Simulation<D> {
             && self.steps > 0
             && self.steps.is_multiple_of(n.max(1))
         {
-            {
-                self.rebuild_grid()?;
-                stress_regularisation(
-                    &mut self.particles,
-                    &self.grid,
-                    &self.physics.kernel,
-                    &mut self.sigma_buffer,
-                );
-            }
+            self.refresh_neighbours()?;
+            stress_regularisation(
+                &mut self.particles,
+                &self.neighbours,
+                &self.physics.kernel,
+                &mut self.sigma_buffer,
+            );
         }
         let dt = self.stable_time_step();
         ensure_len(
@@ -321,10 +346,10 @@ impl<const D: usize> Simulation<D> {
             physics,
             particles,
             grid,
+            neighbours,
             buffers,
             wall_buffer,
             wall_indices,
-            material_cells,
             pair_inputs,
             damping_rates,
             ..
@@ -349,19 +374,19 @@ impl<const D: usize> Simulation<D> {
         };
         let mut rhs =
             |p: &mut Particles<D>, rates: &mut Rates<D>, terms: Terms| -> Result<(), StepError> {
-                grid.build(&p.state.x)
+                neighbours
+                    .update(grid, &p.state.x, &p.kind)
                     .map_err(|e| left_domain(p, e.index))?;
                 extrapolate_walls(
                     p,
                     wall_indices,
-                    grid,
+                    neighbours,
                     &physics.kernel,
                     &wall_setting,
                     wall_buffer,
-                    material_cells,
                 );
                 pair_inputs.update(p);
-                material_rates(p, pair_inputs, grid, &ctx, rates, terms);
+                material_rates(p, pair_inputs, neighbours, &ctx, rates, terms);
                 Ok(())
             };
         let materials = &physics.materials;

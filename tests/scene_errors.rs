@@ -88,6 +88,11 @@ fn missing_required_key_and_bad_values() {
         e.starts_with("key `simulation.integrator`: unknown variant `euler`"),
         "{e}"
     );
+    let e = error_of(HYDROSTATIC, &["simulation.neighbour_skin=-0.1"]);
+    assert_eq!(
+        e,
+        "key `simulation.neighbour_skin`: must lie in [0, 1] (got -0.1)"
+    );
     let e = error_of(HYDROSTATIC, &["domain.min=[0.0]"]);
     assert!(
         e.starts_with("key `domain.min`: expected 2 components"),

@@ -22,7 +22,7 @@ use crate::kernel::Kernel;
 use crate::materials::Water;
 use crate::materials::invariants::mean_pressure;
 use crate::math::{Tensor, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -55,7 +55,7 @@ pub struct WallSetting<const D: usize> {
 pub fn wall_values<const D: usize>(
     w: usize,
     particles: &Particles<D>,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     kernel: &Kernel,
     setting: &WallSetting<D>,
 ) -> WallValues<D> {
@@ -66,7 +66,6 @@ pub fn wall_values<const D: usize>(
         water,
     } = *setting;
     let s = &particles.state;
-    let xw = s.x[w];
     let mut sum_w = 0.0;
     let mut sum_v = Vector::<D>::zeros();
     let mut sum_sigma = Tensor::zeros();
@@ -75,10 +74,8 @@ pub fn wall_values<const D: usize>(
     let mut sum_rho = 0.0;
     let mut sum_rho_r = Vector::<D>::zeros();
     let mut sum_w_water = 0.0;
-    grid.for_each_neighbour(&xw, &s.x, kernel.support_radius(), |f, r_wf, r2| {
-        if !particles.kind[f].is_material() {
-            return;
-        }
+    // A wall's list holds only material particles.
+    neighbours.for_each_neighbour(w, &s.x, |f, r_wf, r2| {
         let wk = kernel.value(r2.sqrt());
         sum_w += wk;
         sum_v += s.v[f] * wk;
@@ -138,16 +135,14 @@ pub fn wall_values<const D: usize>(
 }
 
 /// Computes the values of the wall particles `walls` (indices) into `buffer` and writes them
-/// into the particle state; wall masses follow the extrapolated density. `material_cells` is a
-/// reusable work array.
+/// into the particle state; wall masses follow the extrapolated density.
 pub fn extrapolate_walls<const D: usize>(
     particles: &mut Particles<D>,
     walls: &[u32],
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     kernel: &Kernel,
     setting: &WallSetting<D>,
     buffer: &mut Vec<WallValues<D>>,
-    material_cells: &mut Vec<bool>,
 ) {
     buffer.resize(
         walls.len(),
@@ -157,20 +152,18 @@ pub fn extrapolate_walls<const D: usize>(
             rho: setting.rest_density,
         },
     );
-    // Walls with no material cell within the kernel support take the rest values without a
-    // neighbour loop: in a 3D tank most wall particles are such.
-    grid.mark_cells(material_cells, |i| particles.kind[i].is_material());
+    // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
+    // are such.
     {
         let p = &*particles;
-        let flags = &*material_cells;
         buffer
             .par_iter_mut()
             .zip(walls.par_iter())
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
             .for_each(|(out, &w)| {
                 let w = w as usize;
-                *out = if grid.any_marked_near(&p.state.x[w], kernel.support_radius(), flags) {
-                    wall_values(w, p, grid, kernel, setting)
+                *out = if neighbours.has_neighbours(w) {
+                    wall_values(w, p, neighbours, kernel, setting)
                 } else {
                     WallValues {
                         v: Vector::<D>::zeros(),

@@ -9,7 +9,7 @@ use super::equations::{
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::DruckerPrager;
 use crate::math::{Matrix, Vector, embed};
-use crate::neighbour::CellGrid;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 
 /// Rates of soil particle `i` of material `material`; only the momentum or kinematic parts
@@ -20,22 +20,18 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     material: &DruckerPrager,
     particles: &Particles<D>,
     inputs: &PairInputs,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
     let s = &particles.state;
     let h = ctx.kernel.smoothing_length();
-    let radius = ctx.kernel.support_radius();
     let c = material.wave_speed();
-    let (xi, vi, rho_i) = (s.x[i], s.v[i], s.rho[i]);
+    let (vi, rho_i) = (s.v[i], s.rho[i]);
     let mut grad_v = Matrix::<D>::zeros();
     let mut momentum = MomentumSums::<D>::zero();
     let mut xsph_correction = Vector::<D>::zeros();
     let mut max_approach = 0.0f64;
-    grid.for_each_neighbour(&xi, &s.x, radius, |j, r_ij, r2| {
-        if j == i {
-            return;
-        }
+    neighbours.for_each_neighbour(i, &s.x, |j, r_ij, r2| {
         let r = r2.sqrt();
         let (w, factor) = ctx.kernel.value_and_gradient_factor(r);
         let grad_w = r_ij * factor;

@@ -14,7 +14,7 @@ pub mod water;
 use crate::kernel::Kernel;
 use crate::materials::Material;
 use crate::math::{Tensor, Vector};
-use crate::neighbour::CellGrid;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles, Rates};
 use equations::ArtificialViscosity;
 use rayon::prelude::*;
@@ -139,15 +139,17 @@ impl<const D: usize> ParticleRates<D> {
 pub fn material_rates<const D: usize>(
     particles: &Particles<D>,
     inputs: &PairInputs,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
     rates: &mut Rates<D>,
     terms: Terms,
 ) {
     match terms {
-        Terms::All => rates_pass::<D, true, true>(particles, inputs, grid, ctx, rates),
-        Terms::Momentum => rates_pass::<D, true, false>(particles, inputs, grid, ctx, rates),
-        Terms::Kinematics => rates_pass::<D, false, true>(particles, inputs, grid, ctx, rates),
+        Terms::All => rates_pass::<D, true, true>(particles, inputs, neighbours, ctx, rates),
+        Terms::Momentum => rates_pass::<D, true, false>(particles, inputs, neighbours, ctx, rates),
+        Terms::Kinematics => {
+            rates_pass::<D, false, true>(particles, inputs, neighbours, ctx, rates)
+        }
     }
 }
 
@@ -155,7 +157,7 @@ pub fn material_rates<const D: usize>(
 fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     particles: &Particles<D>,
     inputs: &PairInputs,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
     rates: &mut Rates<D>,
 ) {
@@ -180,12 +182,12 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
                 ) {
                     (Kind::Soil, Material::Soil(soil)) => {
                         granular::soil_rates::<D, MOMENTUM, KINEMATICS>(
-                            i, soil, particles, inputs, grid, ctx,
+                            i, soil, particles, inputs, neighbours, ctx,
                         )
                     }
                     (Kind::Water, Material::Water(water)) => {
                         water::water_rates::<D, MOMENTUM, KINEMATICS>(
-                            i, water, particles, inputs, grid, ctx,
+                            i, water, particles, inputs, neighbours, ctx,
                         )
                     }
                     _ => ParticleRates::zero(),

@@ -22,7 +22,7 @@ use super::equations::{
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::Water;
 use crate::math::Vector;
-use crate::neighbour::CellGrid;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 
 /// Rates of water particle `i` of material `water`; only the momentum or kinematic parts when
@@ -33,15 +33,14 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     water: &Water,
     particles: &Particles<D>,
     inputs: &PairInputs,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
     let s = &particles.state;
     let h = ctx.kernel.smoothing_length();
-    let radius = ctx.kernel.support_radius();
     let c0 = water.sound_speed;
     let nu = water.viscosity;
-    let (xi, vi, rho_i) = (s.x[i], s.v[i], s.rho[i]);
+    let (vi, rho_i) = (s.v[i], s.rho[i]);
     let inv_rho_i = 1.0 / rho_i;
     // Hydrostatic density difference per unit of r_ij: rho^H_ij = (rho_0 g / c0^2) . r_ij.
     let hydrostatic = match ctx.density_diffusion {
@@ -55,10 +54,7 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     let mut viscous = Vector::<D>::zeros();
     let mut xsph_correction = Vector::<D>::zeros();
     let mut max_approach = 0.0f64;
-    grid.for_each_neighbour(&xi, &s.x, radius, |j, r_ij, r2| {
-        if j == i {
-            return;
-        }
+    neighbours.for_each_neighbour(i, &s.x, |j, r_ij, r2| {
         let r = r2.sqrt();
         let (w, factor) = ctx.kernel.value_and_gradient_factor(r);
         let grad_w = r_ij * factor;

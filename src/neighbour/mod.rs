@@ -7,9 +7,16 @@
 //! indices into cell order. Cells are numbered with x fastest, so the three cells of one row
 //! (`x - reach ..= x + reach`) form one contiguous range of the sorted index array.
 //!
+//! The passes of the time step read their pairs from a [`NeighbourList`] built through the
+//! grid and kept while no particle has moved more than half its skin; the grid itself serves
+//! the list builds and point queries (probes).
+//!
 //! [`brute_force_neighbours`] is the O(N^2) oracle the tests compare against.
 
+mod list;
 mod prefix_sum;
+
+pub use list::NeighbourList;
 
 use crate::math::Vector;
 use rayon::prelude::*;

@@ -1,4 +1,5 @@
 use super::*;
+use crate::particles::Kind;
 use rand::{RngExt, SeedableRng};
 
 fn random_points<const D: usize>(n: usize, extent: f64, seed: u64) -> Vec<Vector<D>> {
@@ -101,4 +102,105 @@ fn marked_cells_find_every_selected_particle_within_the_radius() {
     }
     let none = vec![false; flags.len()];
     assert!(!grid.any_marked_near(&x[0], radius, &none));
+}
+
+/// Every particle moved by a random vector shorter than `reach`.
+fn displaced<const D: usize>(x: &[Vector<D>], reach: f64, seed: u64) -> Vec<Vector<D>> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    x.iter()
+        .map(|xi| {
+            let d = Vector::<D>::from_fn(|_, _| rng.random::<f64>() - 0.5);
+            // Inside the unit box, at most `reach` from where it was.
+            (xi + d * (reach / d.norm().max(1e-12) * rng.random::<f64>()))
+                .map(|c| c.clamp(0.0, 1.0 - 1e-12))
+        })
+        .collect()
+}
+
+/// The neighbour list after moves of up to half its skin equals brute force on the new
+/// positions: all pairs for material particles, material neighbours only for boundary ones.
+fn check_list_against_brute_force<const D: usize>(n: usize, radius: f64, skin: f64, seed: u64) {
+    let x0 = random_points::<D>(n, 1.0, seed);
+    let kind: Vec<Kind> = (0..n)
+        .map(|i| if i % 3 == 0 { Kind::Wall } else { Kind::Soil })
+        .collect();
+    let mut list = NeighbourList::<D>::new(radius, skin);
+    let mut grid = CellGrid::<D>::new(
+        Vector::<D>::zeros(),
+        Vector::<D>::repeat(1.0),
+        0.5 * list.build_radius(),
+    );
+    assert!(
+        list.update(&mut grid, &x0, &kind).unwrap(),
+        "first update builds"
+    );
+    let x = displaced(&x0, 0.499 * skin, seed + 100);
+    assert!(list.holds_for(&x));
+    assert!(
+        !list.update(&mut grid, &x, &kind).unwrap(),
+        "kept while within half the skin"
+    );
+    let oracle = brute_force_neighbours(&x, radius);
+    for i in 0..n {
+        let mut found = Vec::new();
+        list.for_each_neighbour(i, &x, |j, r_ij, r2| {
+            assert!(((x[i] - x[j]) - r_ij).norm() < 1e-15);
+            assert!((r2 - r_ij.norm_squared()).abs() < 1e-15);
+            found.push(j);
+        });
+        found.sort_unstable();
+        let expected: Vec<usize> = oracle[i]
+            .iter()
+            .copied()
+            .filter(|&j| j != i && (kind[i].is_material() || kind[j].is_material()))
+            .collect();
+        assert_eq!(found, expected, "particle {i} in {D}D");
+    }
+    // One particle moved past half the skin forces a rebuild.
+    let mut far = x.clone();
+    far[n / 2] = x0[n / 2] + Vector::<D>::from_fn(|a, _| if a == 0 { 0.51 * skin } else { 0.0 });
+    far[n / 2][0] = far[n / 2][0].clamp(0.0, 1.0 - 1e-12);
+    if (far[n / 2] - x0[n / 2]).norm() > 0.5 * skin {
+        assert!(!list.holds_for(&far));
+        assert!(list.update(&mut grid, &far, &kind).unwrap());
+    }
+    let builds = list.builds();
+    list.invalidate();
+    assert!(list.update(&mut grid, &far, &kind).unwrap());
+    assert_eq!(list.builds(), builds + 1);
+}
+
+#[test]
+fn neighbour_list_equals_brute_force_after_moves_within_half_the_skin() {
+    check_list_against_brute_force::<2>(3000, 0.037, 0.2 * 0.037, 11);
+    check_list_against_brute_force::<3>(3000, 0.09, 0.1 * 0.09, 12);
+    // Without a skin the list is exact only where nothing moved: it rebuilds on any motion.
+    let x = random_points::<2>(200, 1.0, 13);
+    let kind = vec![Kind::Water; 200];
+    let mut list = NeighbourList::<2>::new(0.1, 0.0);
+    let mut grid = CellGrid::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), 0.05);
+    list.update(&mut grid, &x, &kind).unwrap();
+    assert!(!list.update(&mut grid, &x, &kind).unwrap());
+    let moved = displaced(&x, 1e-9, 14);
+    assert!(list.update(&mut grid, &moved, &kind).unwrap());
+}
+
+#[test]
+fn neighbour_list_rows_widen_for_a_dense_cluster() {
+    // 400 particles within a tenth of the radius: every row holds 399, beyond the first stride.
+    let mut x = random_points::<2>(400, 0.01, 15);
+    x.extend(random_points::<2>(400, 1.0, 16));
+    let kind = vec![Kind::Soil; x.len()];
+    let mut list = NeighbourList::<2>::new(0.1, 0.01);
+    let mut grid = CellGrid::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), 0.055);
+    list.update(&mut grid, &x, &kind).unwrap();
+    let oracle = brute_force_neighbours(&x, 0.1);
+    for i in [0, 1, 399, 400, 799] {
+        let mut found = Vec::new();
+        list.for_each_neighbour(i, &x, |j, _, _| found.push(j));
+        found.sort_unstable();
+        let expected: Vec<usize> = oracle[i].iter().copied().filter(|&j| j != i).collect();
+        assert_eq!(found, expected, "particle {i}");
+    }
+    assert!(oracle[0].len() > 399);
 }

@@ -171,6 +171,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         cfl: sim.cfl,
         time_step: sim.time_step,
         reorder_every: sim.reorder_every,
+        neighbour_skin: sim.neighbour_skin * kernel.smoothing_length(),
     };
     // Particles may move within the domain, the wall layers and a margin of one support radius;
     // beyond that a particle has left the domain and the run stops.

@@ -192,6 +192,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             format!("must lie in (0, 1] (got {})", sim.cfl),
         ));
     }
+    if !(sim.neighbour_skin >= 0.0 && sim.neighbour_skin <= 1.0) {
+        return Err(SceneError::new(
+            "simulation.neighbour_skin",
+            format!("must lie in [0, 1] (got {})", sim.neighbour_skin),
+        ));
+    }
     if let Some(g) = &sim.gravity {
         check_vector("simulation.gravity", g, dim)?;
     }

@@ -74,6 +74,10 @@ pub struct SimulationSection {
     /// Sort particles by cell every this many steps.
     #[serde(default = "default_reorder_every")]
     pub reorder_every: u64,
+    /// Skin of the neighbour list as a fraction of `h`: the list is built with the support plus
+    /// the skin and kept until a particle has moved half the skin (0 rebuilds every evaluation).
+    #[serde(default = "default_neighbour_skin")]
+    pub neighbour_skin: f64,
 }
 
 /// `[domain]`.
@@ -417,6 +421,10 @@ fn default_smoothing_ratio() -> f64 {
 
 fn default_cfl() -> f64 {
     0.2
+}
+
+fn default_neighbour_skin() -> f64 {
+    0.1
 }
 
 fn default_reorder_every() -> u64 {

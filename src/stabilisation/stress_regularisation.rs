@@ -4,14 +4,14 @@
 
 use crate::kernel::Kernel;
 use crate::math::Tensor;
-use crate::neighbour::CellGrid;
+use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
 /// Replaces the stress of every soil particle by its Shepard-filtered value; `buffer` is reused.
 pub fn stress_regularisation<const D: usize>(
     particles: &mut Particles<D>,
-    grid: &CellGrid<D>,
+    neighbours: &NeighbourList<D>,
     kernel: &Kernel,
     buffer: &mut Vec<Tensor>,
 ) {
@@ -28,9 +28,11 @@ pub fn stress_regularisation<const D: usize>(
                     *out = s.sigma[i];
                     return;
                 }
-                let mut sum = Tensor::zeros();
-                let mut weight = 0.0;
-                grid.for_each_neighbour(&s.x[i], &s.x, kernel.support_radius(), |j, _, r2| {
+                // The particle itself, then its neighbours.
+                let self_weight = p.mass[i] / s.rho[i] * kernel.value(0.0);
+                let mut sum = s.sigma[i] * self_weight;
+                let mut weight = self_weight;
+                neighbours.for_each_neighbour(i, &s.x, |j, _, r2| {
                     if p.kind[j] == Kind::Soil && p.material[j] == p.material[i] {
                         let vw = p.mass[j] / s.rho[j] * kernel.value(r2.sqrt());
                         sum += s.sigma[j] * vw;

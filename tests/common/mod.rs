@@ -38,20 +38,19 @@ pub fn extrapolated_walls<const D: usize>(
     sim: &mut Simulation<D>,
     setting: &WallSetting<D>,
 ) -> Vec<u32> {
-    sim.rebuild_grid().unwrap();
-    let grid = sim.grid().clone();
+    sim.refresh_neighbours().unwrap();
+    let neighbours = sim.neighbours().clone();
     let walls: Vec<u32> = (0..sim.particles.len() as u32)
         .filter(|&i| sim.particles.kind[i as usize] == Kind::Wall)
         .collect();
-    let (mut buffer, mut cells) = (Vec::new(), Vec::new());
+    let mut buffer = Vec::new();
     extrapolate_walls(
         &mut sim.particles,
         &walls,
-        &grid,
+        &neighbours,
         &sim.physics.kernel,
         setting,
         &mut buffer,
-        &mut cells,
     );
     walls
 }

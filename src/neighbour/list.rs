@@ -1,0 +1,179 @@
+//! Verlet neighbour list (Verlet 1967): the neighbours of every particle within the kernel
+//! support plus a skin, found once through the cell grid and reused by the force evaluations
+//! that follow, until some particle has moved more than half the skin since the list was built.
+//!
+//! Every pair closer than the support radius `R` now was closer than `R + skin` at the build,
+//! since neither particle has moved more than `skin / 2`: the list stays exact. A pass then tests
+//! each listed neighbour against `R` (most pass, so the test is well predicted), instead of the
+//! five-by-five block of half-support cells of the grid (half of which lie outside `R`).
+//!
+//! The list is stored with a fixed stride per particle (one row of `stride` slots, `count[i]` of
+//! them used), so rows are built in parallel without a prefix sum and map directly onto a GPU
+//! buffer. The stride grows (once, rarely) when a row overflows. Boundary particles (walls,
+//! rigid bodies) list only material neighbours: that is all any pass asks of them.
+
+use super::CellGrid;
+use crate::math::Vector;
+use crate::particles::Kind;
+use rayon::prelude::*;
+
+/// Slots per row of a list that has not been built yet.
+const INITIAL_STRIDE: usize = 32;
+
+/// The neighbours of every particle within the support radius plus a skin.
+#[derive(Debug, Clone)]
+pub struct NeighbourList<const D: usize> {
+    radius: f64,
+    skin: f64,
+    stride: usize,
+    count: Vec<u32>,
+    neighbours: Vec<u32>,
+    x_built: Vec<Vector<D>>,
+    material_cells: Vec<bool>,
+    valid: bool,
+    builds: u64,
+}
+
+impl<const D: usize> NeighbourList<D> {
+    /// An empty list for interaction radius `radius` (the kernel support) and skin `skin` (m);
+    /// a skin of 0 rebuilds at every evaluation in which anything moved.
+    pub fn new(radius: f64, skin: f64) -> Self {
+        NeighbourList {
+            radius,
+            skin: skin.max(0.0),
+            stride: INITIAL_STRIDE,
+            count: Vec::new(),
+            neighbours: Vec::new(),
+            x_built: Vec::new(),
+            material_cells: Vec::new(),
+            valid: false,
+            builds: 0,
+        }
+    }
+
+    /// The radius the list is built with, support plus skin: the cell grid's cells should be
+    /// half of it.
+    pub fn build_radius(&self) -> f64 {
+        self.radius + self.skin
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Forces a rebuild at the next [`NeighbourList::update`] (after particles are reordered, or
+    /// so that a run resumed from a checkpoint and the run that wrote it sum the same pairs in the
+    /// same order).
+    pub fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Whether the list still holds every pair closer than the radius at positions `x`: built
+    /// for these particles, none of which has moved more than half the skin since.
+    pub fn holds_for(&self, x: &[Vector<D>]) -> bool {
+        if !self.valid || x.len() != self.x_built.len() {
+            return false;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        x.par_iter()
+            .zip(self.x_built.par_iter())
+            .with_min_len(crate::parallel::STREAM_CHUNK)
+            .all(|(a, b)| (a - b).norm_squared() <= limit)
+    }
+
+    /// Rebuilds the grid and the list on positions `x` if the list no longer holds for them;
+    /// returns whether it rebuilt.
+    pub fn update(
+        &mut self,
+        grid: &mut CellGrid<D>,
+        x: &[Vector<D>],
+        kind: &[Kind],
+    ) -> Result<bool, super::OutsideGrid> {
+        if self.holds_for(x) {
+            return Ok(false);
+        }
+        grid.build(x)?;
+        self.build(grid, x, kind);
+        Ok(true)
+    }
+
+    /// Builds the list from `grid` (built on `x`).
+    pub fn build(&mut self, grid: &CellGrid<D>, x: &[Vector<D>], kind: &[Kind]) {
+        let n = x.len();
+        let search = self.build_radius();
+        grid.mark_cells(&mut self.material_cells, |i| kind[i].is_material());
+        loop {
+            let stride = self.stride;
+            self.count.resize(n, 0);
+            self.neighbours.resize(n * stride, 0);
+            let flags = &self.material_cells;
+            let longest = self
+                .neighbours
+                .par_chunks_mut(stride)
+                .zip(self.count.par_iter_mut())
+                .enumerate()
+                .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
+                .map(|(i, (row, count))| {
+                    let boundary = !kind[i].is_material();
+                    let mut k = 0usize;
+                    // A boundary particle far from all material (most of a 3D tank's walls)
+                    // has an empty row without a neighbour loop.
+                    if !boundary || grid.any_marked_near(&x[i], search, flags) {
+                        grid.for_each_neighbour(&x[i], x, search, |j, _, _| {
+                            if j == i || (boundary && !kind[j].is_material()) {
+                                return;
+                            }
+                            if k < stride {
+                                row[k] = j as u32;
+                            }
+                            k += 1;
+                        });
+                    }
+                    *count = k.min(stride) as u32;
+                    k
+                })
+                .max()
+                .unwrap_or(0);
+            if longest <= stride {
+                break;
+            }
+            // A row overflowed: widen every row with a margin and build again.
+            self.stride = longest + longest / 4 + 1;
+        }
+        self.x_built.clear();
+        self.x_built.extend_from_slice(x);
+        self.valid = true;
+        self.builds += 1;
+    }
+
+    /// Calls `f(j, x_i - x_j, |x_i - x_j|^2)` for every listed neighbour `j != i` of particle `i`
+    /// closer than the radius at positions `x` (for a boundary particle: its material
+    /// neighbours). Valid while [`NeighbourList::holds_for`] `x`.
+    #[inline(always)]
+    pub fn for_each_neighbour(
+        &self,
+        i: usize,
+        x: &[Vector<D>],
+        mut f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        let r2max = self.radius * self.radius;
+        let xi = x[i];
+        let start = i * self.stride;
+        for &j in &self.neighbours[start..start + self.count[i] as usize] {
+            let j = j as usize;
+            let r_ij = xi - x[j];
+            let r2 = r_ij.norm_squared();
+            if r2 < r2max {
+                f(j, r_ij, r2);
+            }
+        }
+    }
+
+    /// Whether particle `i` has any listed neighbour (for a boundary particle: any material
+    /// particle within the radius plus skin).
+    #[inline(always)]
+    pub fn has_neighbours(&self, i: usize) -> bool {
+        self.count[i] > 0
+    }
+}
