@@ -30,6 +30,7 @@ pub mod output;
 pub mod parallel;
 pub mod particles;
 pub mod probes;
+pub mod rigid;
 pub mod runner;
 pub mod scenes;
 pub mod simulation;

@@ -1,7 +1,8 @@
 //! Running a scene end to end: build, time loop with progress, probes and output files.
 
+use crate::math::to_xyz;
 use crate::output::checkpoint::{read_checkpoint, write_checkpoint};
-use crate::output::csv::{write_particles, write_probes};
+use crate::output::csv::{BODY_COLUMNS, write_bodies, write_particles, write_probes};
 use crate::output::picture::{Scale, write_png};
 use crate::output::vtk::{write_pvd, write_vtu};
 use crate::output::write_atomic;
@@ -137,6 +138,8 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         .collect();
     let probe_names: Vec<String> = scene.probes.iter().map(|p| p.name().to_string()).collect();
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    let body_names: Vec<String> = sim.bodies.iter().map(|b| b.name.clone()).collect();
+    let mut body_rows: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut frames: Vec<(f64, String)> = Vec::new();
     if options.resume {
         let path = out.join("checkpoint.bin");
@@ -152,6 +155,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         }
         sim.restore(c);
         rows = read_probe_rows(&out.join("probes.csv"), sim.time);
+        body_rows = read_body_rows(&out.join("bodies.csv"), sim.bodies.len(), sim.time);
         frames = read_pvd_frames(&out.join("particles.pvd"), sim.time);
     }
     let counts: Vec<(String, usize)> = [Kind::Soil, Kind::Water, Kind::Wall, Kind::Rigid]
@@ -183,6 +187,23 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         frames.push((sim.time, file));
         write_pvd(&out.join("particles.pvd"), frames)
     };
+    let sample_bodies = |sim: &crate::simulation::Simulation<D>,
+                         body_rows: &mut Vec<(f64, Vec<f64>)>| {
+        if sim.bodies.is_empty() {
+            return;
+        }
+        let mut values = Vec::with_capacity(sim.bodies.len() * BODY_COLUMNS.len());
+        for b in &sim.bodies {
+            let s = &b.state;
+            values.extend(to_xyz(&s.position));
+            values.extend(to_xyz(&s.velocity));
+            values.extend(to_xyz(&s.force));
+            values.extend(s.moment.iter());
+            values.extend(s.orientation.scaled_axis().iter());
+            values.extend(s.angular_velocity.iter());
+        }
+        body_rows.push((sim.time, values));
+    };
     let sample = |sim: &mut crate::simulation::Simulation<D>, rows: &mut Vec<(f64, Vec<f64>)>| {
         if probes.is_empty() || sim.rebuild_grid().is_err() {
             return;
@@ -196,6 +217,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     if !options.resume {
         write_frame(&mut sim, &mut frames)?;
         sample(&mut sim, &mut rows);
+        sample_bodies(&sim, &mut body_rows);
     }
 
     let bar = if options.progress {
@@ -245,11 +267,15 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         dt_range = (dt_range.0.min(sim.dt), dt_range.1.max(sim.dt));
         if sim.time >= next_probe - eps {
             sample(&mut sim, &mut rows);
+            sample_bodies(&sim, &mut body_rows);
             next_probe += probe_interval;
         }
         if frame_interval > 0.0 && sim.time >= next_frame - eps {
             write_frame(&mut sim, &mut frames)?;
             write_probes(&out.join("probes.csv"), &probe_names, &rows)?;
+            if !body_names.is_empty() {
+                write_bodies(&out.join("bodies.csv"), &body_names, &body_rows)?;
+            }
             next_frame += frame_interval;
         }
         let since = last_report.elapsed().as_secs_f64();
@@ -271,10 +297,16 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     if healthy && rows.last().is_none_or(|(t, _)| *t < sim.time) {
         sample(&mut sim, &mut rows);
     }
+    if healthy && body_rows.last().is_none_or(|(t, _)| *t < sim.time) {
+        sample_bodies(&sim, &mut body_rows);
+    }
     if healthy && frames.last().is_none_or(|(t, _)| *t < sim.time) {
         write_frame(&mut sim, &mut frames)?;
     }
     write_probes(&out.join("probes.csv"), &probe_names, &rows)?;
+    if !body_names.is_empty() {
+        write_bodies(&out.join("bodies.csv"), &body_names, &body_rows)?;
+    }
     let wall_seconds = started.elapsed().as_secs_f64();
     let final_probes: Vec<(String, f64)> = rows
         .last()
@@ -373,6 +405,34 @@ fn read_probe_rows(path: &Path, until: f64) -> Vec<(f64, Vec<f64>)> {
             (t <= until * (1.0 + 1e-12)).then(|| (t, values.collect()))
         })
         .collect()
+}
+
+/// Rows of an earlier `bodies.csv` (`bodies` bodies per time) up to time `until`, each row the
+/// values of all bodies at one time.
+fn read_body_rows(path: &Path, bodies: usize, until: f64) -> Vec<(f64, Vec<f64>)> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    for line in text.lines().skip(1) {
+        let mut fields = line.split(',');
+        let Some(t) = fields.next().and_then(|v| v.trim().parse::<f64>().ok()) else {
+            continue;
+        };
+        if t > until * (1.0 + 1e-12) {
+            break;
+        }
+        let values = fields
+            .skip(1)
+            .map(|v| v.trim().parse::<f64>().unwrap_or(f64::NAN));
+        match rows.last_mut() {
+            Some((last, row)) if *last == t && row.len() < bodies * BODY_COLUMNS.len() => {
+                row.extend(values)
+            }
+            _ => rows.push((t, values.collect())),
+        }
+    }
+    rows
 }
 
 /// Frames listed in an earlier `.pvd` up to time `until`.

@@ -15,7 +15,9 @@
 
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::{WallBox, enforce_walls};
-use crate::boundaries::extrapolation::{WallSetting, WallValues, extrapolate_walls};
+use crate::boundaries::extrapolation::{
+    BoundaryMotion, WallSetting, WallValues, extrapolate_walls,
+};
 use crate::dynamics::equations::ArtificialViscosity;
 use crate::dynamics::{DensityDiffusion, PairInputs, RatesContext, Terms, material_rates};
 use crate::integrators::time_step::{
@@ -31,6 +33,7 @@ use crate::math::{Tensor, Vector};
 use crate::neighbour::{CellGrid, NeighbourList};
 use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch, Rates};
+use crate::rigid::RigidBody;
 use crate::stabilisation::stress_regularisation;
 use rayon::prelude::*;
 use std::fmt;
@@ -126,11 +129,14 @@ pub struct Simulation<const D: usize> {
     pub dt: f64,
     /// Particles put back onto a wall face by the collision backstop, summed over the steps.
     pub wall_collisions: u64,
+    /// Rigid bodies; body `k` owns the particles of kind `Rigid` whose `material` is `k`.
+    pub bodies: Vec<RigidBody<D>>,
     grid: CellGrid<D>,
     neighbours: NeighbourList<D>,
     buffers: IntegratorBuffers<D>,
     wall_buffer: Vec<WallValues<D>>,
-    wall_indices: Vec<u32>,
+    /// Indices of the wall and rigid-body particles.
+    boundary_indices: Vec<u32>,
     pair_inputs: PairInputs,
     sigma_buffer: Vec<Tensor>,
     scratch: PermuteScratch<D>,
@@ -185,11 +191,12 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             dt: 0.0,
             wall_collisions: 0,
+            bodies: Vec::new(),
             grid,
             neighbours,
             buffers,
             wall_buffer: Vec::new(),
-            wall_indices: Vec::new(),
+            boundary_indices: Vec::new(),
             pair_inputs: PairInputs::default(),
             sigma_buffer: Vec::new(),
             scratch: PermuteScratch::default(),
@@ -219,6 +226,7 @@ impl<const D: usize> Simulation<D> {
             signals: self.signals,
             wall_collisions: self.wall_collisions,
             verlet,
+            bodies: self.bodies.iter().map(|b| b.state).collect(),
         }
     }
 
@@ -232,6 +240,7 @@ impl<const D: usize> Simulation<D> {
             signals,
             wall_collisions,
             verlet,
+            bodies,
         } = checkpoint;
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
@@ -250,10 +259,30 @@ impl<const D: usize> Simulation<D> {
         self.steps = steps;
         self.signals = signals;
         self.wall_collisions = wall_collisions;
-        self.wall_indices.clear();
-        let kinds = &self.particles.kind;
-        self.wall_indices
-            .extend((0..kinds.len() as u32).filter(|&i| kinds[i as usize] == Kind::Wall));
+        for (body, state) in self.bodies.iter_mut().zip(bodies) {
+            body.state = state;
+        }
+        self.index_boundaries();
+    }
+
+    /// Adds rigid bodies whose particles are already among the particles (kind `Rigid`,
+    /// `material` the body's index).
+    pub fn set_bodies(&mut self, bodies: Vec<RigidBody<D>>) {
+        self.bodies = bodies;
+        self.index_boundaries();
+    }
+
+    /// Finds the boundary particles and each body's particles at their current indices.
+    fn index_boundaries(&mut self) {
+        let p = &self.particles;
+        self.boundary_indices.clear();
+        self.boundary_indices
+            .extend((0..p.len() as u32).filter(|&i| !p.kind[i as usize].is_material()));
+        for (i, kind) in p.kind.iter().enumerate() {
+            if *kind == Kind::Rigid {
+                self.bodies[p.material[i] as usize].set_member(p.id[i], i);
+            }
+        }
     }
 
     /// The fastest wave speed of the materials at rest, m/s.
@@ -319,10 +348,7 @@ impl<const D: usize> Simulation<D> {
                 );
             }
             self.neighbours.invalidate();
-            self.wall_indices.clear();
-            let kinds = &self.particles.kind;
-            self.wall_indices
-                .extend((0..kinds.len() as u32).filter(|&i| kinds[i as usize] == Kind::Wall));
+            self.index_boundaries();
         }
         if let Some(n) = self.physics.regularisation_every
             && self.steps > 0
@@ -349,7 +375,8 @@ impl<const D: usize> Simulation<D> {
             neighbours,
             buffers,
             wall_buffer,
-            wall_indices,
+            boundary_indices,
+            bodies,
             pair_inputs,
             damping_rates,
             ..
@@ -377,13 +404,23 @@ impl<const D: usize> Simulation<D> {
                 neighbours
                     .update(grid, &p.state.x, &p.kind)
                     .map_err(|e| left_domain(p, e.index))?;
+                let bodies = &*bodies;
                 extrapolate_walls(
                     p,
-                    wall_indices,
+                    boundary_indices,
                     neighbours,
                     &physics.kernel,
                     &wall_setting,
                     wall_buffer,
+                    |p: &Particles<D>, i: usize| {
+                        (p.kind[i] == Kind::Rigid).then(|| {
+                            let body = &bodies[p.material[i] as usize];
+                            BoundaryMotion {
+                                velocity: body.velocity_at(&p.state.x[i]),
+                                acceleration: body.state.acceleration,
+                            }
+                        })
+                    },
                 );
                 pair_inputs.update(p);
                 material_rates(p, pair_inputs, neighbours, &ctx, rates, terms);
@@ -412,6 +449,26 @@ impl<const D: usize> Simulation<D> {
         } else {
             &mut []
         };
+        // The bodies, under the material forces of the step (RK4: its weighted stage rates).
+        let body_rates = if physics.integrator == IntegratorKind::Rk4 {
+            &buffers.sum
+        } else {
+            &buffers.rates
+        };
+        for body in bodies.iter_mut() {
+            let s = &mut particles.state;
+            let (force, moment) = body.resultant(&s.x, |i| body_rates.v[i] * particles.mass[i]);
+            body.advance(
+                self.time + dt,
+                dt,
+                force,
+                moment,
+                &physics.gravity,
+                &physics.walls,
+                &mut s.x,
+                &mut s.v,
+            );
+        }
         self.wall_collisions += enforce_walls(particles, &physics.walls, previous_v) as u64;
         self.time += dt;
         self.dt = dt;

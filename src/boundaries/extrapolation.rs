@@ -1,7 +1,9 @@
 //! Wall values extrapolated from the material (Adami et al. 2012, eqs. 22-28, extended to the
 //! full stress tensor for soil as in Bui & Nguyen 2021 and Feng et al. 2021).
 //!
-//! For a wall particle `w` with material neighbours `f`:
+//! For a wall particle `w` with material neighbours `f` (a particle of a rigid body likewise,
+//! always no-slip, with the body's velocity at the particle as `v_wall` and its acceleration as
+//! `a_w`):
 //! - Shepard average of the velocity, `v~_w = sum_f v_f W_wf / sum_f W_wf`; no-slip mirrors it,
 //!   `v_w = 2 v_wall - v~_w`; free-slip mirrors only its components along the wall normal(s)
 //!   (one axis on a face, two or three at an edge or corner of the box).
@@ -50,7 +52,18 @@ pub struct WallSetting<const D: usize> {
     pub water: Option<Water>,
 }
 
-/// Extrapolated values at one wall particle `w` (static wall: `v_wall = a_wall = 0`).
+/// How a boundary particle moves: a particle of a rigid body has the body's velocity and
+/// acceleration at its position and is always no-slip; a wall particle is static.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundaryMotion<const D: usize> {
+    /// Velocity of the boundary at the particle, m/s.
+    pub velocity: Vector<D>,
+    /// Acceleration of the boundary, m/s^2.
+    pub acceleration: Vector<D>,
+}
+
+/// Extrapolated values at one boundary particle `w`: a static wall (`motion` `None`,
+/// `v_wall = a_wall = 0`, the wall condition of `setting`) or a moving no-slip boundary.
 #[inline(always)]
 pub fn wall_values<const D: usize>(
     w: usize,
@@ -58,6 +71,7 @@ pub fn wall_values<const D: usize>(
     neighbours: &NeighbourList<D>,
     kernel: &Kernel,
     setting: &WallSetting<D>,
+    motion: Option<BoundaryMotion<D>>,
 ) -> WallValues<D> {
     let WallSetting {
         condition,
@@ -65,6 +79,10 @@ pub fn wall_values<const D: usize>(
         rest_density,
         water,
     } = *setting;
+    let (condition, v_wall, a_wall) = match motion {
+        Some(m) => (WallCondition::NoSlip, m.velocity, m.acceleration),
+        None => (condition, Vector::<D>::zeros(), Vector::<D>::zeros()),
+    };
     let s = &particles.state;
     let mut sum_w = 0.0;
     let mut sum_v = Vector::<D>::zeros();
@@ -90,17 +108,17 @@ pub fn wall_values<const D: usize>(
     });
     if sum_w <= 0.0 {
         return WallValues {
-            v: Vector::<D>::zeros(),
+            v: v_wall,
             sigma: Tensor::zeros(),
             rho: rest_density,
         };
     }
     let inv = 1.0 / sum_w;
     let v_smooth = sum_v * inv;
-    let body = gravity.dot(&sum_rho_r);
+    let body = (gravity - a_wall).dot(&sum_rho_r);
     let mut sigma = (sum_sigma - Tensor::identity() * (body + sum_water_pressure)) * inv;
     let v = match condition {
-        WallCondition::NoSlip => -v_smooth,
+        WallCondition::NoSlip => v_wall * 2.0 - v_smooth,
         WallCondition::FreeSlip => {
             // Reflection across each face the particle lies beyond: flip the normal velocity
             // components and the shear stresses that couple a normal and a tangential axis.
@@ -134,8 +152,9 @@ pub fn wall_values<const D: usize>(
     WallValues { v, sigma, rho }
 }
 
-/// Computes the values of the wall particles `walls` (indices) into `buffer` and writes them
-/// into the particle state; wall masses follow the extrapolated density.
+/// Computes the values of the boundary particles `walls` (indices of wall and rigid-body
+/// particles, `motion(i)` the motion of a moving one) into `buffer` and writes them into the
+/// particle state; their masses follow the extrapolated density.
 pub fn extrapolate_walls<const D: usize>(
     particles: &mut Particles<D>,
     walls: &[u32],
@@ -143,6 +162,7 @@ pub fn extrapolate_walls<const D: usize>(
     kernel: &Kernel,
     setting: &WallSetting<D>,
     buffer: &mut Vec<WallValues<D>>,
+    motion: impl Fn(&Particles<D>, usize) -> Option<BoundaryMotion<D>> + Sync,
 ) {
     buffer.resize(
         walls.len(),
@@ -162,11 +182,12 @@ pub fn extrapolate_walls<const D: usize>(
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
             .for_each(|(out, &w)| {
                 let w = w as usize;
+                let m = motion(p, w);
                 *out = if neighbours.has_neighbours(w) {
-                    wall_values(w, p, neighbours, kernel, setting)
+                    wall_values(w, p, neighbours, kernel, setting, m)
                 } else {
                     WallValues {
-                        v: Vector::<D>::zeros(),
+                        v: m.map_or(Vector::<D>::zeros(), |m| m.velocity),
                         sigma: Tensor::zeros(),
                         rho: setting.rest_density,
                     }

@@ -7,6 +7,7 @@
 //! writes only the outputs of its own particle, so it runs in parallel without locks and maps
 //! one-to-one onto a GPU compute kernel.
 
+pub mod boundary;
 pub mod equations;
 pub mod granular;
 pub mod water;
@@ -134,7 +135,8 @@ impl<const D: usize> ParticleRates<D> {
 }
 
 /// Fills `rates` for every material particle from the current state (wall values must already
-/// be extrapolated and `inputs` updated); entries of other particles are zeroed. With
+/// be extrapolated and `inputs` updated), and the acceleration of every rigid-body particle from
+/// the material ([`boundary`]); entries of other particles are zeroed. With
 /// [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
 pub fn material_rates<const D: usize>(
     particles: &Particles<D>,
@@ -189,6 +191,12 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
                         water::water_rates::<D, MOMENTUM, KINEMATICS>(
                             i, water, particles, inputs, neighbours, ctx,
                         )
+                    }
+                    (Kind::Rigid, _) if MOMENTUM => {
+                        let mut r = ParticleRates::zero();
+                        r.v =
+                            boundary::boundary_acceleration(i, particles, inputs, neighbours, ctx);
+                        r
                     }
                     _ => ParticleRates::zero(),
                 };

@@ -2,22 +2,27 @@
 //! atomically at every frame so that a run stopped for any reason can be resumed
 //! (`tisphi run SCENE --resume`) and continues exactly as if it had not been interrupted.
 //!
-//! Format (little endian): magic `TSPHCKP1`, `u32` dimension, `u64` particle count, `f64` time,
+//! Format (little endian): magic `TSPHCKP4`, `u32` dimension, `u64` particle count, `f64` time,
 //! `u64` steps, then per field all particles: kind `u8`, id `u32`, material `u16`, volume, mass,
 //! wall normal (D), x (D), v (D), rho, sigma (9), eps_eq, eps_p as `f64`; then the step signals
 //! that set the next adaptive time step (approach rate, acceleration) as `f64`, the wall
 //! collision count `u64`, and a `u64` flag followed, when 1, by the Verlet scheme's memory: its step
-//! count `u64`, then v (D), rho, sigma (9) of the previous step for all particles as `f64`.
+//! count `u64`, then v (D), rho, sigma (9) of the previous step for all particles as `f64`; then
+//! the number of rigid bodies `u64` and per body its position (D), orientation quaternion
+//! (w, i, j, k), velocity (D), angular velocity (3), acceleration (D), force (D) and moment (3)
+//! as `f64`.
 
 use super::write_atomic;
 use crate::integrators::VerletMemory;
 use crate::integrators::time_step::StepSignals;
 use crate::math::{Tensor, Vector};
 use crate::particles::{Kind, Particles};
+use crate::rigid::BodyState;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::io::{Read, Write};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"TSPHCKP3";
+const MAGIC: &[u8; 8] = b"TSPHCKP4";
 
 /// The clock and particles of a run.
 pub struct Checkpoint<const D: usize> {
@@ -33,6 +38,8 @@ pub struct Checkpoint<const D: usize> {
     pub wall_collisions: u64,
     /// The Verlet scheme's previous state, for a Verlet run.
     pub verlet: Option<VerletMemory<D>>,
+    /// The state of each rigid body.
+    pub bodies: Vec<BodyState<D>>,
 }
 
 /// Writes a checkpoint.
@@ -44,6 +51,7 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::
         signals,
         wall_collisions,
         verlet,
+        bodies,
     } = c;
     write_atomic(path, |w| {
         w.write_all(MAGIC)?;
@@ -101,6 +109,23 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::
                         f(w, c)?;
                     }
                 }
+            }
+        }
+        w.write_all(&(bodies.len() as u64).to_le_bytes())?;
+        for b in bodies {
+            let q = b.orientation.quaternion();
+            let quaternion = [q.w, q.i, q.j, q.k];
+            let values = b
+                .position
+                .iter()
+                .chain(&quaternion)
+                .chain(b.velocity.iter())
+                .chain(b.angular_velocity.iter())
+                .chain(b.acceleration.iter())
+                .chain(b.force.iter())
+                .chain(b.moment.iter());
+            for &c in values {
+                f(w, c)?;
             }
         }
         Ok(())
@@ -176,12 +201,11 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
     p.state.eps_p = floats(n)?;
     let s = floats(2)?;
     // The trailing integers are read through `floats`, which owns the reader: same bytes.
-    let mut integer = || -> std::io::Result<u64> { Ok(floats(1)?[0].to_bits()) };
-    let wall_collisions = integer()?;
-    let verlet = match integer()? {
+    let wall_collisions = floats(1)?[0].to_bits();
+    let verlet = match floats(1)?[0].to_bits() {
         0 => None,
         1 => {
-            let steps = integer()?;
+            let steps = floats(1)?[0].to_bits();
             let v = vectors(floats(n * D)?);
             let rho = floats(n)?;
             let sigma = floats(9 * n)?
@@ -197,6 +221,27 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
         }
         f => return Err(invalid(format!("unknown integrator memory flag {f}"))),
     };
+    let count = floats(1)?[0].to_bits() as usize;
+    let mut bodies = Vec::with_capacity(count.min(1 << 16));
+    for _ in 0..count {
+        let v = floats(4 * D + 10)?;
+        let vector = |at: usize| Vector::<D>::from_column_slice(&v[at..at + D]);
+        let three = |at: usize| Vector3::new(v[at], v[at + 1], v[at + 2]);
+        bodies.push(BodyState {
+            position: vector(0),
+            orientation: UnitQuaternion::from_quaternion(Quaternion::new(
+                v[D],
+                v[D + 1],
+                v[D + 2],
+                v[D + 3],
+            )),
+            velocity: vector(D + 4),
+            angular_velocity: three(2 * D + 4),
+            acceleration: vector(2 * D + 7),
+            force: vector(3 * D + 7),
+            moment: three(4 * D + 7),
+        });
+    }
     Ok(Checkpoint {
         time,
         steps,
@@ -207,5 +252,6 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
         },
         wall_collisions,
         verlet,
+        bodies,
     })
 }

@@ -47,7 +47,37 @@ pub fn write_particles<const D: usize>(path: &Path, p: &Particles<D>) -> std::io
     })
 }
 
-/// Writes probe samples: a `time` column, then one column per probe.
+/// Columns of `bodies.csv` after `time,body`: centre of mass, its velocity, the force and moment
+/// of the soil and water on the body (N, N m; per metre of depth in 2D), the rotation vector
+/// (axis times angle, rad; in 2D `rz` is the angle) and the angular velocity (rad/s).
+pub const BODY_COLUMNS: [&str; 18] = [
+    "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "mx", "my", "mz", "rx", "ry", "rz", "wx",
+    "wy", "wz",
+];
+
+/// Writes `bodies.csv`: one line per body per sampled time; each row of `rows` holds the
+/// [`BODY_COLUMNS`] of every body in the order of `names`.
+pub fn write_bodies(
+    path: &Path,
+    names: &[String],
+    rows: &[(f64, Vec<f64>)],
+) -> std::io::Result<()> {
+    write_atomic(path, |w| {
+        writeln!(w, "time,body,{}", BODY_COLUMNS.join(","))?;
+        for (t, values) in rows {
+            for (name, body) in names.iter().zip(values.chunks(BODY_COLUMNS.len())) {
+                write!(w, "{t:e},{name}")?;
+                for v in body {
+                    write!(w, ",{v:e}")?;
+                }
+                writeln!(w)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Writes `probes.csv`: a `time` column and one column per probe.
 pub fn write_probes(
     path: &Path,
     names: &[String],

@@ -1,6 +1,7 @@
 //! From a validated scene to a ready [`Simulation`]: materials, lattice blocks, dummy walls,
 //! initial stress and the physics parameters.
 
+use super::bodies::{body_motion, body_shape};
 use super::schema::{InitialStress, MaterialSection, Scene};
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
@@ -10,6 +11,7 @@ use crate::kernel::Kernel;
 use crate::materials::{DruckerPrager, Material, Water};
 use crate::math::{Tensor, Vector, vector_from_slice};
 use crate::particles::{Kind, Particles};
+use crate::rigid::{RigidBody, Shape};
 use crate::simulation::{Physics, Simulation};
 use std::collections::HashSet;
 
@@ -64,6 +66,12 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
     let upper = vector_from_slice::<D>(&scene.domain.max).expect("validated");
     let volume = dx.powi(D as i32);
 
+    let shapes: Vec<Shape<D>> = scene
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| body_shape::<D>(i, b).expect("validated"))
+        .collect();
     let mut particles = Particles::<D>::default();
     let mut occupied = HashSet::new();
     for block in &scene.blocks {
@@ -100,6 +108,10 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
                 continue;
             }
             let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
+            // The bodies carve their place out of the blocks.
+            if shapes.iter().any(|s| s.contains(&x)) {
+                continue;
+            }
             let rest_density = material.density();
             let vertical = -rest_density * g * (bmax[1] - x[1]);
             let sigma = match block.initial_stress {
@@ -128,11 +140,37 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             );
         }
     }
+    let rest_density = materials.first().map_or(1000.0, Material::density);
+    let mut bodies = Vec::new();
+    for (k, (b, shape)) in scene.bodies.iter().zip(&shapes).enumerate() {
+        let x = shape.voxelise(&lower, dx);
+        let motion = body_motion::<D>(k, b).expect("validated");
+        let body = RigidBody::new(
+            b.name.clone(),
+            motion,
+            &x,
+            b.density * volume,
+            particles.len() as u32,
+            0.5 * dx,
+        );
+        for p in &x {
+            particles.push(
+                Kind::Rigid,
+                k as u16,
+                *p,
+                body.velocity_at(p),
+                rest_density,
+                volume,
+                Tensor::zeros(),
+                Vector::<D>::zeros(),
+            );
+        }
+        bodies.push(body);
+    }
     let layers = scene
         .walls
         .layers
         .unwrap_or_else(|| layers_for_support(kernel.support_radius(), dx));
-    let rest_density = materials.first().map_or(1000.0, Material::density);
     for (x, n) in dummy_walls(&lower, &upper, dx, layers, &scene.walls.sides) {
         particles.push(
             Kind::Wall,
@@ -182,8 +220,10 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         grid_lower[a] -= margin;
         grid_upper[a] += margin;
     }
+    let mut simulation = Simulation::new(physics, particles, grid_lower, grid_upper);
+    simulation.set_bodies(bodies);
     SceneSetup {
-        simulation: Simulation::new(physics, particles, grid_lower, grid_upper),
+        simulation,
         domain: (lower, upper),
         wall_layers: layers,
     }

@@ -17,7 +17,7 @@ pub struct SceneError {
 }
 
 impl SceneError {
-    fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+    pub(crate) fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
         SceneError {
             key: key.into(),
             message: message.into(),
@@ -41,7 +41,7 @@ impl std::error::Error for SceneError {}
 pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new("", format!("cannot read {}: {e}", path.display())))?;
-    let mut scene = parse_scene(&text, overrides)?;
+    let mut scene = parse_scene_in(&text, overrides, path.parent())?;
     if scene.simulation.name.is_none() {
         scene.simulation.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     }
@@ -50,6 +50,16 @@ pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError
 
 /// Parses scene text, applies `KEY=VALUE` overrides and validates the result.
 pub fn parse_scene(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    parse_scene_in(text, overrides, None)
+}
+
+/// [`parse_scene`] for a scene file in `directory`: the body files it names (meshes, tables) are
+/// taken relative to it.
+pub fn parse_scene_in(
+    text: &str,
+    overrides: &[String],
+    directory: Option<&Path>,
+) -> Result<Scene, SceneError> {
     let mut value: toml::Value = toml::from_str(text)
         .map_err(|e| SceneError::new("", format!("malformed TOML: {}", e.message().trim())))?;
     for o in overrides {
@@ -61,6 +71,16 @@ pub fn parse_scene(text: &str, overrides: &[String]) -> Result<Scene, SceneError
         let message = inner.message().trim().to_string();
         describe_type_error(&path, &message)
     })?;
+    let mut scene = scene;
+    if let Some(dir) = directory.filter(|d| !d.as_os_str().is_empty()) {
+        for b in &mut scene.bodies {
+            for file in [&mut b.file, &mut b.table].into_iter().flatten() {
+                if Path::new(file.as_str()).is_relative() {
+                    *file = dir.join(&*file).to_string_lossy().into_owned();
+                }
+            }
+        }
+    }
     validate(&scene)?;
     Ok(scene)
 }
@@ -377,6 +397,11 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         if let ProbeSection::Point { at, .. } | ProbeSection::Particle { at, .. } = p {
             check_vector(&format!("probes[{i}].at"), at, dim)?;
         }
+    }
+    let (lo, hi, dx) = (&scene.domain.min, &scene.domain.max, sim.spacing);
+    match dim {
+        2 => super::bodies::check_bodies::<2>(&scene.bodies, lo, hi, dx)?,
+        _ => super::bodies::check_bodies::<3>(&scene.bodies, lo, hi, dx)?,
     }
     Ok(())
 }

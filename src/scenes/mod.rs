@@ -1,6 +1,7 @@
 //! Scenes: the TOML description of a run ([`schema`]), its loading with command-line overrides
 //! and validation ([`load`]), and the construction of particles and physics from it ([`build`]).
 
+pub mod bodies;
 pub mod build;
 pub mod load;
 pub mod schema;

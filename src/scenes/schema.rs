@@ -25,6 +25,9 @@ pub struct Scene {
     pub materials: BTreeMap<String, MaterialSection>,
     /// Boxes filled with particles.
     pub blocks: Vec<BlockSection>,
+    /// Rigid bodies.
+    #[serde(default)]
+    pub bodies: Vec<BodySection>,
     /// Artificial viscosity, damping, regularisation, XSPH.
     #[serde(default)]
     pub stabilisation: StabilisationSection,
@@ -148,6 +151,98 @@ pub struct BlockSection {
     /// Lateral earth-pressure coefficient for `geostatic` (default Jaky's `1 - sin phi`).
     #[serde(default)]
     pub k0: Option<f64>,
+}
+
+/// The geometry of a `[[bodies]]` entry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKind {
+    /// Axis-aligned box: `min`, `max`.
+    Box,
+    /// Circle (2D) or sphere (3D): `centre`, `radius`.
+    Ball,
+    /// Cylinder along `axis`: `centre`, `radius`, `length`.
+    Cylinder,
+    /// Polygon (2D): `vertices`.
+    Polygon,
+    /// Closed triangle mesh (3D): `file` (OBJ or STL), `scale`, `offset`.
+    Mesh,
+}
+
+/// How a `[[bodies]]` entry moves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// `velocity` (or `velocity_schedule`) and `angular_velocity` imposed, except the degrees of
+    /// freedom listed in `free`.
+    #[default]
+    Prescribed,
+    /// Every degree of freedom under the forces (initial velocities as given).
+    Free,
+    /// Poses from the CSV file `table`.
+    Table,
+}
+
+/// `[[bodies]]`: a rigid body.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    /// Name, used in `bodies.csv`.
+    pub name: String,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Geometry.
+    pub shape: ShapeKind,
+    /// Box lower corner, m.
+    #[serde(default)]
+    pub min: Option<Vec<f64>>,
+    /// Box upper corner, m.
+    #[serde(default)]
+    pub max: Option<Vec<f64>>,
+    /// Ball or cylinder centre, m.
+    #[serde(default)]
+    pub centre: Option<Vec<f64>>,
+    /// Ball or cylinder radius, m.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// Cylinder length, m.
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Cylinder axis: `x`, `y` or `z` (default `z`).
+    #[serde(default)]
+    pub axis: Option<String>,
+    /// Polygon vertices `[[x, y], ...]`, m.
+    #[serde(default)]
+    pub vertices: Option<Vec<Vec<f64>>>,
+    /// Mesh file (relative to the scene file).
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Mesh scale factor (default 1).
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// Mesh offset after scaling, m.
+    #[serde(default)]
+    pub offset: Option<Vec<f64>>,
+    /// `prescribed` (default), `free` or `table`.
+    #[serde(default)]
+    pub motion: MotionKind,
+    /// Velocity of the centre of mass, m/s (default zero).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// Piecewise-linear velocity, rows `[t, vx, vy(, vz)]` sorted by time.
+    #[serde(default)]
+    pub velocity_schedule: Option<Vec<Vec<f64>>>,
+    /// Angular velocity, rad/s: `[wz]` in 2D, `[wx, wy, wz]` in 3D (default zero).
+    #[serde(default)]
+    pub angular_velocity: Option<Vec<f64>>,
+    /// For `prescribed`: degrees of freedom that move under the forces instead
+    /// (`x`, `y`, `z`, `rx`, `ry`, `rz`).
+    #[serde(default)]
+    pub free: Vec<String>,
+    /// For `table`: CSV file (relative to the scene file) with columns
+    /// `time,x,y,angle` (2D, angle about z in rad) or `time,x,y,z,rx,ry,rz` (3D rotation vector).
+    #[serde(default)]
+    pub table: Option<String>,
 }
 
 /// `[stabilisation]`.

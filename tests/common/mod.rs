@@ -51,6 +51,15 @@ pub fn extrapolated_walls<const D: usize>(
         &sim.physics.kernel,
         setting,
         &mut buffer,
+        |_, _| None,
     );
     walls
+}
+
+/// Steps `sim` until its time reaches `end`.
+pub fn run_until<const D: usize>(sim: &mut Simulation<D>, end: f64) {
+    while sim.time < end {
+        sim.step()
+            .unwrap_or_else(|e| panic!("t = {}: {e}", sim.time));
+    }
 }
