@@ -177,3 +177,81 @@ fn shape_matching_keeps_the_body_rigid_in_a_run() {
         }
     }
 }
+
+#[test]
+fn a_body_follows_its_table_of_poses() {
+    let dir = std::env::temp_dir().join(format!("tisphi-table-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("path.csv");
+    // Down into the sand, turning, then sideways.
+    std::fs::write(
+        &table,
+        "time,x,y,angle\n0.0,0.1,0.095,0.0\n0.004,0.1,0.085,0.3\n0.008,0.11,0.085,0.3\n",
+    )
+    .unwrap();
+    let text = THROWN_DISC
+        .replace("motion = \"free\"", &format!("motion = \"table\"\ntable = {table:?}"))
+        .replace("velocity = [0.5, -2.0]\nangular_velocity = [20.0]\n", "");
+    let scene = parse_scene(&text, &[]).unwrap();
+    let mut sim = build::<2>(&scene).simulation;
+    let expected = |t: f64| -> ([f64; 2], f64) {
+        let rows = [(0.0, 0.1, 0.095, 0.0), (0.004, 0.1, 0.085, 0.3), (0.008, 0.11, 0.085, 0.3)];
+        let k = if t <= 0.004 { 0 } else { 1 };
+        let (t0, x0, y0, a0) = rows[k];
+        let (t1, x1, y1, a1) = rows[k + 1];
+        let s = ((t - t0) / (t1 - t0)).min(1.0);
+        ([x0 + s * (x1 - x0), y0 + s * (y1 - y0)], a0 + s * (a1 - a0))
+    };
+    let mut pushed = false;
+    while sim.time < 0.008 {
+        sim.step().unwrap();
+        let (x, angle) = expected(sim.time);
+        let b = &sim.bodies[0].state;
+        assert!(
+            (b.position[0] - x[0]).abs() < 1e-12 && (b.position[1] - x[1]).abs() < 1e-12,
+            "t = {}: {:?} vs {x:?}",
+            sim.time,
+            b.position
+        );
+        assert!((b.orientation.angle() - angle).abs() < 1e-12, "t = {}", sim.time);
+        pushed |= b.force.norm() > 0.0;
+    }
+    assert!(pushed, "the body never pushed the sand");
+}
+
+/// Mean drag `-fx` of the plate of `plate_drag.toml` at spacing 0.004 m, 0.2 m/s, with its
+/// bottom `depth` under the surface, over its displacement from 0.01 to 0.03 m.
+fn coarse_drag(depth: f64) -> f64 {
+    let bottom = 0.08 - depth;
+    let overrides = [
+        "simulation.spacing=0.004".to_string(),
+        "simulation.end_time=0.16".to_string(),
+        format!("bodies.0.min.1={bottom}"),
+        format!("bodies.0.max.1={}", bottom + 0.016),
+        "bodies.0.max.0=0.048".to_string(),
+    ];
+    let scene = common::scene("plate_drag.toml", &overrides.iter().map(String::as_str).collect::<Vec<_>>());
+    let mut sim = build::<2>(&scene).simulation;
+    let x0 = sim.bodies[0].state.position[0];
+    let (mut sum, mut n) = (0.0, 0);
+    while sim.time < scene.simulation.end_time {
+        sim.step().unwrap();
+        let b = &sim.bodies[0].state;
+        let moved = b.position[0] - x0;
+        if (0.01..=0.03).contains(&moved) {
+            sum -= b.force[0];
+            n += 1;
+        }
+    }
+    assert!(n > 100, "{n} samples");
+    sum / n as f64
+}
+
+#[test]
+fn a_coarse_plate_drag_grows_with_depth() {
+    let shallow = coarse_drag(0.03);
+    let deep = coarse_drag(0.05);
+    eprintln!("drag at 0.03 m: {shallow:.2} N/m, at 0.05 m: {deep:.2} N/m");
+    assert!(shallow > 0.0, "the sand does not resist the plate: {shallow}");
+    assert!(deep > 1.3 * shallow, "drag {shallow} at 0.03 m, {deep} at 0.05 m");
+}

@@ -1,0 +1,92 @@
+"""Horizontal plate drag at several speeds (scenes/plate_drag.toml) and the resistive-force fit
+F = K |z| + lambda rho A v^2 (Schiebel et al. 2020; tiSPHi paper, Fig. 6: K = 580, lambda = 1.1).
+
+usage:
+  python3 validation/plate_drag_sweep.py run OUT_DIR [SPACING] [JOBS]   run the speeds (tisphi on PATH
+                                                                        or target/release/tisphi)
+  python3 validation/plate_drag_sweep.py fit OUT_DIR                    mean drag per speed and the fit
+
+Each run drags the plate (after a 5 ms ramp) over TRAVEL metres; the drag is the mean of -fx over
+the steady stretch, plate displacement between STEADY[0] and STEADY[1] (the first 0.02 m build
+the wedge ahead of the plate). With one depth the fit is linear in v^2: the intercept is K |z|, the
+slope lambda rho A. rho = 900 kg/m^3 (Table 1), A = 0.016 m (the plate length in 2D), |z| = 0.03 m
+(plate bottom under the surface).
+"""
+import csv, os, subprocess, sys
+from concurrent.futures import ThreadPoolExecutor
+
+SPEEDS = [0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
+RAMP = 0.005
+TRAVEL = 0.06
+STEADY = (0.02, 0.06)
+RHO, AREA, DEPTH = 900.0, 0.016, 0.03
+K_PAPER, LAMBDA_PAPER = 580.0, 1.1
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+
+def binary():
+    local = os.environ.get("TISPHI", os.path.join(ROOT, "target", "release", "tisphi"))
+    return local if os.path.exists(local) else "tisphi"
+
+
+def run_one(out, v, spacing):
+    end = RAMP + TRAVEL / v
+    args = [binary(), "run", os.path.join(ROOT, "scenes", "plate_drag.toml"),
+            "--out", os.path.join(out, f"v{v}"), "--threads", "1", "--quiet",
+            "--set", f"simulation.spacing={spacing}",
+            "--set", f"simulation.end_time={end}",
+            "--set", f"bodies.0.velocity_schedule.1.1={v}",
+            "--set", f"output.interval={end / 4}",
+            "--set", f"output.probe_interval={min(0.0005, end / 400)}"]
+    r = subprocess.run(args, capture_output=True, text=True)
+    return v, r.returncode, (r.stdout + r.stderr).strip().splitlines()[-1:]
+
+
+def mean_drag(out, v):
+    rows = list(csv.DictReader(open(os.path.join(out, f"v{v}", "bodies.csv"))))
+    x0 = float(rows[0]["x"])
+    f = [-float(r["fx"]) for r in rows
+         if STEADY[0] <= float(r["x"]) - x0 <= STEADY[1]]
+    return sum(f) / len(f), len(f)
+
+
+def fit(out):
+    points = []
+    for v in SPEEDS:
+        if os.path.exists(os.path.join(out, f"v{v}", "bodies.csv")):
+            f, n = mean_drag(out, v)
+            points.append((v, f, n))
+    # Least squares F = a + b v^2.
+    xs = [v * v for v, _, _ in points]
+    ys = [f for _, f, _ in points]
+    n = len(points)
+    mx, my = sum(xs) / n, sum(ys) / n
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+    a = my - b * mx
+    ss_res = sum((y - (a + b * x)) ** 2 for x, y in zip(xs, ys))
+    ss_tot = sum((y - my) ** 2 for y in ys)
+    r2 = 1 - ss_res / ss_tot if ss_tot > 0 else float("nan")
+    k, lam = a / DEPTH, b / (RHO * AREA)
+    print("v [m/s]  mean drag [N/m]  samples  fit [N/m]  paper trend [N/m]")
+    for v, f, m in points:
+        paper = K_PAPER * DEPTH + LAMBDA_PAPER * RHO * AREA * v * v
+        print(f"{v:7.3f}  {f:15.3f}  {m:7d}  {a + b * v * v:9.3f}  {paper:17.3f}")
+    print(f"fit: K |z| = {a:.3f} N/m -> K = {k:.0f} (paper 580), "
+          f"lambda = {lam:.3f} (paper 1.1), R^2 = {r2:.4f}")
+    low = [f for v, f, _ in points if v <= 0.2]
+    if low:
+        worst = max(abs(f / a - 1) for f in low)
+        print(f"low speeds (v <= 0.2 m/s) against the depth-linear part K |z|: "
+              f"largest deviation {100 * worst:.1f}%")
+
+
+if __name__ == "__main__":
+    mode, out = sys.argv[1], sys.argv[2]
+    if mode == "run":
+        spacing = float(sys.argv[3]) if len(sys.argv) > 3 else 0.002
+        jobs = int(sys.argv[4]) if len(sys.argv) > 4 else 2
+        with ThreadPoolExecutor(jobs) as pool:
+            for v, code, last in pool.map(lambda v: run_one(out, v, spacing), SPEEDS[::-1]):
+                print(f"v = {v}: exit {code}: {' '.join(last)}", flush=True)
+    fit(out)
