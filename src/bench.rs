@@ -1,5 +1,5 @@
-//! `tisphi bench`: wall-clock cost of the time step of the bundled column-collapse and
-//! dam-break scenes at several resolutions and thread counts. Prints, per case, particles,
+//! `tisphi bench`: wall-clock cost of the time step of the bundled column-collapse, dam-break
+//! and plate-drag scenes at several resolutions and thread counts. Prints, per case, particles,
 //! threads, ms per step, particle-steps per second, simulated seconds per wall-clock second and
 //! resident memory per particle.
 
@@ -30,6 +30,7 @@ pub struct BenchOptions {
 const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
 const COLUMN_3D: &str = include_str!("../scenes/column_collapse_3d.toml");
 const DAMBREAK: &str = include_str!("../scenes/dambreak.toml");
+const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
 
 /// Resident set size of this process in bytes (Linux), if known.
 fn resident_bytes() -> Option<f64> {
@@ -150,6 +151,17 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
         cases.push((
             format!("dambreak 2D dx={dx}"),
             DAMBREAK,
+            with_spacing(dx),
+            steps.max(3),
+        ));
+    }
+    for (dx, label, steps) in [
+        (0.00044, "100k", options.steps / 5),
+        (0.00022, "400k", options.steps / 20),
+    ] {
+        cases.push((
+            format!("plate drag 2D dx={dx} ({label})"),
+            PLATE_DRAG,
             with_spacing(dx),
             steps.max(3),
         ));

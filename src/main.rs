@@ -64,7 +64,8 @@ enum Command {
         #[arg(long)]
         max: Option<f64>,
     },
-    /// Time steps of the bundled column collapse at several resolutions.
+    /// Time steps of the bundled column collapse, dam break and plate drag at several
+    /// resolutions.
     Bench {
         /// Worker thread counts to measure.
         #[arg(long, value_delimiter = ',', default_value = "1,2")]

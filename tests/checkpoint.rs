@@ -99,3 +99,23 @@ fn resumed_verlet_water_run_matches_an_uninterrupted_one() {
     );
     std::fs::remove_dir_all(&base).ok();
 }
+
+#[test]
+fn resumed_run_with_a_free_body_matches_an_uninterrupted_one() {
+    // The body's pose, velocities and last force are in the checkpoint; its history resumes.
+    let base = std::env::temp_dir().join(format!("tisphi-ckpt-body-{}", std::process::id()));
+    let (straight, split) = (base.join("straight"), base.join("split"));
+    run_scene("cylinder_drop.toml", "0.005", &straight, "0.12", false);
+    run_scene("cylinder_drop.toml", "0.005", &split, "0.1", false);
+    run_scene("cylinder_drop.toml", "0.005", &split, "0.12", true);
+    for file in ["final.csv", "bodies.csv"] {
+        let a = std::fs::read_to_string(straight.join(file)).unwrap();
+        let b = std::fs::read_to_string(split.join(file)).unwrap();
+        assert!(a.lines().count() > 50, "{file}");
+        assert_eq!(
+            a, b,
+            "{file}: resumed run differs from the uninterrupted one"
+        );
+    }
+    std::fs::remove_dir_all(&base).ok();
+}

@@ -190,12 +190,19 @@ fn a_body_follows_its_table_of_poses() {
     )
     .unwrap();
     let text = THROWN_DISC
-        .replace("motion = \"free\"", &format!("motion = \"table\"\ntable = {table:?}"))
+        .replace(
+            "motion = \"free\"",
+            &format!("motion = \"table\"\ntable = {table:?}"),
+        )
         .replace("velocity = [0.5, -2.0]\nangular_velocity = [20.0]\n", "");
     let scene = parse_scene(&text, &[]).unwrap();
     let mut sim = build::<2>(&scene).simulation;
     let expected = |t: f64| -> ([f64; 2], f64) {
-        let rows = [(0.0, 0.1, 0.095, 0.0), (0.004, 0.1, 0.085, 0.3), (0.008, 0.11, 0.085, 0.3)];
+        let rows = [
+            (0.0, 0.1, 0.095, 0.0),
+            (0.004, 0.1, 0.085, 0.3),
+            (0.008, 0.11, 0.085, 0.3),
+        ];
         let k = if t <= 0.004 { 0 } else { 1 };
         let (t0, x0, y0, a0) = rows[k];
         let (t1, x1, y1, a1) = rows[k + 1];
@@ -213,7 +220,11 @@ fn a_body_follows_its_table_of_poses() {
             sim.time,
             b.position
         );
-        assert!((b.orientation.angle() - angle).abs() < 1e-12, "t = {}", sim.time);
+        assert!(
+            (b.orientation.angle() - angle).abs() < 1e-12,
+            "t = {}",
+            sim.time
+        );
         pushed |= b.force.norm() > 0.0;
     }
     assert!(pushed, "the body never pushed the sand");
@@ -230,7 +241,10 @@ fn coarse_drag(depth: f64) -> f64 {
         format!("bodies.0.max.1={}", bottom + 0.016),
         "bodies.0.max.0=0.048".to_string(),
     ];
-    let scene = common::scene("plate_drag.toml", &overrides.iter().map(String::as_str).collect::<Vec<_>>());
+    let scene = common::scene(
+        "plate_drag.toml",
+        &overrides.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
     let mut sim = build::<2>(&scene).simulation;
     let x0 = sim.bodies[0].state.position[0];
     let (mut sum, mut n) = (0.0, 0);
@@ -252,6 +266,148 @@ fn a_coarse_plate_drag_grows_with_depth() {
     let shallow = coarse_drag(0.03);
     let deep = coarse_drag(0.05);
     eprintln!("drag at 0.03 m: {shallow:.2} N/m, at 0.05 m: {deep:.2} N/m");
-    assert!(shallow > 0.0, "the sand does not resist the plate: {shallow}");
-    assert!(deep > 1.3 * shallow, "drag {shallow} at 0.03 m, {deep} at 0.05 m");
+    assert!(
+        shallow > 0.0,
+        "the sand does not resist the plate: {shallow}"
+    );
+    assert!(
+        deep > 1.3 * shallow,
+        "drag {shallow} at 0.03 m, {deep} at 0.05 m"
+    );
+}
+
+/// A wooden box (500 kg/m^3, 0.1 x 0.06 m) released 0.005 m above its floating depth in a
+/// still tank, free to move vertically only.
+const FLOATING_BOX: &str = r#"
+[simulation]
+dimension = 2
+spacing = 0.005
+end_time = 2.0
+integrator = "verlet"
+smoothing_ratio = 1.5
+cfl = 0.2
+
+[domain]
+min = [0.0, 0.0]
+max = [0.6, 0.4]
+
+[walls]
+sides = ["left", "right", "bottom"]
+condition = "free_slip"
+
+[materials.water]
+model = "water"
+density = 1000.0
+sound_speed = 25.0
+viscosity = 1e-6
+
+[[blocks]]
+material = "water"
+min = [0.0, 0.0]
+max = [0.6, 0.25]
+initial_stress = "hydrostatic"
+
+[[bodies]]
+name = "box"
+shape = "box"
+min = [0.25, 0.225]
+max = [0.35, 0.285]
+density = 500.0
+motion = "prescribed"
+free = ["y"]
+
+[stabilisation.artificial_viscosity]
+enabled = true
+alpha = 0.02
+beta = 0.0
+
+[stabilisation.density_diffusion]
+enabled = true
+delta = 0.1
+hydrostatic_correction = true
+"#;
+
+#[test]
+fn a_light_box_floats_at_the_depth_archimedes_predicts() {
+    let scene = parse_scene(FLOATING_BOX, &[]).unwrap();
+    let mut sim = build::<2>(&scene).simulation;
+    let dx = 0.005;
+    // Archimedes: the submerged area carries the weight, draft = (rho_b / rho_w) height.
+    let expected = 500.0 / 1000.0 * 0.06;
+    let (mut sum, mut n) = (0.0, 0);
+    let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+    while sim.time < scene.simulation.end_time {
+        sim.step().unwrap();
+        // Mean over the last second, about three heave periods (2 pi sqrt(m / (rho_w g B))
+        // = 0.35 s).
+        if sim.time > 1.0 {
+            let p = &sim.particles;
+            let (mut surface, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+            for i in 0..p.len() {
+                let x = p.state.x[i];
+                match p.kind[i] {
+                    Kind::Water if !(0.15..=0.45).contains(&x[0]) => surface = surface.max(x[1]),
+                    Kind::Rigid => bottom = bottom.min(x[1]),
+                    _ => {}
+                }
+            }
+            // Particle centres lie half a spacing inside the surfaces they stand for.
+            let draft = (surface + 0.5 * dx) - (bottom - 0.5 * dx);
+            sum += draft;
+            n += 1;
+            lowest = lowest.min(draft);
+            highest = highest.max(draft);
+        }
+    }
+    let draft = sum / n as f64;
+    eprintln!("draft {draft:.5} m ({lowest:.5}..{highest:.5}), Archimedes {expected:.5} m");
+    assert!(
+        (draft / expected - 1.0).abs() < 0.05,
+        "draft {draft} m, Archimedes {expected} m"
+    );
+    // The heave that the release 0.005 m too high started stays a few millimetres.
+    assert!(
+        highest - lowest < 0.3 * expected,
+        "heave {lowest}..{highest} m"
+    );
+    let x = sim.bodies[0].state.position[0];
+    assert!((x - 0.3).abs() < 1e-12, "moved sideways to {x}");
+}
+
+#[test]
+fn a_free_body_resting_on_sand_settles_without_drifting() {
+    // The cylinder of cylinder_drop.toml, placed just on the surface and released.
+    let scene = common::scene(
+        "cylinder_drop.toml",
+        &[
+            "simulation.spacing=0.004",
+            "simulation.end_time=0.3",
+            "bodies.0.centre.1=0.1205",
+        ],
+    );
+    let mut sim = build::<2>(&scene).simulation;
+    let start = sim.bodies[0].state.position;
+    common::run_until(&mut sim, 0.3);
+    let b = &sim.bodies[0].state;
+    let sink = start[1] - b.position[1];
+    eprintln!(
+        "drift {:.2e} m, sinkage {sink:.4} m, speed {:.2e} m/s, rotation {:.2e} rad",
+        b.position[0] - start[0],
+        b.velocity.norm(),
+        b.orientation.angle()
+    );
+    assert!(
+        (b.position[0] - start[0]).abs() < 0.1 * 0.004,
+        "drifted sideways"
+    );
+    assert!(b.orientation.angle() < 0.01, "turned");
+    assert!(b.velocity.norm() < 0.01, "still moving at {:?}", b.velocity);
+    assert!((0.0..0.01).contains(&sink), "sinkage {sink}");
+    // At rest the sand carries the weight.
+    let weight = sim.bodies[0].mass * 9.81;
+    assert!(
+        (b.force[1] / weight - 1.0).abs() < 0.2,
+        "sand carries {} of {weight} N/m",
+        b.force[1]
+    );
 }

@@ -1,7 +1,7 @@
 //! Malformed scenes are rejected with a message naming the key, and the binary exits with 2.
 
 use std::process::Command;
-use tisphi::scenes::parse_scene;
+use tisphi::scenes::{load_scene, parse_scene};
 
 const HYDROSTATIC: &str = include_str!("../scenes/hydrostatic.toml");
 
@@ -24,11 +24,88 @@ fn bundled_scenes_are_valid() {
         "dambreak.toml",
         "dambreak_ko.toml",
         "dambreak_3d.toml",
+        "plate_drag.toml",
+        "plate_vertical.toml",
+        "cylinder_drop.toml",
+        "wheel.toml",
+        "wheel_3d.toml",
+        "mesh_foot.toml",
     ] {
-        let text =
-            std::fs::read_to_string(format!("{}/scenes/{f}", env!("CARGO_MANIFEST_DIR"))).unwrap();
-        parse_scene(&text, &[]).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let path = format!("{}/scenes/{f}", env!("CARGO_MANIFEST_DIR"));
+        load_scene(std::path::Path::new(&path), &[]).unwrap_or_else(|e| panic!("{f}: {e}"));
     }
+}
+
+const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
+
+#[test]
+fn malformed_bodies_are_named() {
+    let e = error_of(PLATE_DRAG, &["bodies.0.max.0=0.03"]);
+    assert_eq!(
+        e,
+        "key `bodies[0].max`: must exceed the body's min in every component"
+    );
+    let e = error_of(PLATE_DRAG, &["bodies.0.max.1=0.5"]);
+    assert!(e.starts_with("key `bodies[0]`: body `plate`"), "{e}");
+    assert!(e.contains("lies outside the domain"), "{e}");
+    let e = error_of(PLATE_DRAG, &["bodies.0.max.0=0.0404"]);
+    assert!(e.contains("holds no particle at spacing"), "{e}");
+    let e = error_of(PLATE_DRAG, &["bodies.0.density=-1"]);
+    assert_eq!(e, "key `bodies[0].density`: must be positive (got -1)");
+    let e = error_of(PLATE_DRAG, &["bodies.0.shape=ball"]);
+    assert_eq!(e, "key `bodies[0].centre`: required for this shape");
+    let e = error_of(PLATE_DRAG, &["bodies.0.shape=mesh"]);
+    assert_eq!(
+        e,
+        "key `bodies[0].shape`: a mesh is a 3D shape (use a polygon in 2D)"
+    );
+    let text = PLATE_DRAG.replace(
+        "motion = \"prescribed\"",
+        "motion = \"prescribed\"\nfree = [\"z\"]",
+    );
+    let e = error_of(&text, &[]);
+    assert_eq!(
+        e,
+        "key `bodies[0].free`: unknown degree of freedom `z` (in 2D: x, y, rz)"
+    );
+    let text = PLATE_DRAG.replace(
+        "motion = \"prescribed\"",
+        "motion = \"table\"\ntable = \"/nonexistent/path.csv\"",
+    );
+    let e = error_of(&text, &[]);
+    assert!(
+        e.starts_with("key `bodies[0].table`: cannot read /nonexistent/path.csv"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_open_mesh_is_rejected_with_a_clear_message() {
+    let dir = std::env::temp_dir().join(format!("tisphi-open-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A tetrahedron with one face missing.
+    std::fs::write(
+        dir.join("open.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\n",
+    )
+    .unwrap();
+    let scene = include_str!("../scenes/mesh_foot.toml")
+        .replace("meshes/foot.obj", "open.obj")
+        .replace("scale = 1.0\n", "");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let e = load_scene(&path, &[]).unwrap_err().to_string();
+    assert!(e.starts_with("key `bodies[0].file`: "), "{e}");
+    assert!(
+        e.contains("open.obj: the mesh is not closed: the edge between vertices"),
+        "{e}"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_tisphi"))
+        .args(["run", path.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the mesh is not closed"));
 }
 
 #[test]
