@@ -52,3 +52,20 @@ pub fn to_xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
     }
     out
 }
+
+/// The integer lattice indices `first[a] .. first[a] + count[a]` of a block, x fastest.
+pub fn lattice_block<const D: usize>(
+    first: [i64; D],
+    count: [i64; D],
+) -> impl Iterator<Item = [i64; D]> {
+    let total: i64 = count.iter().product();
+    (0..total.max(0)).map(move |flat| {
+        let mut rest = flat;
+        let mut idx = [0i64; D];
+        for a in 0..D {
+            idx[a] = first[a] + rest % count[a];
+            rest /= count[a];
+        }
+        idx
+    })
+}

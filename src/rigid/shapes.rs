@@ -6,7 +6,7 @@
 //! the soil is carved out exactly where the body is.
 
 use super::mesh::TriangleMesh;
-use crate::math::Vector;
+use crate::math::{Vector, lattice_block};
 
 /// The geometry of a rigid body, in the scene's coordinates.
 #[derive(Clone, Debug)]
@@ -117,21 +117,10 @@ impl<const D: usize> Shape<D> {
             let last = ((hi[a] - lower[a]) / dx - 0.5).ceil() as i64;
             count[a] = (last - first[a] + 1).max(0);
         }
-        let total: i64 = count.iter().product();
-        let mut points = Vec::new();
-        for flat in 0..total {
-            let mut rest = flat;
-            let mut idx = [0i64; D];
-            for a in 0..D {
-                idx[a] = first[a] + rest % count[a];
-                rest /= count[a];
-            }
-            let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
-            if self.contains(&x) {
-                points.push(x);
-            }
-        }
-        points
+        lattice_block(first, count)
+            .map(|idx| Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx))
+            .filter(|x| self.contains(x))
+            .collect()
     }
 }
 

@@ -9,7 +9,7 @@ use crate::dynamics::DensityDiffusion;
 use crate::dynamics::equations::ArtificialViscosity;
 use crate::kernel::Kernel;
 use crate::materials::{DruckerPrager, Material, Water};
-use crate::math::{Tensor, Vector, vector_from_slice};
+use crate::math::{Tensor, Vector, lattice_block, vector_from_slice};
 use crate::particles::{Kind, Particles};
 use crate::rigid::{RigidBody, Shape};
 use crate::simulation::{Physics, Simulation};
@@ -96,14 +96,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             let last = ((bmax[a] - lower[a]) / dx + 1e-9).round() as i64;
             count[a] = (last - first[a]).max(0);
         }
-        let total: i64 = count.iter().product();
-        for flat in 0..total {
-            let mut rest = flat;
-            let mut idx = [0i64; D];
-            for a in 0..D {
-                idx[a] = first[a] + rest % count[a];
-                rest /= count[a];
-            }
+        for idx in lattice_block(first, count) {
             if !occupied.insert(idx) {
                 continue;
             }
