@@ -411,3 +411,41 @@ fn a_free_body_resting_on_sand_settles_without_drifting() {
         b.force[1]
     );
 }
+
+#[test]
+fn a_free_body_is_stopped_by_the_container_walls() {
+    // The disc falls freely onto the bare floor of the tank (the sand block lies far away)
+    // and is thrown against the right wall: it comes to rest half a spacing from the faces.
+    let text = THROWN_DISC
+        .replace("sides = []", "sides = [\"left\", \"right\", \"bottom\"]")
+        .replace("gravity = [0.0, 0.0]", "gravity = [0.0, -9.81]")
+        .replace(
+            "min = [0.04, 0.02]\nmax = [0.16, 0.08]",
+            "min = [0.0, 0.0]\nmax = [0.02, 0.02]",
+        )
+        .replace("centre = [0.1, 0.095]", "centre = [0.17, 0.05]")
+        .replace("velocity = [0.5, -2.0]", "velocity = [2.0, 0.0]")
+        .replace("angular_velocity = [20.0]", "angular_velocity = [0.0]");
+    let scene = parse_scene(&text, &["simulation.end_time=0.15".to_string()]).unwrap();
+    let mut sim = build::<2>(&scene).simulation;
+    common::run_until(&mut sim, 0.15);
+    let p = &sim.particles;
+    let (mut lowest, mut rightmost) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Rigid {
+            lowest = lowest.min(p.state.x[i][1]);
+            rightmost = rightmost.max(p.state.x[i][0]);
+        }
+    }
+    let (half, play) = (0.5 * 0.002, 1e-9);
+    assert!(
+        lowest >= half - 1e-12 && lowest < half + play,
+        "lowest particle at {lowest}"
+    );
+    assert!(
+        rightmost <= 0.2 - half + 1e-12 && rightmost > 0.2 - half - play,
+        "rightmost particle at {rightmost}"
+    );
+    let v = sim.bodies[0].state.velocity;
+    assert!(v[0].abs() < 1e-12 && v[1].abs() < 0.05, "{v:?}");
+}
