@@ -305,7 +305,8 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// The cell grid, as built by the latest force evaluation.
+    /// The cell grid as last built: by a rebuild of the neighbour list or by
+    /// [`Simulation::rebuild_grid`] (which point queries such as probes call first).
     pub fn grid(&self) -> &CellGrid<D> {
         &self.grid
     }

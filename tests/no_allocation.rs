@@ -46,6 +46,8 @@ fn steps_allocate_nothing_after_warm_up() {
             (include_str!("../scenes/column_collapse_3d.toml"), 3, 0.02),
             (include_str!("../scenes/dambreak.toml"), 2, 0.1),
             (include_str!("../scenes/dambreak_3d.toml"), 3, 0.2),
+            (include_str!("../scenes/plate_drag.toml"), 2, 0.004),
+            (include_str!("../scenes/cylinder_drop.toml"), 2, 0.005),
         ] {
             for integrator in ["symplectic_euler", "leap_frog", "rk4", "verlet"] {
                 let overrides = vec![
