@@ -4,7 +4,8 @@
 //! after the tiSPHi framework of Lei & Fuentes (NUMGE 2023). The modules follow the method:
 //!
 //! - [`kernel`]: smoothing kernels (Wendland C2, cubic spline);
-//! - [`neighbour`]: cell-list neighbour search by counting sort and prefix sum;
+//! - [`neighbour`]: cell-list neighbour search by counting sort and prefix sum, and the Verlet
+//!   neighbour list the passes read;
 //! - [`particles`]: struct-of-arrays particle storage;
 //! - [`materials`]: constitutive models (Drucker-Prager elastoplastic soil, Tait water);
 //! - [`boundaries`]: dummy-particle walls with velocity and stress extrapolation, and the
@@ -12,6 +13,8 @@
 //! - [`dynamics`]: the discrete conservation equations (the right-hand side of soil and water);
 //! - [`stabilisation`]: stress regularisation (damping, viscosity and XSPH are in `dynamics`);
 //! - [`integrators`]: symplectic Euler, leap-frog, RK4, Verlet and the adaptive time step;
+//! - [`rigid`]: rigid bodies (voxelised shapes and meshes, shape matching, prescribed or free
+//!   motion) coupled both ways with the material;
 //! - [`simulation`]: the time loop composing all of the above;
 //! - [`scenes`]: TOML scene files, validation and particle generation;
 //! - [`probes`], [`output`]: what a run records and writes.

@@ -1,5 +1,6 @@
 //! Scenes: the TOML description of a run ([`schema`]), its loading with command-line overrides
-//! and validation ([`load`]), and the construction of particles and physics from it ([`build`]).
+//! and validation ([`load`]), the geometry and motion of its rigid bodies ([`bodies`]), and the
+//! construction of particles and physics from it ([`build()`]).
 
 pub mod bodies;
 pub mod build;
