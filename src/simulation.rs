@@ -107,6 +107,15 @@ impl fmt::Display for StepError {
                 id,
                 position,
                 field,
+            } if *field == "density" => write!(
+                f,
+                "the density of particle {id} became non-finite or non-positive at position \
+                 {position:?}"
+            ),
+            StepError::NonFinite {
+                id,
+                position,
+                field,
             } => write!(
                 f,
                 "field `{field}` of particle {id} became non-finite at position {position:?}"
@@ -486,9 +495,9 @@ fn left_domain<const D: usize>(p: &Particles<D>, index: usize) -> StepError {
     }
 }
 
-/// Checks the material particles in one pass: the first (lowest index) with a non-finite field
-/// is an error; otherwise returns the largest acceleration and pair approach rate of the latest
-/// rates, for the next time step.
+/// Checks the material particles in one pass: the first (lowest index) with a non-finite field or
+/// a non-positive density is an error; otherwise returns the largest acceleration and pair
+/// approach rate of the latest rates, for the next time step.
 pub fn check_finite<const D: usize>(
     p: &Particles<D>,
     rates: &Rates<D>,
@@ -499,6 +508,7 @@ pub fn check_finite<const D: usize>(
             && s.v[i].iter().all(|c| c.is_finite())
             && s.sigma[i].iter().all(|c| c.is_finite())
             && s.rho[i].is_finite()
+            && s.rho[i] > 0.0
     };
     // Per particle: acceleration^2 and approach rate, of which the largest are kept.
     let none = (usize::MAX, [0.0; 2]);
@@ -531,7 +541,7 @@ pub fn check_finite<const D: usize>(
         "position"
     } else if !s.v[i].iter().all(|c| c.is_finite()) {
         "velocity"
-    } else if !s.rho[i].is_finite() {
+    } else if !(s.rho[i].is_finite() && s.rho[i] > 0.0) {
         "density"
     } else {
         "stress"
@@ -576,5 +586,16 @@ mod tests {
         sim.particles.state.v[i][1] = f64::INFINITY;
         let e = check_finite(&sim.particles, &rates).unwrap_err();
         assert!(e.to_string().contains("field `velocity`"), "{e}");
+        // A negative density is finite but no less a failure.
+        sim.particles.state.v[i][1] = 0.0;
+        sim.particles.state.sigma[i][(0, 0)] = 0.0;
+        sim.particles.state.rho[i] = -1.0;
+        let e = check_finite(&sim.particles, &rates).unwrap_err();
+        assert!(
+            e.to_string().starts_with(&format!(
+                "the density of particle {id} became non-finite or non-positive"
+            )),
+            "{e}"
+        );
     }
 }
