@@ -95,6 +95,15 @@ pub enum StepError {
         /// Which field.
         field: &'static str,
     },
+    /// A density fell to zero or below (finite, but no physical state).
+    NonPositiveDensity {
+        /// Particle identity.
+        id: u32,
+        /// Its position.
+        position: Vec<f64>,
+        /// The density, kg/m^3.
+        density: f64,
+    },
 }
 
 impl fmt::Display for StepError {
@@ -107,18 +116,17 @@ impl fmt::Display for StepError {
                 id,
                 position,
                 field,
-            } if *field == "density" => write!(
-                f,
-                "the density of particle {id} became non-finite or non-positive at position \
-                 {position:?}"
-            ),
-            StepError::NonFinite {
-                id,
-                position,
-                field,
             } => write!(
                 f,
                 "field `{field}` of particle {id} became non-finite at position {position:?}"
+            ),
+            StepError::NonPositiveDensity {
+                id,
+                position,
+                density,
+            } => write!(
+                f,
+                "the density of particle {id} fell to {density:e} kg/m^3 at position {position:?}"
             ),
         }
     }
@@ -537,18 +545,25 @@ pub fn check_finite<const D: usize>(
         });
     }
     let i = bad;
+    let (id, position) = (p.id[i], s.x[i].iter().copied().collect());
     let field = if !s.x[i].iter().all(|c| c.is_finite()) {
         "position"
     } else if !s.v[i].iter().all(|c| c.is_finite()) {
         "velocity"
-    } else if !(s.rho[i].is_finite() && s.rho[i] > 0.0) {
+    } else if !s.rho[i].is_finite() {
         "density"
+    } else if s.rho[i] <= 0.0 {
+        return Err(StepError::NonPositiveDensity {
+            id,
+            position,
+            density: s.rho[i],
+        });
     } else {
         "stress"
     };
     Err(StepError::NonFinite {
-        id: p.id[i],
-        position: s.x[i].iter().copied().collect(),
+        id,
+        position,
         field,
     })
 }
@@ -591,11 +606,12 @@ mod tests {
         sim.particles.state.sigma[i][(0, 0)] = 0.0;
         sim.particles.state.rho[i] = -1.0;
         let e = check_finite(&sim.particles, &rates).unwrap_err();
-        assert!(
-            e.to_string().starts_with(&format!(
-                "the density of particle {id} became non-finite or non-positive"
-            )),
-            "{e}"
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "the density of particle {id} fell to -1e0 kg/m^3 at position {:?}",
+                sim.particles.state.x[i].iter().collect::<Vec<_>>()
+            )
         );
     }
 }
