@@ -4,7 +4,7 @@
 //! a symmetric 3x3 matrix: in 2D plane strain the out-of-plane components (`sigma_zz`) evolve too,
 //! while the in-plane velocity gradient is embedded into 3x3 with zero third row and column.
 
-use nalgebra::{Matrix3, SMatrix, SVector};
+use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 /// A position, velocity or force in `D` dimensions.
 pub type Vector<const D: usize> = SVector<f64, D>;
@@ -51,6 +51,25 @@ pub fn to_xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
         out[a] = v[a];
     }
     out
+}
+
+/// A `D`-vector embedded in 3D (zero third component in 2D), as a vector for cross products
+/// and rotations.
+#[inline(always)]
+pub fn to_3d<const D: usize>(v: &Vector<D>) -> Vector3<f64> {
+    Vector3::from(to_xyz(v))
+}
+
+/// The first `D` components of a 3-vector.
+#[inline(always)]
+pub fn from_3d<const D: usize>(v: &Vector3<f64>) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| v[a])
+}
+
+/// `q` applied to a `D`-vector (in 2D `q` is a rotation about z).
+#[inline(always)]
+pub fn rotate<const D: usize>(q: &UnitQuaternion<f64>, v: &Vector<D>) -> Vector<D> {
+    from_3d(&(q * to_3d(v)))
 }
 
 /// The integer lattice indices `first[a] .. first[a] + count[a]` of a block, x fastest.

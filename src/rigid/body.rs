@@ -14,9 +14,9 @@
 //!    the wall removed), the body's counterpart of [`crate::boundaries::collision`].
 
 use super::motion::Motion;
-use super::shape_matching::{best_rigid_transform, from_3d, rotate, to_3d};
+use super::shape_matching::best_rigid_transform;
 use crate::boundaries::collision::WallBox;
-use crate::math::Vector;
+use crate::math::{Vector, from_3d, rotate, to_3d};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// The state of a body that changes in time (what a checkpoint keeps).
@@ -120,21 +120,6 @@ impl<const D: usize> RigidBody<D> {
             predicted: vec![Vector::<D>::zeros(); x.len()],
             clearance,
         }
-    }
-
-    /// Number of particles.
-    pub fn len(&self) -> usize {
-        self.rest.len()
-    }
-
-    /// Whether the body has no particles.
-    pub fn is_empty(&self) -> bool {
-        self.rest.is_empty()
-    }
-
-    /// Current particle indices, by `id - first_id`.
-    pub fn members(&self) -> &[u32] {
-        &self.members
     }
 
     /// Records that the particle with identity `id` is now at index `index`.

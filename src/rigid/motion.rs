@@ -119,11 +119,6 @@ impl<const D: usize> Motion<D> {
             Motion::Table(_) => false,
         }
     }
-
-    /// Whether any degree of freedom responds to forces.
-    pub fn any_free(&self) -> bool {
-        (0..6).any(|d| self.is_free(d))
-    }
 }
 
 /// Parses a degree-of-freedom name (`x`, `y`, `z`, `rx`, `ry`, `rz`).

@@ -9,26 +9,8 @@
 //! the previous orientation (Müller et al. 2016, "A robust method to extract the rotational part
 //! of deformations", as implemented by `nalgebra`).
 
-use crate::math::Vector;
+use crate::math::{Vector, to_3d};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-
-/// Embeds a `D`-vector in 3D (zero third component in 2D).
-#[inline(always)]
-pub fn to_3d<const D: usize>(v: &Vector<D>) -> Vector3<f64> {
-    Vector3::from_fn(|a, _| if a < D { v[a] } else { 0.0 })
-}
-
-/// The first `D` components of a 3-vector.
-#[inline(always)]
-pub fn from_3d<const D: usize>(v: &Vector3<f64>) -> Vector<D> {
-    Vector::<D>::from_fn(|a, _| v[a])
-}
-
-/// `q` applied to a `D`-vector (in 2D `q` is a rotation about z).
-#[inline(always)]
-pub fn rotate<const D: usize>(q: &UnitQuaternion<f64>, v: &Vector<D>) -> Vector<D> {
-    from_3d(&(q * to_3d(v)))
-}
 
 /// The best rigid transform `(c, R)` of rest offsets `rest` onto `moved` (equal masses), with
 /// `guess` the previous orientation (3D only).
@@ -55,6 +37,7 @@ pub fn best_rigid_transform<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::rotate;
     use rand::{RngExt, SeedableRng};
 
     fn cloud<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {

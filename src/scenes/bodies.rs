@@ -110,12 +110,12 @@ pub fn body_shape<const D: usize>(i: usize, b: &BodySection) -> Result<Shape<D>,
                 .file
                 .as_ref()
                 .ok_or_else(|| SceneError::new(key("file"), "required for a mesh"))?;
-            let offset = match &b.offset {
-                Some(o) => vector::<3>(key("offset"), &Some(o.clone()))?.into(),
+            let offset = match b.offset {
+                Some(_) => vector::<3>(key("offset"), &b.offset)?.into(),
                 None => [0.0; 3],
             };
             let scale = match b.scale {
-                Some(s) => length(key("scale"), Some(s))?,
+                Some(_) => length(key("scale"), b.scale)?,
                 None => 1.0,
             };
             let mesh = TriangleMesh::load(Path::new(file), scale, offset)
@@ -142,7 +142,7 @@ pub fn body_motion<const D: usize>(i: usize, b: &BodySection) -> Result<Motion<D
                 "give either `velocity` or `velocity_schedule`, not both",
             ));
         }
-        (Some(v), None) => Schedule::constant(vector(key("velocity"), &Some(v.clone()))?),
+        (Some(_), None) => Schedule::constant(vector(key("velocity"), &b.velocity)?),
         (None, Some(rows)) => {
             let mut parsed = Vec::new();
             for (r, row) in rows.iter().enumerate() {
