@@ -274,6 +274,15 @@ fn a_coarse_plate_drag_grows_with_depth() {
         deep > 1.3 * shallow,
         "drag {shallow} at 0.03 m, {deep} at 0.05 m"
     );
+    // Resistive force theory (Li, Zhang & Goldman 2013): the stress on a plate element grows
+    // linearly with its depth, so the drag of the 0.016 m plate goes with the depth of its
+    // centre, 0.042 m against 0.022 m.
+    let rft = (0.05 - 0.008) / (0.03 - 0.008);
+    let ratio = deep / shallow;
+    assert!(
+        (ratio / rft - 1.0).abs() < 0.2,
+        "drag ratio {ratio:.3}, depth-linear resistive force theory {rft:.3}"
+    );
 }
 
 /// A wooden box (500 kg/m^3, 0.1 x 0.06 m) released 0.005 m above its floating depth in a
