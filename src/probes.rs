@@ -115,8 +115,6 @@ pub struct Profile {
     pub layers: Vec<f64>,
     /// Height of the soil surface above the floor in each column (0 if empty).
     pub height: Vec<f64>,
-    /// Largest particle abscissa in each column.
-    pub x_max: Vec<f64>,
 }
 
 /// Columns of the soil: count and top of the particles in each `dx`-wide column from `x0`.
@@ -137,7 +135,6 @@ pub fn surface_profile<const D: usize>(
     };
     let mut layers = vec![0.0; n];
     let mut height = vec![0.0f64; n];
-    let mut x_max = vec![f64::NEG_INFINITY; n];
     for i in 0..p.len() {
         if p.kind[i] != Kind::Soil {
             continue;
@@ -150,25 +147,33 @@ pub fn surface_profile<const D: usize>(
         let c = c as usize;
         layers[c] += 1.0 / rows;
         height[c] = height[c].max(x[1] - floor_y + 0.5 * dx);
-        x_max[c] = x_max[c].max(x[0]);
     }
     Profile {
         x0,
         dx,
         layers,
         height,
-        x_max,
     }
 }
 
 impl Profile {
-    /// Largest x (particle abscissa plus half a spacing) of a column holding at least
-    /// `min_layers` particle layers, or NaN if none does.
-    pub fn runout(&self, min_layers: f64) -> f64 {
-        (0..self.layers.len())
-            .rev()
-            .find(|&c| self.layers[c] >= min_layers - 1e-9)
-            .map_or(f64::NAN, |c| self.x_max[c] + 0.5 * self.dx)
+    /// The abscissa at which the deposit thins below `thickness`, or NaN if it is nowhere that
+    /// thick. The thickness of a column is its particle layers times the spacing (the soil's
+    /// volume over the column's width, whatever gaps it has), taken at the column's centre; past
+    /// the last column at least `thickness` thick it is interpolated linearly to the next one, so
+    /// that the measure moves continuously rather than in steps of one spacing.
+    pub fn runout(&self, thickness: f64) -> f64 {
+        let t = |c: usize| self.layers[c] * self.dx;
+        let Some(c) = (0..self.layers.len()).rev().find(|&c| t(c) >= thickness) else {
+            return f64::NAN;
+        };
+        let centre = self.x0 + (c as f64 + 0.5) * self.dx;
+        let next = if c + 1 < self.layers.len() {
+            t(c + 1)
+        } else {
+            0.0
+        };
+        centre + self.dx * (t(c) - thickness) / (t(c) - next)
     }
 
     /// Surface height of the column containing `x`.
@@ -192,6 +197,8 @@ pub enum Probe<const D: usize> {
     Global(GlobalQuantity),
     /// Surface height at an abscissa.
     SurfaceHeight(f64),
+    /// Run-out at a least deposit thickness.
+    Runout(f64),
 }
 
 /// What the probes need to know about the scene geometry.
@@ -227,6 +234,7 @@ impl<const D: usize> Probe<D> {
             }
             ProbeSection::Global { quantity, .. } => Probe::Global(*quantity),
             ProbeSection::SurfaceHeight { x, .. } => Probe::SurfaceHeight(*x),
+            ProbeSection::Runout { thickness, .. } => Probe::Runout(*thickness),
         }
     }
 
@@ -264,12 +272,12 @@ impl<const D: usize> Probe<D> {
                 GlobalQuantity::MechanicalEnergy => {
                     kinetic_energy(p) + potential_energy(p, &geo.gravity)
                 }
-                GlobalQuantity::Runout => profile().runout(2.0),
                 GlobalQuantity::MaxHeight => profile().height.iter().copied().fold(0.0, f64::max),
                 GlobalQuantity::MaxSpeed => crate::integrators::time_step::max_speed(p),
                 GlobalQuantity::SurgeFront => surge_front(p, grid, kernel, geo.spacing),
             },
             Probe::SurfaceHeight(x) => profile().height_at(*x),
+            Probe::Runout(thickness) => profile().runout(*thickness),
         }
     }
 }

@@ -34,7 +34,9 @@ use crate::neighbour::{CellGrid, NeighbourList};
 use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch, Rates};
 use crate::rigid::RigidBody;
-use crate::stabilisation::stress_regularisation;
+use crate::stabilisation::{
+    SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
+};
 use rayon::prelude::*;
 use std::fmt;
 
@@ -59,6 +61,8 @@ pub struct Physics<const D: usize> {
     pub density_diffusion: Option<DensityDiffusion>,
     /// Stress regularisation period in steps, if enabled.
     pub regularisation_every: Option<u64>,
+    /// What sets the soil density.
+    pub soil_density: SoilDensity,
     /// Tangential wall condition.
     pub wall_condition: WallCondition,
     /// The wall faces, for the collision backstop.
@@ -156,6 +160,7 @@ pub struct Simulation<const D: usize> {
     boundary_indices: Vec<u32>,
     pair_inputs: PairInputs<D>,
     sigma_buffer: Vec<Tensor>,
+    rho_buffer: Vec<f64>,
     scratch: PermuteScratch<D>,
     damping_rates: Vec<f64>,
     wave_speed: f64,
@@ -216,6 +221,7 @@ impl<const D: usize> Simulation<D> {
             boundary_indices: Vec::new(),
             pair_inputs: PairInputs::default(),
             sigma_buffer: Vec::new(),
+            rho_buffer: Vec::new(),
             scratch: PermuteScratch::default(),
             signals,
             damping_rates,
@@ -387,6 +393,21 @@ impl<const D: usize> Simulation<D> {
                 &self.physics.kernel,
                 &mut self.sigma_buffer,
             );
+            if self.physics.soil_density.from_stress() {
+                densities_from_stress(&mut self.particles, &self.physics.materials);
+            }
+        }
+        if let SoilDensity::Shepard { every } = self.physics.soil_density
+            && self.steps > 0
+            && self.steps.is_multiple_of(every.max(1))
+        {
+            self.refresh_neighbours()?;
+            shepard_density(
+                &mut self.particles,
+                &self.neighbours,
+                &self.physics.kernel,
+                &mut self.rho_buffer,
+            );
         }
         let dt = self.stable_time_step();
         ensure_len(
@@ -453,12 +474,18 @@ impl<const D: usize> Simulation<D> {
                 Ok(())
             };
         let materials = &physics.materials;
+        let density_from_stress = physics.soil_density.from_stress();
         let constrain =
             |kind: Kind, material: u16, rho: &mut f64, sigma: &mut Tensor, eps_p: &mut f64| match (
                 kind,
                 &materials[material as usize],
             ) {
-                (Kind::Soil, Material::Soil(m)) => *eps_p += m.return_mapping(sigma),
+                (Kind::Soil, Material::Soil(m)) => {
+                    *eps_p += m.return_mapping(sigma);
+                    if density_from_stress {
+                        *rho = m.density_at(sigma, *eps_p);
+                    }
+                }
                 (Kind::Water, Material::Water(w)) => *sigma = w.constrain(rho),
                 _ => {}
             };

@@ -8,6 +8,10 @@ mod common;
 use common::{run, scene};
 use tisphi::probes::{kinetic_energy, potential_energy, surface_profile};
 
+/// The run-out is where the deposit thins below a tenth of the column's height (0.1 m), a
+/// thickness that does not change with the spacing (the scenes' `runout` probe).
+const RUNOUT_THICKNESS: f64 = 0.01;
+
 #[test]
 fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
     let dx = 0.005;
@@ -18,7 +22,7 @@ fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
     let sim = run::<2>(&s);
     let p = &sim.particles;
     let profile = surface_profile(p, 0.0, 0.5, dx, 0.0, 1.0);
-    let runout = profile.runout(2.0);
+    let runout = profile.runout(RUNOUT_THICKNESS);
     let wall_height = profile.height_at(0.5 * dx);
     let ke = kinetic_energy(p);
     let pe = potential_energy(p, &g);
@@ -35,9 +39,12 @@ fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
         ke < 0.01 * released,
         "still moving: KE {ke}, released {released}"
     );
+    // SPHinXsys dissipates 31% of the mechanical energy (19.99 -> 13.79 J/m); this coarse
+    // column (dx = 0.005 m) within 5 percentage points of it (the finer ones are closer:
+    // 27.7% at dx = 0.004 m, 29.5% at 0.002 m, docs/VALIDATION.md).
     assert!(
-        (0.15..=0.40).contains(&dissipated),
-        "dissipated {dissipated}"
+        (dissipated - SPHINXSYS_DISSIPATED).abs() < 0.05,
+        "dissipated {dissipated} vs SPHinXsys {SPHINXSYS_DISSIPATED}"
     );
     // Mass is conserved exactly and no particle left the tank.
     assert!(
@@ -49,10 +56,13 @@ fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
 }
 
 /// SPHinXsys' total mechanical energy for the same column (REFERENCES.md,
-/// `data/sphinxsys_column_collapse_energy.csv`), J/m, interpolated at 0.15 s between its
-/// samples at 0.1474 s (17.896) and 0.1684 s (17.474).
+/// `data/sphinxsys_column_collapse_energy.csv`), J/m: at t = 0 and interpolated at 0.15 s
+/// between its samples at 0.1474 s (17.896) and 0.1684 s (17.474).
+const SPHINXSYS_ENERGY_AT_0: f64 = 19.99;
 const SPHINXSYS_ENERGY_AT_0_15: f64 =
     17.896 + (0.15 - 0.1474) / (0.1684 - 0.1474) * (17.474 - 17.896);
+/// The fraction of its mechanical energy SPHinXsys dissipates by the end (13.79 J/m left).
+const SPHINXSYS_DISSIPATED: f64 = (19.99 - 13.79) / 19.99;
 
 #[test]
 fn the_three_integrators_follow_the_published_energy_of_the_early_collapse() {
@@ -66,19 +76,25 @@ fn the_three_integrators_follow_the_published_energy_of_the_early_collapse() {
                 &format!("simulation.integrator={integrator}"),
             ],
         );
+        let start = tisphi::scenes::build::<2>(&s).simulation;
+        let g = start.physics.gravity;
+        let e0 = kinetic_energy(&start.particles) + potential_energy(&start.particles, &g);
         let sim = run::<2>(&s);
-        let g = sim.physics.gravity;
-        let front = surface_profile(&sim.particles, 0.0, 0.5, 0.005, 0.0, 1.0).runout(2.0);
+        let front =
+            surface_profile(&sim.particles, 0.0, 0.5, 0.005, 0.0, 1.0).runout(RUNOUT_THICKNESS);
         let ke = kinetic_energy(&sim.particles);
-        let energy = ke + potential_energy(&sim.particles, &g);
+        let dissipated = e0 - (ke + potential_energy(&sim.particles, &g));
+        let reference = SPHINXSYS_ENERGY_AT_0 - SPHINXSYS_ENERGY_AT_0_15;
         println!(
-            "{integrator}: t = {:.4} s, front {front:.4} m, KE {ke:.4} J/m, mechanical energy {energy:.3} J/m (SPHinXsys {SPHINXSYS_ENERGY_AT_0_15:.3})",
+            "{integrator}: t = {:.4} s, front {front:.4} m, KE {ke:.4} J/m, dissipated {dissipated:.3} J/m (SPHinXsys {reference:.3})",
             sim.time
         );
-        // Against the published curve (which used g = 9.8 and a finer resolution).
+        // The energy dissipated so far against the published curve (which used g = 9.8 and a
+        // finer resolution), within 10%: the dissipation, not the total, which changes by only
+        // a tenth over this time.
         assert!(
-            (energy - SPHINXSYS_ENERGY_AT_0_15).abs() < 0.03 * SPHINXSYS_ENERGY_AT_0_15,
-            "{integrator}: energy {energy} vs SPHinXsys {SPHINXSYS_ENERGY_AT_0_15}"
+            (dissipated - reference).abs() < 0.1 * reference,
+            "{integrator}: dissipated {dissipated} J/m vs SPHinXsys {reference} J/m"
         );
         fronts.push((front, ke));
     }

@@ -26,9 +26,17 @@ for x, y, _ in pts:
         count[c] += 1
         top[c] = max(top[c], y + 0.5 * dx)
         xmax[c] = max(xmax[c], x)
-runout = max(xmax[c] + 0.5 * dx for c in range(ncol) if count[c] >= 2)
+# Run-out: where the deposit (particle layers times the spacing) thins below THICKNESS, linear
+# between column centres (the `runout` probe of tisphi, src/probes.rs).
+THICKNESS = 0.01
+thick = [n * dx for n in count]
+last = max(c for c in range(ncol) if thick[c] >= THICKNESS)
+nxt = thick[last + 1] if last + 1 < ncol else 0.0
+runout = (last + 0.5) * dx + dx * (thick[last] - THICKNESS) / (thick[last] - nxt)
+runout_tip = max(xmax[c] + 0.5 * dx for c in range(ncol) if count[c] >= 1)
 wall_height = top[0]
-print("run-out (>= 2 layers): %.4f m   [Lube 2005: ~0.32 m; slope at phi: 0.33-0.34 m; band 0.28-0.40]" % runout)
+print("run-out (deposit >= 10 mm): %.4f m   [Lube 2005: ~0.32 m; slope at phi: 0.33-0.34 m; band 0.28-0.40]" % runout)
+print("farthest particle:          %.4f m" % runout_tip)
 print("height at the wall:    %.4f m   [experiment: 0.100 m; criterion >= 0.095 m]" % wall_height)
 
 # Final profile and the straight slope at the friction angle from the toe.

@@ -113,6 +113,26 @@ impl DruckerPrager {
         ((self.bulk_modulus + 4.0 / 3.0 * self.shear_modulus) / self.density).sqrt()
     }
 
+    /// Density of a soil particle whose stress is `sigma` and whose accumulated equivalent
+    /// plastic strain is `eps_p`: the rest density (at zero stress) over the volume ratio
+    /// `V/V_0 = exp(eps_v)` of its volumetric strain, elastic plus dilatant,
+    ///
+    /// `rho = rho_0 exp(-(I1/(3K) + 3 sqrt(3) alpha_psi eps_p))`.
+    ///
+    /// The elastic part `I1/(3K)` is the bulk law the stress rate integrates; the dilatant part
+    /// is the trace of the plastic flow `lambda_dot (alpha_psi I + s/(2 sqrt J2))`, i.e.
+    /// `3 alpha_psi lambda_dot = 3 sqrt(3) alpha_psi eps_p_dot` (zero for psi = 0). The opening of
+    /// a tension crack (the shift of the stress to the apex in [`Self::return_mapping`]) is not
+    /// counted: a grain that separates keeps its own volume, the gap it opens is void between
+    /// particles. So a cohesionless particle under a pressure `p` has `rho = rho_0 exp(p/K)`, and a
+    /// stress-free, separated one has its rest density.
+    #[inline(always)]
+    pub fn density_at(&self, sigma: &Tensor, eps_p: f64) -> f64 {
+        let elastic = first_invariant(sigma) / (3.0 * self.bulk_modulus);
+        let dilatant = 3.0 * 3f64.sqrt() * self.alpha_psi * eps_p;
+        self.density * (-(elastic + dilatant)).exp()
+    }
+
     /// `f(sigma) = alpha_phi I1 + sqrt(J2) - k_c`; admissible stresses have `f <= 0`.
     #[inline(always)]
     pub fn yield_function(&self, sigma: &Tensor) -> f64 {

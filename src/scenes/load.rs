@@ -397,6 +397,9 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         if let ProbeSection::Point { at, .. } | ProbeSection::Particle { at, .. } = p {
             check_vector(&format!("probes[{i}].at"), at, dim)?;
         }
+        if let ProbeSection::Runout { thickness, .. } = p {
+            positive(&format!("probes[{i}].thickness"), *thickness)?;
+        }
     }
     let (lo, hi, dx) = (&scene.domain.min, &scene.domain.max, sim.spacing);
     match dim {

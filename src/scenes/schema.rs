@@ -7,6 +7,7 @@ use crate::integrators::time_step::TimeStepKind;
 use crate::kernel::KernelKind;
 use crate::materials::drucker_prager::DruckerPragerParameters;
 use crate::materials::water::WaterParameters;
+use crate::stabilisation::SoilDensity;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -264,6 +265,10 @@ pub struct StabilisationSection {
     /// delta-SPH density diffusion of water.
     #[serde(default)]
     pub density_diffusion: DensityDiffusionSection,
+    /// What sets the soil density: `method = "elastic_strain"` (default), `"continuity"`, or
+    /// `"shepard"` with `every = N`.
+    #[serde(default)]
+    pub soil_density: SoilDensity,
 }
 
 /// `[stabilisation.density_diffusion]`.
@@ -440,8 +445,6 @@ pub enum GlobalQuantity {
     PotentialEnergy,
     /// Kinetic plus potential.
     MechanicalEnergy,
-    /// Largest x with at least two particle layers of soil above the floor, m.
-    Runout,
     /// Highest point of the soil, m.
     MaxHeight,
     /// Largest particle speed, m/s.
@@ -488,6 +491,15 @@ pub enum ProbeSection {
         /// Abscissa, m.
         x: f64,
     },
+    /// Run-out of a soil deposit: the largest x where the deposit is at least `thickness` thick
+    /// (the soil volume over a strip one spacing wide, divided by its width), m. A thickness in
+    /// metres, not in particle layers, so that the measure does not change with the spacing.
+    Runout {
+        /// Column name.
+        name: String,
+        /// Least deposit thickness, m.
+        thickness: f64,
+    },
 }
 
 impl ProbeSection {
@@ -497,7 +509,8 @@ impl ProbeSection {
             ProbeSection::Point { name, .. }
             | ProbeSection::Particle { name, .. }
             | ProbeSection::Global { name, .. }
-            | ProbeSection::SurfaceHeight { name, .. } => name,
+            | ProbeSection::SurfaceHeight { name, .. }
+            | ProbeSection::Runout { name, .. } => name,
         }
     }
 }
