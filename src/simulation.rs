@@ -87,6 +87,8 @@ pub enum StepError {
     LeftDomain {
         /// Particle identity.
         id: u32,
+        /// Its kind.
+        kind: Kind,
         /// Its position.
         position: Vec<f64>,
     },
@@ -94,6 +96,8 @@ pub enum StepError {
     NonFinite {
         /// Particle identity.
         id: u32,
+        /// Its kind.
+        kind: Kind,
         /// Its position (may itself be non-finite).
         position: Vec<f64>,
         /// Which field.
@@ -103,6 +107,8 @@ pub enum StepError {
     NonPositiveDensity {
         /// Particle identity.
         id: u32,
+        /// Its kind.
+        kind: Kind,
         /// Its position.
         position: Vec<f64>,
         /// The density, kg/m^3.
@@ -113,24 +119,30 @@ pub enum StepError {
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StepError::LeftDomain { id, position } => {
-                write!(f, "particle {id} left the domain at position {position:?}")
-            }
+            StepError::LeftDomain { id, kind, position } => write!(
+                f,
+                "{} particle {id} left the domain at position {position:?}",
+                kind.name()
+            ),
             StepError::NonFinite {
                 id,
+                kind,
                 position,
                 field,
             } => write!(
                 f,
-                "field `{field}` of particle {id} became non-finite at position {position:?}"
+                "field `{field}` of {} particle {id} became non-finite at position {position:?}",
+                kind.name()
             ),
             StepError::NonPositiveDensity {
                 id,
+                kind,
                 position,
                 density,
             } => write!(
                 f,
-                "the density of particle {id} fell to {density:e} kg/m^3 at position {position:?}"
+                "the density of {} particle {id} fell to {density:e} kg/m^3 at position {position:?}",
+                kind.name()
             ),
         }
     }
@@ -534,6 +546,7 @@ impl<const D: usize> Simulation<D> {
 fn left_domain<const D: usize>(p: &Particles<D>, index: usize) -> StepError {
     StepError::LeftDomain {
         id: p.id[index],
+        kind: p.kind[index],
         position: p.state.x[index].iter().copied().collect(),
     }
 }
@@ -580,7 +593,7 @@ pub fn check_finite<const D: usize>(
         });
     }
     let i = bad;
-    let (id, position) = (p.id[i], s.x[i].iter().copied().collect());
+    let (id, kind, position) = (p.id[i], p.kind[i], s.x[i].iter().copied().collect());
     let field = if !s.x[i].iter().all(|c| c.is_finite()) {
         "position"
     } else if !s.v[i].iter().all(|c| c.is_finite()) {
@@ -590,6 +603,7 @@ pub fn check_finite<const D: usize>(
     } else if s.rho[i] <= 0.0 {
         return Err(StepError::NonPositiveDensity {
             id,
+            kind,
             position,
             density: s.rho[i],
         });
@@ -598,6 +612,7 @@ pub fn check_finite<const D: usize>(
     };
     Err(StepError::NonFinite {
         id,
+        kind,
         position,
         field,
     })
@@ -644,7 +659,7 @@ mod tests {
         assert_eq!(
             e.to_string(),
             format!(
-                "the density of particle {id} fell to -1e0 kg/m^3 at position {:?}",
+                "the density of soil particle {id} fell to -1e0 kg/m^3 at position {:?}",
                 sim.particles.state.x[i].iter().collect::<Vec<_>>()
             )
         );

@@ -297,3 +297,31 @@ fn bad_water_parameters_are_named() {
     let e = error_of(water, &["simulation.time_step=\"sometimes\""]);
     assert!(e.contains("simulation.time_step"), "{e}");
 }
+
+#[test]
+fn malformed_soil_density_and_runout_settings_are_named() {
+    let set = |v: &str| format!("stabilisation.soil_density={v}");
+    let e = error_of(PLATE_DRAG, &[&set(r#"{method="shepard"}"#)]);
+    assert_eq!(
+        e,
+        "key `stabilisation.soil_density.every`: `shepard` needs the period of its re-initialisation in steps"
+    );
+    let e = error_of(PLATE_DRAG, &[&set(r#"{method="shepard",every=0}"#)]);
+    assert_eq!(
+        e,
+        "key `stabilisation.soil_density.every`: must be at least 1"
+    );
+    let e = error_of(PLATE_DRAG, &[&set(r#"{method="continuity",every=5}"#)]);
+    assert_eq!(
+        e,
+        r#"key `stabilisation.soil_density.every`: is a setting of `method = "shepard"` only"#
+    );
+    let e = error_of(PLATE_DRAG, &[&set(r#"{method="elastic"}"#)]);
+    assert!(
+        e.starts_with("key `stabilisation.soil_density.method`: unknown variant `elastic`"),
+        "{e}"
+    );
+    let column = include_str!("../scenes/column_collapse.toml");
+    let e = error_of(column, &["probes.2.thickness=-0.01"]);
+    assert_eq!(e, "key `probes[2].thickness`: must be positive (got -0.01)");
+}

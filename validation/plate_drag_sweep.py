@@ -6,9 +6,11 @@ usage:
                                                                         or target/release/tisphi)
   python3 validation/plate_drag_sweep.py fit OUT_DIR                    mean drag per speed and the fit
 
-Each run drags the plate (after a 5 ms ramp) over TRAVEL metres; the drag is the mean of -fx over
-the steady stretch, plate displacement between STEADY[0] and STEADY[1] (the first 0.02 m build
-the wedge ahead of the plate). With one depth the fit is linear in v^2: the intercept is K |z|, the
+Each run drags the plate (after a 5 ms ramp) over TRAVEL metres, and at least to the paper's
+duration of 0.1 s; the drag is the mean of -fx over the steady stretch, plate displacement
+between STEADY[0] and STEADY[1] (the first 0.02 m build the wedge ahead of the plate). Where the
+plate would come within AHEAD metres of the right wall by the end, the bed is lengthened to keep
+that much sand ahead of it (2 m/s: 0.19 m of travel in 0.1 s). With one depth the fit is linear in v^2: the intercept is K |z|, the
 slope lambda rho A. rho = 900 kg/m^3 (Table 1), A = 0.016 m (the plate length in 2D), |z| = 0.03 m
 (plate bottom under the surface).
 """
@@ -19,6 +21,8 @@ SPEEDS = [0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
 RAMP = 0.005
 TRAVEL = 0.06
 STEADY = (0.02, 0.06)
+PAPER_DURATION = 0.1
+PLATE_FRONT, BED_LENGTH, AHEAD = 0.044, 0.24, 0.09
 RHO, AREA, DEPTH = 900.0, 0.016, 0.03
 K_PAPER, LAMBDA_PAPER = 580.0, 1.1
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -31,12 +35,15 @@ def binary():
 
 
 def run_one(out, v, spacing):
-    end = RAMP + TRAVEL / v
+    end = max(PAPER_DURATION, RAMP + TRAVEL / v)
+    length = round(max(BED_LENGTH, PLATE_FRONT + v * (end - RAMP / 2) + AHEAD), 2)
     args = [binary(), "run", os.path.join(ROOT, "scenes", "plate_drag.toml"),
             "--out", os.path.join(out, f"v{v}"), "--threads", "1", "--quiet",
             "--set", f"simulation.spacing={spacing}",
             "--set", f"simulation.end_time={end}",
             "--set", f"bodies.0.velocity_schedule.1.1={v}",
+            "--set", f"domain.max.0={length}",
+            "--set", f"blocks.0.max.0={length}",
             "--set", f"output.interval={end / 4}",
             "--set", f"output.probe_interval={min(0.0005, end / 400)}"]
     r = subprocess.run(args, capture_output=True, text=True)
@@ -87,6 +94,6 @@ if __name__ == "__main__":
         spacing = float(sys.argv[3]) if len(sys.argv) > 3 else 0.002
         jobs = int(sys.argv[4]) if len(sys.argv) > 4 else 2
         with ThreadPoolExecutor(jobs) as pool:
-            for v, code, last in pool.map(lambda v: run_one(out, v, spacing), SPEEDS[::-1]):
+            for v, code, last in pool.map(lambda v: run_one(out, v, spacing), SPEEDS):
                 print(f"v = {v}: exit {code}: {' '.join(last)}", flush=True)
     fit(out)

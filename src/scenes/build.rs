@@ -120,7 +120,9 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             // whose density follows its stress at the density of its initial stress.
             let density = match (material, block.initial_stress) {
                 (Material::Water(w), InitialStress::Hydrostatic) => w.density_at(-vertical),
-                (Material::Soil(m), _) if scene.stabilisation.soil_density.from_stress() => {
+                (Material::Soil(m), _)
+                    if scene.stabilisation.soil_density.treatment().from_stress() =>
+                {
                     m.density_at(&sigma, 0.0)
                 }
                 _ => rest_density,
@@ -200,7 +202,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             hydrostatic_correction: st.density_diffusion.hydrostatic_correction,
         }),
         regularisation_every: st.regularisation.enabled.then_some(st.regularisation.every),
-        soil_density: st.soil_density,
+        soil_density: st.soil_density.treatment(),
         wall_condition: scene.walls.condition,
         walls: WallBox::new(lower, upper, &scene.walls.sides),
         integrator: sim.integrator,

@@ -2,7 +2,7 @@
 //! deserialisation (unknown keys and wrong types rejected with the key named), then the
 //! physical checks that types cannot express.
 
-use super::schema::{MaterialSection, ProbeSection, Scene};
+use super::schema::{MaterialSection, ProbeSection, Scene, SoilDensityMethod};
 use crate::boundaries::Side;
 use std::fmt;
 use std::path::Path;
@@ -367,6 +367,27 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             "stabilisation.regularisation.every",
             "must be at least 1",
         ));
+    }
+    match (st.soil_density.method, st.soil_density.every) {
+        (SoilDensityMethod::Shepard, None) => {
+            return Err(SceneError::new(
+                "stabilisation.soil_density.every",
+                "`shepard` needs the period of its re-initialisation in steps",
+            ));
+        }
+        (SoilDensityMethod::Shepard, Some(0)) => {
+            return Err(SceneError::new(
+                "stabilisation.soil_density.every",
+                "must be at least 1",
+            ));
+        }
+        (SoilDensityMethod::Shepard, Some(_)) | (_, None) => {}
+        (_, Some(_)) => {
+            return Err(SceneError::new(
+                "stabilisation.soil_density.every",
+                "is a setting of `method = \"shepard\"` only",
+            ));
+        }
     }
     if !(st.density_diffusion.delta >= 0.0 && st.density_diffusion.delta <= 1.0) {
         return Err(SceneError::new(

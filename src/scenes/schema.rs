@@ -265,10 +265,48 @@ pub struct StabilisationSection {
     /// delta-SPH density diffusion of water.
     #[serde(default)]
     pub density_diffusion: DensityDiffusionSection,
-    /// What sets the soil density: `method = "elastic_strain"` (default), `"continuity"`, or
-    /// `"shepard"` with `every = N`.
+    /// What sets the soil density.
     #[serde(default)]
-    pub soil_density: SoilDensity,
+    pub soil_density: SoilDensitySection,
+}
+
+/// `[stabilisation.soil_density]`: `method = "elastic_strain"` (default), `"continuity"`, or
+/// `"shepard"` with `every = N` (see [`crate::stabilisation::soil_density`]).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilDensitySection {
+    /// The treatment.
+    #[serde(default)]
+    pub method: SoilDensityMethod,
+    /// Period in steps of the Shepard re-initialisation (`shepard` only).
+    #[serde(default)]
+    pub every: Option<u64>,
+}
+
+/// The `method` of `[stabilisation.soil_density]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SoilDensityMethod {
+    /// The density of the particle's stress.
+    #[default]
+    ElasticStrain,
+    /// The continuity equation alone.
+    Continuity,
+    /// The continuity equation with a periodic Shepard re-initialisation.
+    Shepard,
+}
+
+impl SoilDensitySection {
+    /// The treatment the section describes (validated: `every` is given for `shepard` only).
+    pub fn treatment(&self) -> SoilDensity {
+        match self.method {
+            SoilDensityMethod::ElasticStrain => SoilDensity::ElasticStrain,
+            SoilDensityMethod::Continuity => SoilDensity::Continuity,
+            SoilDensityMethod::Shepard => SoilDensity::Shepard {
+                every: self.every.unwrap_or(1),
+            },
+        }
+    }
 }
 
 /// `[stabilisation.density_diffusion]`.

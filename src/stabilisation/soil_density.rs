@@ -27,11 +27,9 @@ use crate::materials::{Material, drucker_prager::DruckerPrager};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 /// The treatment of the soil density (scene: `[stabilisation.soil_density]`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SoilDensity {
     /// The continuity equation alone.
     Continuity,
