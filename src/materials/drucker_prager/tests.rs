@@ -163,3 +163,63 @@ fn the_reduced_jaumann_term_equals_the_full_product() {
         );
     }
 }
+
+/// Integrates the stress rate and the continuity equation `rho_dot = -rho tr(d)` side by side
+/// for a constant strain rate `d`, from `sigma0`, with the return mapping after each step, and
+/// returns the final stress, plastic strain and continuity density.
+fn drive(
+    m: &DruckerPrager,
+    sigma0: Tensor,
+    d: Tensor,
+    steps: usize,
+    dt: f64,
+) -> (Tensor, f64, f64) {
+    let (mut sigma, mut eps_p) = (sigma0, 0.0);
+    let mut rho = m.density_at(&sigma0, 0.0);
+    for _ in 0..steps {
+        let r = m.stress_rate::<3>(&sigma, &d, &Tensor::zeros());
+        sigma += r.rate * dt;
+        eps_p += r.equivalent_plastic_strain_rate * dt;
+        eps_p += m.return_mapping(&mut sigma);
+        rho *= (-d.trace() * dt).exp();
+    }
+    (sigma, eps_p, rho)
+}
+
+#[test]
+fn the_density_of_the_stress_is_that_of_the_continuity_equation() {
+    // Elastic: isotropic compression by 0.2% from a geostatic-like state.
+    let m = sand(0.0, 0.0);
+    let start = Tensor::from_diagonal(&nalgebra::Vector3::new(-600.0, -1000.0, -600.0));
+    let (sigma, eps_p, rho) = drive(&m, start, Tensor::identity() * -1e-3, 2000, 1e-3);
+    assert_eq!(eps_p, 0.0, "stayed elastic");
+    let by_stress = m.density_at(&sigma, eps_p);
+    assert!((by_stress / rho - 1.0).abs() < 1e-5, "{by_stress} vs {rho}");
+    assert!(by_stress > m.density * 1.0019, "{by_stress}");
+    // Plastic, dilatant (psi = 10 deg): shear at constant volume on the yield surface. The
+    // continuity density stays the same; the stress grows more compressive (the dilatancy is
+    // held back), and the dilatant strain brings the density of the stress back to it.
+    let m = sand(0.0, 10.0);
+    let mut shear = Tensor::zeros();
+    shear[(0, 1)] = 1e-2;
+    shear[(1, 0)] = 1e-2;
+    let (sigma, eps_p, rho) = drive(&m, start, shear, 4000, 1e-4);
+    assert!(eps_p > 1e-3, "flowed: {eps_p}");
+    assert!((rho / m.density_at(&start, 0.0) - 1.0).abs() < 1e-12);
+    assert!(
+        first_invariant(&sigma) < 1.5 * first_invariant(&start),
+        "{sigma}"
+    );
+    let by_stress = m.density_at(&sigma, eps_p);
+    println!(
+        "dilatant shear: eps_p {eps_p:.3e}, I1 {:.1} -> {:.1} Pa, density of the stress {by_stress:.4}, without dilatancy {:.4}, continuity {rho:.4}",
+        first_invariant(&start),
+        first_invariant(&sigma),
+        m.density_at(&sigma, 0.0)
+    );
+    assert!((by_stress / rho - 1.0).abs() < 1e-5, "{by_stress} vs {rho}");
+    // Without the dilatant part it would have compacted the particle.
+    assert!(m.density_at(&sigma, 0.0) / rho - 1.0 > 1e-3);
+    // A stress-free (separated) grain has its rest density, whatever its history.
+    assert_eq!(sand(0.0, 0.0).density_at(&Tensor::zeros(), 0.3), 2040.0);
+}
