@@ -3,6 +3,7 @@
 //! viscous damping and XSPH are terms of the right-hand side, see
 //! [`crate::dynamics::equations`].)
 
+pub mod shepard_filter;
 pub mod soil_density;
 pub mod stress_regularisation;
 

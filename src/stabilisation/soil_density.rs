@@ -22,6 +22,7 @@
 //!   bounded by the yield surface and its tension cut-off (a separated grain has zero stress and
 //!   so its rest density).
 
+use super::shepard_filter::shepard_filter;
 use crate::kernel::Kernel;
 use crate::materials::{Material, drucker_prager::DruckerPrager};
 use crate::neighbour::NeighbourList;
@@ -77,31 +78,6 @@ pub fn shepard_density<const D: usize>(
     kernel: &Kernel,
     buffer: &mut Vec<f64>,
 ) {
-    buffer.resize(particles.len(), 0.0);
-    {
-        let p = &*particles;
-        let s = &p.state;
-        let w0 = kernel.value(0.0);
-        buffer
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-            .for_each(|(i, out)| {
-                if p.kind[i] != Kind::Soil {
-                    *out = s.rho[i];
-                    return;
-                }
-                let mut mass = p.mass[i] * w0;
-                let mut volume = p.mass[i] / s.rho[i] * w0;
-                neighbours.for_each_neighbour(i, &s.x, |j, _, r2| {
-                    if p.kind[j] == Kind::Soil && p.material[j] == p.material[i] {
-                        let w = kernel.value(r2.sqrt());
-                        mass += p.mass[j] * w;
-                        volume += p.mass[j] / s.rho[j] * w;
-                    }
-                });
-                *out = mass / volume;
-            });
-    }
+    shepard_filter(particles, neighbours, kernel, &particles.state.rho, buffer);
     std::mem::swap(&mut particles.state.rho, buffer);
 }

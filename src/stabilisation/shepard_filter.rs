@@ -1,0 +1,48 @@
+//! The Shepard filter over the soil: a field of each soil particle replaced by its kernel
+//! average over the particle itself and its soil neighbours of the same material,
+//! `q_i <- sum_j q_j V_j W_ij / sum_j V_j W_ij` with `V_j = m_j / rho_j`. The stress
+//! regularisation filters the stress with it, the Shepard density re-initialisation the density
+//! (for which `sum_j rho_j V_j W_ij = sum_j m_j W_ij`).
+
+use crate::kernel::Kernel;
+use crate::neighbour::NeighbourList;
+use crate::particles::{Kind, Particles};
+use rayon::prelude::*;
+use std::ops::{AddAssign, Div, Mul};
+
+/// The Shepard average of `values` (one per particle) at every soil particle, written to `out`;
+/// the other particles keep their value.
+pub fn shepard_filter<const D: usize, T>(
+    p: &Particles<D>,
+    neighbours: &NeighbourList<D>,
+    kernel: &Kernel,
+    values: &[T],
+    out: &mut Vec<T>,
+) where
+    T: Copy + Send + Sync + Default + AddAssign + Mul<f64, Output = T> + Div<f64, Output = T>,
+{
+    out.resize(p.len(), T::default());
+    let s = &p.state;
+    let w0 = kernel.value(0.0);
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
+        .for_each(|(i, out)| {
+            if p.kind[i] != Kind::Soil {
+                *out = values[i];
+                return;
+            }
+            // The particle itself, then its neighbours.
+            let self_weight = p.mass[i] / s.rho[i] * w0;
+            let mut sum = values[i] * self_weight;
+            let mut weight = self_weight;
+            neighbours.for_each_neighbour(i, &s.x, |j, _, r2| {
+                if p.kind[j] == Kind::Soil && p.material[j] == p.material[i] {
+                    let vw = p.mass[j] / s.rho[j] * kernel.value(r2.sqrt());
+                    sum += values[j] * vw;
+                    weight += vw;
+                }
+            });
+            *out = sum / weight;
+        });
+}
