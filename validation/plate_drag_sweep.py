@@ -5,6 +5,7 @@ usage:
   python3 validation/plate_drag_sweep.py run OUT_DIR [SPACING] [JOBS]   run the speeds (tisphi on PATH
                                                                         or target/release/tisphi)
   python3 validation/plate_drag_sweep.py fit OUT_DIR                    mean drag per speed and the fit
+  python3 validation/plate_drag_sweep.py compare FINE_DIR COARSE_DIR    both sweeps side by side
 
 Each run drags the plate (after a 5 ms ramp) over TRAVEL metres, and at least to the paper's
 duration of 0.1 s; the drag is the mean of -fx over the steady stretch, plate displacement
@@ -55,14 +56,39 @@ def mean_drag(out, v):
     x0 = float(rows[0]["x"])
     f = [-float(r["fx"]) for r in rows
          if STEADY[0] <= float(r["x"]) - x0 <= STEADY[1]]
+    if not f:
+        raise ValueError(f"v = {v}: the plate never reached the steady stretch")
     return sum(f) / len(f), len(f)
+
+
+def paper_trend(v):
+    return K_PAPER * DEPTH + LAMBDA_PAPER * RHO * AREA * v * v
+
+
+def compare(fine, coarse):
+    """Markdown table: each speed's drag at both spacings, the change, and the paper's trend."""
+    print("| v (m/s) | coarse (N/m) | fine (N/m) | change | paper's trend (N/m) | fine against it |")
+    print("|---|---|---|---|---|---|")
+    for v in SPEEDS:
+        have = [os.path.exists(os.path.join(d, f"v{v}", "bodies.csv")) for d in (fine, coarse)]
+        if not all(have):
+            continue
+        f, _ = mean_drag(fine, v)
+        c, _ = mean_drag(coarse, v)
+        paper = paper_trend(v)
+        print(f"| {v} | {c:.2f} | {f:.2f} | {100 * (f / c - 1):+.1f}% | {paper:.2f} "
+              f"| {100 * (f / paper - 1):+.1f}% |")
 
 
 def fit(out):
     points = []
     for v in SPEEDS:
         if os.path.exists(os.path.join(out, f"v{v}", "bodies.csv")):
-            f, n = mean_drag(out, v)
+            try:
+                f, n = mean_drag(out, v)
+            except ValueError as e:
+                print(e)
+                continue
             points.append((v, f, n))
     # Least squares F = a + b v^2.
     xs = [v * v for v, _, _ in points]
@@ -75,10 +101,11 @@ def fit(out):
     ss_tot = sum((y - my) ** 2 for y in ys)
     r2 = 1 - ss_res / ss_tot if ss_tot > 0 else float("nan")
     k, lam = a / DEPTH, b / (RHO * AREA)
-    print("v [m/s]  mean drag [N/m]  samples  fit [N/m]  paper trend [N/m]")
+    print("v [m/s]  mean drag [N/m]  samples  fit [N/m]  paper trend [N/m]  against the trend")
     for v, f, m in points:
-        paper = K_PAPER * DEPTH + LAMBDA_PAPER * RHO * AREA * v * v
-        print(f"{v:7.3f}  {f:15.3f}  {m:7d}  {a + b * v * v:9.3f}  {paper:17.3f}")
+        paper = paper_trend(v)
+        print(f"{v:7.3f}  {f:15.3f}  {m:7d}  {a + b * v * v:9.3f}  {paper:17.3f}  "
+              f"{100 * (f / paper - 1):+16.1f}%")
     print(f"fit: K |z| = {a:.3f} N/m -> K = {k:.0f} (paper 580), "
           f"lambda = {lam:.3f} (paper 1.1), R^2 = {r2:.4f}")
     low = [f for v, f, _ in points if v <= 0.2]
@@ -90,6 +117,9 @@ def fit(out):
 
 if __name__ == "__main__":
     mode, out = sys.argv[1], sys.argv[2]
+    if mode == "compare":
+        compare(out, sys.argv[3])
+        sys.exit(0)
     if mode == "run":
         spacing = float(sys.argv[3]) if len(sys.argv) > 3 else 0.002
         jobs = int(sys.argv[4]) if len(sys.argv) > 4 else 2
