@@ -90,6 +90,9 @@ def fit(out):
                 print(e)
                 continue
             points.append((v, f, n))
+    if len(points) < 2:
+        print("fewer than two speeds have a steady stretch: no fit")
+        return
     # Least squares F = a + b v^2.
     xs = [v * v for v, _, _ in points]
     ys = [f for _, f, _ in points]
