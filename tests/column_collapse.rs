@@ -41,7 +41,7 @@ fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
     );
     // SPHinXsys dissipates 31% of the mechanical energy (19.99 -> 13.79 J/m); this coarse
     // column (dx = 0.005 m) within 5 percentage points of it (the finer ones are closer:
-    // 27.7% at dx = 0.004 m, 29.5% at 0.002 m, docs/VALIDATION.md).
+    // 27.6% at dx = 0.004 m, 29.5% at 0.002 m, 31.2% at 0.001 m, docs/VALIDATION.md).
     assert!(
         (dissipated - SPHINXSYS_DISSIPATED).abs() < 0.05,
         "dissipated {dissipated} vs SPHinXsys {SPHINXSYS_DISSIPATED}"
@@ -62,7 +62,7 @@ const SPHINXSYS_ENERGY_AT_0: f64 = 19.99;
 const SPHINXSYS_ENERGY_AT_0_15: f64 =
     17.896 + (0.15 - 0.1474) / (0.1684 - 0.1474) * (17.474 - 17.896);
 /// The fraction of its mechanical energy SPHinXsys dissipates by the end (13.79 J/m left).
-const SPHINXSYS_DISSIPATED: f64 = (19.99 - 13.79) / 19.99;
+const SPHINXSYS_DISSIPATED: f64 = (SPHINXSYS_ENERGY_AT_0 - 13.79) / SPHINXSYS_ENERGY_AT_0;
 
 #[test]
 fn the_three_integrators_follow_the_published_energy_of_the_early_collapse() {

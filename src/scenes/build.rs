@@ -74,6 +74,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .collect();
     let mut particles = Particles::<D>::default();
     let mut occupied = HashSet::new();
+    let soil_density_from_stress = scene.stabilisation.soil_density.treatment().from_stress();
     for block in &scene.blocks {
         let mi = names
             .iter()
@@ -120,11 +121,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             // whose density follows its stress at the density of its initial stress.
             let density = match (material, block.initial_stress) {
                 (Material::Water(w), InitialStress::Hydrostatic) => w.density_at(-vertical),
-                (Material::Soil(m), _)
-                    if scene.stabilisation.soil_density.treatment().from_stress() =>
-                {
-                    m.density_at(&sigma, 0.0)
-                }
+                (Material::Soil(m), _) if soil_density_from_stress => m.density_at(&sigma, 0.0),
                 _ => rest_density,
             };
             particles.push(

@@ -24,7 +24,7 @@
 
 use super::shepard_filter::shepard_filter;
 use crate::kernel::Kernel;
-use crate::materials::{Material, drucker_prager::DruckerPrager};
+use crate::materials::Material;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
@@ -52,7 +52,7 @@ impl SoilDensity {
 }
 
 /// Sets the density of every soil particle from its stress and plastic strain
-/// ([`DruckerPrager::density_at`]); used after a pass that changes the stress outside the
+/// ([`crate::materials::DruckerPrager::density_at`]); used after a pass that changes the stress outside the
 /// integrator (the stress regularisation).
 pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, materials: &[Material]) {
     let (kinds, material) = (&particles.kind, &particles.material);
@@ -65,7 +65,7 @@ pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, mater
             if kinds[i] == Kind::Soil
                 && let Material::Soil(m) = &materials[material[i] as usize]
             {
-                *rho = DruckerPrager::density_at(m, sigma, *eps_p);
+                *rho = m.density_at(sigma, *eps_p);
             }
         });
 }
