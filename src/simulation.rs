@@ -24,8 +24,7 @@ use crate::integrators::time_step::{
     StepSignals, TimeStepKind, adaptive_time_step, fixed_time_step,
 };
 use crate::integrators::{
-    IntegratorBuffers, IntegratorKind, VerletMemory, ensure_len, leap_frog, rk4, symplectic_euler,
-    verlet,
+    CpuStages, IntegratorBuffers, IntegratorKind, RateSlot, VerletMemory, ensure_len, run_stages,
 };
 use crate::kernel::Kernel;
 use crate::materials::Material;
@@ -458,7 +457,7 @@ impl<const D: usize> Simulation<D> {
             xsph_epsilon: physics.xsph,
             density_diffusion: physics.density_diffusion,
         };
-        let mut rhs =
+        let rhs =
             |p: &mut Particles<D>, rates: &mut Rates<D>, terms: Terms| -> Result<(), StepError> {
                 neighbours
                     .update(grid, &p.state.x, &p.kind)
@@ -501,24 +500,25 @@ impl<const D: usize> Simulation<D> {
                 (Kind::Water, Material::Water(w)) => *sigma = w.constrain(rho),
                 _ => {}
             };
-        match physics.integrator {
-            IntegratorKind::SymplecticEuler => {
-                symplectic_euler(particles, dt, buffers, &mut rhs, &constrain)?
-            }
-            IntegratorKind::LeapFrog => leap_frog(particles, dt, buffers, &mut rhs, &constrain)?,
-            IntegratorKind::Rk4 => rk4(particles, dt, buffers, &mut rhs, &constrain)?,
-            IntegratorKind::Verlet => verlet(particles, dt, buffers, &mut rhs, &constrain)?,
-        }
+        run_stages(
+            physics.integrator.stages(),
+            dt,
+            &mut CpuStages {
+                particles,
+                buffers,
+                rhs,
+                constrain: &constrain,
+            },
+        )?;
         let previous_v: &mut [Vector<D>] = if physics.integrator == IntegratorKind::Verlet {
             &mut buffers.base.v
         } else {
             &mut []
         };
         // The bodies, under the material forces of the step (RK4: its weighted stage rates).
-        let body_rates = if physics.integrator == IntegratorKind::Rk4 {
-            &buffers.sum
-        } else {
-            &buffers.rates
+        let body_rates = match physics.integrator.body_rates() {
+            RateSlot::Latest => &buffers.rates,
+            RateSlot::Sum => &buffers.sum,
         };
         for body in bodies.iter_mut() {
             let s = &mut particles.state;

@@ -1,9 +1,25 @@
 //! Explicit time integrators (tiSPHi paper, section 2.2): first-order symplectic Euler,
-//! second-order leap-frog in the predictor-corrector form of Bui et al. (2008), and classical
+//! second-order leap-frog in the predictor-corrector form of Bui et al. (2008), classical
 //! fourth-order Runge-Kutta (as in Chalk et al. 2020), and the one-evaluation Verlet scheme of
-//! Monaghan (1989) that weakly compressible water codes use. Each is written against two callbacks:
-//! `rhs`, which evaluates the rates of the current state, and `constrain`, which projects each
-//! updated particle back onto its constraints (the stress return mapping) in the same pass.
+//! Monaghan (1989) that weakly compressible water codes use.
+//!
+//! Each integrator is a *stage table*: a fixed list of [`Stage`]s over a few operations on the
+//! state `phi`, a saved copy `base`, the latest rates `k` and a weighted sum of rates `s`:
+//!
+//! | stage | effect |
+//! |---|---|
+//! | `SaveBase` | `base <- phi` |
+//! | `Rates(terms)` | `k <- f(phi)` (all equations, or only the momentum or kinematic ones) |
+//! | `Advance { c, from }` | `phi <- base + c dt k` (or `s`), then the constraint `P` |
+//! | `Accumulate { w, first }` | `s <- w k` (first) or `s <- s + w k` |
+//! | `Kick` | `v <- v + dt k_v` |
+//! | `Drift` | `x, rho, sigma, eps <- + dt k`, then `P` |
+//! | `VerletUpdate` | the two-step rule of [`verlet`] |
+//!
+//! where `P` projects each updated particle onto its admissible set: the stress return mapping
+//! for soil, the equation of state for water. A backend executes the operations
+//! ([`StageOps`]); [`run_stages`] walks a table. The CPU backend ([`CpuStages`]) runs them as
+//! parallel loops over the particle arrays.
 
 pub mod leap_frog;
 pub mod rk4;
@@ -11,15 +27,13 @@ pub mod symplectic_euler;
 pub mod time_step;
 pub mod verlet;
 
+use crate::dynamics::Terms;
 use crate::math::Tensor;
 use crate::particles::{Kind, Particles, Rates, State};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use leap_frog::leap_frog;
-pub use rk4::rk4;
-pub use symplectic_euler::symplectic_euler;
-pub use verlet::{VerletMemory, verlet};
+pub use verlet::VerletMemory;
 
 /// Which integrator advances the simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -33,6 +47,101 @@ pub enum IntegratorKind {
     Rk4,
     /// Verlet (Monaghan 1989): one force evaluation per step.
     Verlet,
+}
+
+impl IntegratorKind {
+    /// The integrator's stage table.
+    pub fn stages(self) -> &'static [Stage] {
+        match self {
+            IntegratorKind::SymplecticEuler => symplectic_euler::STAGES,
+            IntegratorKind::LeapFrog => leap_frog::STAGES,
+            IntegratorKind::Rk4 => rk4::STAGES,
+            IntegratorKind::Verlet => verlet::STAGES,
+        }
+    }
+
+    /// Which rates the forces on the rigid bodies are taken from at the end of a step: the
+    /// weighted sum of the stage rates for RK4, the latest evaluation otherwise.
+    pub fn body_rates(self) -> RateSlot {
+        match self {
+            IntegratorKind::Rk4 => RateSlot::Sum,
+            _ => RateSlot::Latest,
+        }
+    }
+}
+
+/// A set of rates an [`Stage::Advance`] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RateSlot {
+    /// The rates of the latest evaluation, `k`.
+    Latest,
+    /// The weighted sum of stage rates, `s`.
+    Sum,
+}
+
+/// One operation of an integrator's stage table (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stage {
+    /// `base <- phi`.
+    SaveBase,
+    /// Evaluates the rates of the current state.
+    Rates(Terms),
+    /// `phi <- base + c dt rates`, then the constraint.
+    Advance {
+        /// Fraction of the step.
+        c: f64,
+        /// Which rates.
+        from: RateSlot,
+    },
+    /// `s <- w k` (`first`) or `s <- s + w k`.
+    Accumulate {
+        /// Weight.
+        w: f64,
+        /// Whether this starts the sum.
+        first: bool,
+    },
+    /// `v <- v + dt k_v` for the material particles.
+    Kick,
+    /// `x, rho, sigma, eps_eq, eps_p <- + dt k`, then the constraint.
+    Drift,
+    /// The Verlet scheme's update of every field from `k` and the previous step.
+    VerletUpdate,
+}
+
+/// The operations a backend provides to run a stage table.
+pub trait StageOps {
+    /// Error of a rate evaluation.
+    type Error;
+    /// `base <- phi`.
+    fn save_base(&mut self);
+    /// `k <- f(phi)`.
+    fn rates(&mut self, terms: Terms) -> Result<(), Self::Error>;
+    /// `phi <- base + a * rates(from)`, then the constraint.
+    fn advance(&mut self, a: f64, from: RateSlot);
+    /// `s <- w k` or `s <- s + w k`.
+    fn accumulate(&mut self, w: f64, first: bool);
+    /// `v <- v + dt k_v`.
+    fn kick(&mut self, dt: f64);
+    /// The kinematic fields `<- + dt k`, then the constraint.
+    fn drift(&mut self, dt: f64);
+    /// The Verlet update.
+    fn verlet_update(&mut self, dt: f64);
+}
+
+/// Runs one step of length `dt` of the stage table `stages` on a backend.
+pub fn run_stages<B: StageOps>(stages: &[Stage], dt: f64, backend: &mut B) -> Result<(), B::Error> {
+    for stage in stages {
+        match *stage {
+            Stage::SaveBase => backend.save_base(),
+            Stage::Rates(terms) => backend.rates(terms)?,
+            Stage::Advance { c, from } => backend.advance(c * dt, from),
+            Stage::Accumulate { w, first } => backend.accumulate(w, first),
+            Stage::Kick => backend.kick(dt),
+            Stage::Drift => backend.drift(dt),
+            Stage::VerletUpdate => backend.verlet_update(dt),
+        }
+    }
+    Ok(())
 }
 
 /// Work arrays of the multi-stage integrators, allocated once.
@@ -49,21 +158,33 @@ pub struct IntegratorBuffers<const D: usize> {
 }
 
 impl<const D: usize> IntegratorBuffers<D> {
-    /// Buffers for `n` particles and the integrator `kind` (only what it uses is allocated:
-    /// symplectic Euler needs no copy of the state, only RK4 a sum of stage rates; for Verlet
-    /// the copy is the state of the previous step).
+    /// Buffers for `n` particles and the integrator `kind` (only what its table uses is
+    /// allocated: a copy of the state if it saves or remembers one, the sum if it accumulates;
+    /// for Verlet the copy is the state of the previous step).
     pub fn new(n: usize, state: &State<D>, kind: IntegratorKind) -> Self {
+        let stages = kind.stages();
+        let uses = |f: fn(&Stage) -> bool| stages.iter().any(f);
         IntegratorBuffers {
-            base: match kind {
-                IntegratorKind::SymplecticEuler => State::default(),
-                _ => state.clone(),
+            base: if uses(|s| matches!(s, Stage::SaveBase | Stage::VerletUpdate)) {
+                state.clone()
+            } else {
+                State::default()
             },
             rates: Rates::zeros(n),
-            sum: match kind {
-                IntegratorKind::Rk4 => Rates::zeros(n),
-                _ => Rates::default(),
+            sum: if uses(|s| matches!(s, Stage::Accumulate { .. })) {
+                Rates::zeros(n)
+            } else {
+                Rates::default()
             },
             verlet_steps: 0,
+        }
+    }
+
+    /// The rates of a slot.
+    pub fn slot(&self, slot: RateSlot) -> &Rates<D> {
+        match slot {
+            RateSlot::Latest => &self.rates,
+            RateSlot::Sum => &self.sum,
         }
     }
 }
@@ -75,6 +196,56 @@ impl<const D: usize> IntegratorBuffers<D> {
 pub trait Constrain: Fn(Kind, u16, &mut f64, &mut Tensor, &mut f64) + Sync {}
 
 impl<F: Fn(Kind, u16, &mut f64, &mut Tensor, &mut f64) + Sync> Constrain for F {}
+
+/// The CPU backend of the stage operations: parallel loops over the particle arrays; `rhs`
+/// evaluates the rates (neighbour search, walls, material equations) into the buffer it is given.
+pub struct CpuStages<'a, const D: usize, R, C> {
+    /// The particles whose state is advanced.
+    pub particles: &'a mut Particles<D>,
+    /// The integrator's work arrays.
+    pub buffers: &'a mut IntegratorBuffers<D>,
+    /// The right-hand side.
+    pub rhs: R,
+    /// The constraint.
+    pub constrain: &'a C,
+}
+
+impl<const D: usize, E, R, C> StageOps for CpuStages<'_, D, R, C>
+where
+    R: FnMut(&mut Particles<D>, &mut Rates<D>, Terms) -> Result<(), E>,
+    C: Constrain,
+{
+    type Error = E;
+
+    fn save_base(&mut self) {
+        self.buffers.base.copy_from(&self.particles.state);
+    }
+
+    fn rates(&mut self, terms: Terms) -> Result<(), E> {
+        (self.rhs)(self.particles, &mut self.buffers.rates, terms)
+    }
+
+    fn advance(&mut self, a: f64, from: RateSlot) {
+        let rates = self.buffers.slot(from);
+        advance(self.particles, &self.buffers.base, a, rates, self.constrain);
+    }
+
+    fn accumulate(&mut self, w: f64, first: bool) {
+        accumulate(&mut self.buffers.sum, &self.buffers.rates, w, first);
+    }
+
+    fn kick(&mut self, dt: f64) {
+        symplectic_euler::kick(self.particles, &self.buffers.rates, dt);
+    }
+
+    fn drift(&mut self, dt: f64) {
+        symplectic_euler::drift(self.particles, &self.buffers.rates, dt, self.constrain);
+    }
+
+    fn verlet_update(&mut self, dt: f64) {
+        verlet::update(self.particles, self.buffers, dt, self.constrain);
+    }
+}
 
 /// `state = base + a * rates`, then `constrain`, for the particles whose motion is integrated.
 pub fn advance<const D: usize>(
@@ -143,5 +314,43 @@ pub fn ensure_len<const D: usize>(
 ) {
     if buffers.rates.x.len() != state.len() {
         *buffers = IntegratorBuffers::new(state.len(), state, kind);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every table ends with the state advanced once over the whole step, and evaluates the
+    /// rates as often as its order needs.
+    #[test]
+    fn stage_tables_have_the_documented_shape() {
+        let evaluations = |k: IntegratorKind| {
+            k.stages()
+                .iter()
+                .filter(|s| matches!(s, Stage::Rates(_)))
+                .count()
+        };
+        assert_eq!(evaluations(IntegratorKind::SymplecticEuler), 2);
+        assert_eq!(evaluations(IntegratorKind::LeapFrog), 2);
+        assert_eq!(evaluations(IntegratorKind::Rk4), 4);
+        assert_eq!(evaluations(IntegratorKind::Verlet), 1);
+        // RK4's weights sum to one, and its last advance is from the sum over the whole step.
+        let w: f64 = IntegratorKind::Rk4
+            .stages()
+            .iter()
+            .filter_map(|s| match s {
+                Stage::Accumulate { w, .. } => Some(*w),
+                _ => None,
+            })
+            .sum();
+        assert!((w - 1.0).abs() < 1e-15);
+        assert_eq!(
+            IntegratorKind::Rk4.stages().last(),
+            Some(&Stage::Advance {
+                c: 1.0,
+                from: RateSlot::Sum
+            })
+        );
     }
 }

@@ -10,37 +10,43 @@
 //! wave system, which grows without bound; this ordering is the stable, first-order one. It
 //! costs two half passes (momentum, then kinematics) instead of one fused evaluation.
 
-use super::{Constrain, IntegratorBuffers};
+use super::{Constrain, Stage};
 use crate::dynamics::Terms;
 use crate::particles::{Particles, Rates};
 use rayon::prelude::*;
 
-/// One step of length `dt`.
-pub fn symplectic_euler<const D: usize, E>(
+/// The stage table.
+pub const STAGES: &[Stage] = &[
+    Stage::Rates(Terms::Momentum),
+    Stage::Kick,
+    Stage::Rates(Terms::Kinematics),
+    Stage::Drift,
+];
+
+/// `v <- v + dt a` for the material particles.
+pub fn kick<const D: usize>(particles: &mut Particles<D>, rates: &Rates<D>, dt: f64) {
+    let kinds = &particles.kind;
+    particles
+        .state
+        .v
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(i, v)| {
+            if kinds[i].is_material() {
+                *v += rates.v[i] * dt;
+            }
+        });
+}
+
+/// Position, density, stress and strains `<- + dt` their rates, then `constrain`, for the
+/// material particles.
+pub fn drift<const D: usize>(
     particles: &mut Particles<D>,
+    rates: &Rates<D>,
     dt: f64,
-    buffers: &mut IntegratorBuffers<D>,
-    rhs: &mut impl FnMut(&mut Particles<D>, &mut Rates<D>, Terms) -> Result<(), E>,
     constrain: &impl Constrain,
-) -> Result<(), E> {
-    rhs(particles, &mut buffers.rates, Terms::Momentum)?;
-    {
-        let rates = &buffers.rates;
-        let kinds = &particles.kind;
-        particles
-            .state
-            .v
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::parallel::STREAM_CHUNK)
-            .for_each(|(i, v)| {
-                if kinds[i].is_material() {
-                    *v += rates.v[i] * dt;
-                }
-            });
-    }
-    rhs(particles, &mut buffers.rates, Terms::Kinematics)?;
-    let rates = &buffers.rates;
+) {
     let kinds = &particles.kind;
     let materials = &particles.material;
     let s = &mut particles.state;
@@ -64,5 +70,4 @@ pub fn symplectic_euler<const D: usize, E>(
                 constrain(kinds[i], materials[i], rho, sigma, eps_p);
             }
         });
-    Ok(())
 }

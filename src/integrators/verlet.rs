@@ -19,11 +19,14 @@
 //! The previous state lives in the integrator buffers; checkpoints keep it as [`VerletMemory`]
 //! so that a resumed run continues bit-identically.
 
-use super::{Constrain, IntegratorBuffers};
+use super::{Constrain, IntegratorBuffers, Stage};
 use crate::dynamics::Terms;
 use crate::math::{Tensor, Vector};
-use crate::particles::{Particles, Rates};
+use crate::particles::Particles;
 use rayon::prelude::*;
+
+/// The stage table: one evaluation, then the two-step update ([`update`]).
+pub const STAGES: &[Stage] = &[Stage::Rates(Terms::All), Stage::VerletUpdate];
 
 /// Steps between Euler steps, the value of Monaghan (1989) and DualSPHysics.
 pub const EULER_EVERY: u64 = 40;
@@ -42,15 +45,15 @@ pub struct VerletMemory<const D: usize> {
     pub sigma: Vec<Tensor>,
 }
 
-/// One step of length `dt`.
-pub fn verlet<const D: usize, E>(
+/// The update of one step of length `dt` from the rates of the current state (in
+/// `buffers.rates`) and the previous state (in `buffers.base`, which it replaces by the current
+/// one), then `constrain`.
+pub fn update<const D: usize>(
     particles: &mut Particles<D>,
-    dt: f64,
     buffers: &mut IntegratorBuffers<D>,
-    rhs: &mut impl FnMut(&mut Particles<D>, &mut Rates<D>, Terms) -> Result<(), E>,
+    dt: f64,
     constrain: &impl Constrain,
-) -> Result<(), E> {
-    rhs(particles, &mut buffers.rates, Terms::All)?;
+) {
     let euler = buffers.verlet_steps.is_multiple_of(EULER_EVERY);
     buffers.verlet_steps += 1;
     let rates = &buffers.rates;
@@ -100,5 +103,4 @@ pub fn verlet<const D: usize, E>(
                 constrain(kinds[i], materials[i], rho, sigma, eps_p);
             },
         );
-    Ok(())
 }
