@@ -16,7 +16,8 @@
 //! - [`integrators`]: symplectic Euler, leap-frog, RK4, Verlet and the adaptive time step;
 //! - [`rigid`]: rigid bodies (voxelised shapes and meshes, shape matching, prescribed or free
 //!   motion) coupled both ways with the material;
-//! - [`simulation`]: the time loop composing all of the above;
+//! - [`simulation`]: the time step as a list of named passes, composing all of the above;
+//! - [`gpu`]: the wgpu backend (WGSL compute shaders, f32 or f64);
 //! - [`scenes`]: TOML scene files, validation and particle generation;
 //! - [`probes`], [`output`]: what a run records and writes.
 //!
@@ -25,6 +26,7 @@
 pub mod bench;
 pub mod boundaries;
 pub mod dynamics;
+pub mod gpu;
 pub mod integrators;
 pub mod kernel;
 pub mod materials;

@@ -64,6 +64,8 @@ enum Command {
         #[arg(long)]
         max: Option<f64>,
     },
+    /// List the GPU adapters wgpu sees (the backends `WGPU_BACKEND` allows) and their features.
+    Devices,
     /// Time steps of the bundled column collapse, dam break and plate drag at several
     /// resolutions.
     Bench {
@@ -215,6 +217,25 @@ fn main() -> ExitCode {
                     ExitCode::from(2)
                 }
             }
+        }
+        Command::Devices => {
+            let adapters = tisphi::gpu::adapters();
+            if adapters.is_empty() {
+                println!(
+                    "no GPU adapter found (on a machine without a GPU, Mesa's lavapipe provides \
+                     one: apt install mesa-vulkan-drivers libvulkan1, then WGPU_BACKEND=vulkan)"
+                );
+            }
+            for (i, a) in adapters.iter().enumerate() {
+                println!("{i}: {a}");
+            }
+            for precision in [tisphi::gpu::Precision::F32, tisphi::gpu::Precision::F64] {
+                match tisphi::gpu::Gpu::new(precision) {
+                    Ok(g) => println!("{precision:?} passes would run on: {}", g.adapter.name),
+                    Err(e) => println!("{precision:?}: {e}"),
+                }
+            }
+            ExitCode::SUCCESS
         }
         Command::Bench {
             threads,

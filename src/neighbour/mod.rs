@@ -67,6 +67,12 @@ impl<const D: usize> CellGrid<D> {
         &self.sorted
     }
 
+    /// `cell_starts()[c]..cell_starts()[c + 1]` is the range of cell `c` in
+    /// [`CellGrid::sorted_indices`] (valid after [`CellGrid::build`]).
+    pub fn cell_starts(&self) -> &[u32] {
+        &self.cell_start
+    }
+
     /// Marks in `flags` (one per cell) the cells holding at least one particle for which
     /// `select(i)` holds.
     pub fn mark_cells(&self, flags: &mut Vec<bool>, select: impl Fn(usize) -> bool) {

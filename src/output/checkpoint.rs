@@ -4,7 +4,9 @@
 //!
 //! Format (little endian): magic `TSPHCKP5`, `u32` dimension, `u64` particle count, `f64` time,
 //! `u64` steps, then per field all particles: kind `u8`, id `u32`, material `u16`, volume, mass,
-//! wall normal (D), x (D), v (D), rho, sigma (9), eps_eq, eps_p as `f64`; then the step signals
+//! wall normal (D), then the integrated fields in their declaration order
+//! ([`State::FIELDS`](crate::particles::State::FIELDS): x (D), v (D), rho, sigma (9, column-major),
+//! eps_eq, eps_p) as `f64`; then the step signals
 //! that set the next adaptive time step (approach rate, acceleration) as `f64`, the wall
 //! collision count `u64`, and a `u64` flag followed, when 1, by the Verlet scheme's memory: its step
 //! count `u64`, then v (D), rho, sigma (9) of the previous step for all particles as `f64`; then
@@ -17,7 +19,7 @@ use super::write_atomic;
 use crate::integrators::VerletMemory;
 use crate::integrators::time_step::StepSignals;
 use crate::math::{Tensor, Vector};
-use crate::particles::{Kind, Particles};
+use crate::particles::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Kind, Particles};
 use crate::rigid::BodyState;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::io::{Read, Write};
@@ -76,22 +78,14 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::
         for &v in p.volume.iter().chain(&p.mass) {
             f(w, v)?;
         }
-        for v in p.wall_normal.iter().chain(&p.state.x).chain(&p.state.v) {
+        for v in &p.wall_normal {
             for &c in v.iter() {
                 f(w, c)?;
             }
         }
-        for &v in &p.state.rho {
-            f(w, v)?;
-        }
-        for t in &p.state.sigma {
-            for &c in t.iter() {
-                f(w, c)?;
-            }
-        }
-        for &v in p.state.eps_eq.iter().chain(&p.state.eps_p) {
-            f(w, v)?;
-        }
+        let mut fields = FieldWriter { w, result: Ok(()) };
+        p.state.visit(&mut fields);
+        fields.result?;
         f(w, signals.approach)?;
         f(w, signals.acceleration)?;
         w.write_all(&wall_collisions.to_le_bytes())?;
@@ -145,6 +139,53 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::
         }
         Ok(())
     })
+}
+
+/// Writes each field of the state, all particles' numbers in turn.
+struct FieldWriter<'a> {
+    w: &'a mut dyn Write,
+    result: std::io::Result<()>,
+}
+
+impl FieldVisitor for FieldWriter<'_> {
+    fn visit<T: FieldValue>(&mut self, _: &FieldInfo, values: &[T]) {
+        for v in values {
+            for &c in v.components() {
+                if self.result.is_ok() {
+                    self.result = self.w.write_all(&c.to_le_bytes());
+                }
+            }
+        }
+    }
+}
+
+/// Reads each field of the state as [`FieldWriter`] wrote it, for `n` particles.
+struct FieldReader<'a, F> {
+    n: usize,
+    read: &'a mut F,
+    result: std::io::Result<()>,
+}
+
+impl<F: FnMut(usize) -> std::io::Result<Vec<f64>>> FieldVisitorMut for FieldReader<'_, F> {
+    fn visit<T: FieldValue>(&mut self, _: &FieldInfo, values: &mut Vec<T>) {
+        if self.result.is_err() {
+            return;
+        }
+        let k = T::zero().components().len();
+        match (self.read)(k * self.n) {
+            Ok(numbers) => {
+                *values = numbers
+                    .chunks_exact(k)
+                    .map(|c| {
+                        let mut v = T::zero();
+                        v.components_mut().copy_from_slice(c);
+                        v
+                    })
+                    .collect();
+            }
+            Err(e) => self.result = Err(e),
+        }
+    }
 }
 
 fn invalid(msg: impl Into<String>) -> std::io::Error {
@@ -205,15 +246,13 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
             .collect()
     };
     p.wall_normal = vectors(floats(n * D)?);
-    p.state.x = vectors(floats(n * D)?);
-    p.state.v = vectors(floats(n * D)?);
-    p.state.rho = floats(n)?;
-    p.state.sigma = floats(9 * n)?
-        .chunks_exact(9)
-        .map(Tensor::from_column_slice)
-        .collect();
-    p.state.eps_eq = floats(n)?;
-    p.state.eps_p = floats(n)?;
+    let mut fields = FieldReader {
+        n,
+        read: &mut floats,
+        result: Ok(()),
+    };
+    p.state.visit_mut(&mut fields);
+    fields.result?;
     let s = floats(2)?;
     // The trailing integers are read through `floats`, which owns the reader: same bytes.
     let wall_collisions = floats(1)?[0].to_bits();

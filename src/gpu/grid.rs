@@ -1,0 +1,196 @@
+//! The cell list on the device (see [`crate::gpu`] and `shaders/grid.wgsl`): the same cells,
+//! start offsets and cell-ordered particle indices as [`crate::neighbour::CellGrid::build`].
+
+use super::context::{Gpu, GpuError, groups};
+use crate::math::Vector;
+use crate::neighbour::OutsideGrid;
+
+const SCAN_BLOCK: usize = 256;
+
+/// One level of the prefix sum: its length and the bindings of its data and block totals.
+struct ScanLevel {
+    len: usize,
+    scan: wgpu::BindGroup,
+    add: wgpu::BindGroup,
+}
+
+/// A uniform cell grid over a fixed region, for `n` particles, built on the device.
+pub struct GpuGrid {
+    n: usize,
+    ncells: usize,
+    cells: wgpu::ComputePipeline,
+    cells_bind: wgpu::BindGroup,
+    scan_blocks: wgpu::ComputePipeline,
+    add_offsets: wgpu::ComputePipeline,
+    levels: Vec<ScanLevel>,
+    scatter: wgpu::ComputePipeline,
+    scatter_bind: wgpu::BindGroup,
+    sort_cells: wgpu::ComputePipeline,
+    sort_bind: wgpu::BindGroup,
+    /// Cell of each particle.
+    pub cell_of: wgpu::Buffer,
+    /// `cell_start[c]..cell_start[c + 1]` is cell `c`'s range of `sorted` (`ncells + 1` entries).
+    pub cell_start: wgpu::Buffer,
+    cursor: wgpu::Buffer,
+    /// Particle indices in cell order.
+    pub sorted: wgpu::Buffer,
+    outside: wgpu::Buffer,
+}
+
+impl GpuGrid {
+    /// A grid covering `[lower, upper]` with cells of edge `cell_size` (the cell count and
+    /// numbering of [`crate::neighbour::CellGrid::new`]) for the `n` positions in `x`
+    /// (`n * D` reals).
+    pub fn new<const D: usize>(
+        gpu: &Gpu,
+        lower: Vector<D>,
+        upper: Vector<D>,
+        cell_size: f64,
+        n: usize,
+        x: &wgpu::Buffer,
+    ) -> GpuGrid {
+        let mut dims = [1u32; 3];
+        for a in 0..D {
+            dims[a] = (((upper[a] - lower[a]) / cell_size).ceil() as u32).max(1);
+        }
+        let ncells: usize = dims.iter().map(|&d| d as usize).product();
+        let mut geometry = [0.0f64; 4];
+        for a in 0..D {
+            geometry[a] = lower[a];
+        }
+        geometry[3] = 1.0 / cell_size;
+        let u32s = |v: &[u32]| bytemuck::cast_slice::<u32, u8>(v).to_vec();
+        let geometry = gpu.storage("grid geometry", &gpu.precision.encode(&geometry));
+        let sizes = gpu.storage(
+            "grid sizes",
+            &u32s(&[dims[0], dims[1], dims[2], n as u32, ncells as u32]),
+        );
+        let cell_of = gpu.zeroed("cell_of", 4 * n as u64);
+        let cell_start = gpu.zeroed("cell_start", 4 * (ncells as u64 + 1));
+        let cursor = gpu.zeroed("cursor", 4 * (ncells as u64 + 1));
+        let sorted = gpu.zeroed("sorted", 4 * n as u64);
+        let outside = gpu.zeroed("outside", 4);
+        let grid_source = format!("const DIM: u32 = {D}u;\n{}", include_str!("shaders/grid.wgsl"));
+        let cells = gpu.pipeline("cells", &grid_source, "cells");
+        let cells_bind = gpu.bind(
+            &cells,
+            &[x, &geometry, &sizes, &cell_of, &cell_start, &outside],
+        );
+        let scan_source = include_str!("shaders/scan.wgsl");
+        let scan_blocks = gpu.pipeline("scan_blocks", scan_source, "scan_blocks");
+        let add_offsets = gpu.pipeline("add_offsets", scan_source, "add_offsets");
+        // The levels of the scan: the counts, then the block totals of each level until one
+        // block holds them all.
+        let mut levels = Vec::new();
+        let mut len = ncells + 1;
+        let mut data = cell_start.clone();
+        loop {
+            let blocks = len.div_ceil(SCAN_BLOCK);
+            let totals = gpu.zeroed("scan totals", 4 * blocks as u64);
+            let level_sizes = gpu.storage("scan sizes", &u32s(&[len as u32]));
+            let scan = gpu.bind(&scan_blocks, &[&level_sizes, &data, &totals]);
+            let add = gpu.bind(&add_offsets, &[&level_sizes, &data, &totals]);
+            levels.push(ScanLevel { len, scan, add });
+            if blocks == 1 {
+                break;
+            }
+            len = blocks;
+            data = totals;
+        }
+        let scatter_source = include_str!("shaders/scatter.wgsl");
+        let scatter = gpu.pipeline("scatter", scatter_source, "scatter");
+        let counts = gpu.storage("scatter sizes", &u32s(&[n as u32, ncells as u32]));
+        let scatter_bind = gpu.bind(&scatter, &[&counts, &cell_of, &cursor, &sorted]);
+        let sort_cells = gpu.pipeline("sort_cells", include_str!("shaders/sort_cells.wgsl"), "sort_cells");
+        let sort_bind = gpu.bind(&sort_cells, &[&counts, &cell_start, &sorted]);
+        GpuGrid {
+            n,
+            ncells,
+            cells,
+            cells_bind,
+            scan_blocks,
+            add_offsets,
+            levels,
+            scatter,
+            scatter_bind,
+            sort_cells,
+            sort_bind,
+            cell_of,
+            cell_start,
+            cursor,
+            sorted,
+            outside,
+        }
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.ncells
+    }
+
+    /// Records a rebuild of the cell list on the current positions into `encoder`.
+    pub fn encode(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
+        gpu.queue
+            .write_buffer(&self.outside, 0, &u32::MAX.to_le_bytes());
+        encoder.clear_buffer(&self.cell_start, 0, None);
+        Gpu::dispatch(encoder, &self.cells, &self.cells_bind, groups(self.n));
+        for level in &self.levels {
+            Gpu::dispatch(
+                encoder,
+                &self.scan_blocks,
+                &level.scan,
+                level.len.div_ceil(SCAN_BLOCK) as u32,
+            );
+        }
+        // The top level is one block, complete after its scan; each level below adds the
+        // scanned totals of the level above.
+        for level in self.levels.iter().rev().skip(1) {
+            Gpu::dispatch(
+                encoder,
+                &self.add_offsets,
+                &level.add,
+                level.len.div_ceil(SCAN_BLOCK) as u32,
+            );
+        }
+        encoder.copy_buffer_to_buffer(&self.cell_start, 0, &self.cursor, 0, None);
+        Gpu::dispatch(encoder, &self.scatter, &self.scatter_bind, groups(self.n));
+        Gpu::dispatch(encoder, &self.sort_cells, &self.sort_bind, groups(self.ncells));
+    }
+
+    /// Rebuilds the cell list now; the error names the lowest-index particle outside the grid.
+    pub fn build(&self, gpu: &Gpu) -> Result<Result<(), OutsideGrid>, GpuError> {
+        let mut encoder = gpu.encoder();
+        self.encode(gpu, &mut encoder);
+        gpu.submit(encoder);
+        let outside = u32::from_le_bytes(
+            gpu.read(&self.outside, 4)?
+                .try_into()
+                .expect("4 bytes"),
+        );
+        Ok(if outside == u32::MAX {
+            Ok(())
+        } else {
+            Err(OutsideGrid {
+                index: outside as usize,
+            })
+        })
+    }
+
+    /// The cell start offsets (`cells() + 1` entries), read back.
+    pub fn read_cell_start(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
+        read_u32(gpu, &self.cell_start, self.ncells + 1)
+    }
+
+    /// The particle indices in cell order, read back.
+    pub fn read_sorted(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
+        read_u32(gpu, &self.sorted, self.n)
+    }
+}
+
+fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<u32>, GpuError> {
+    Ok(gpu
+        .read(buffer, 4 * len as u64)?
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+        .collect())
+}

@@ -1,0 +1,38 @@
+// The cell list by counting sort (tiSPHi paper, section 2.2), in four passes:
+// `cells` (cell of each particle, atomic count per cell), the exclusive prefix sum of the counts
+// (scan.wgsl), `scatter` (each particle takes the next slot of its cell), and `sort_cells`
+// (the slots of each cell ordered by particle index, which makes the result that of a stable
+// counting sort, as on the CPU). Cells are numbered with x fastest. DIM is set by the host.
+
+@group(0) @binding(0) var<storage, read> x: array<real>;
+// origin (3), inverse cell size
+@group(0) @binding(1) var<storage, read> geometry: array<real>;
+// dims (3), particle count, cell count
+@group(0) @binding(2) var<storage, read> sizes: array<u32>;
+@group(0) @binding(3) var<storage, read_write> cell_of: array<u32>;
+@group(0) @binding(4) var<storage, read_write> counts: array<atomic<u32>>;
+// [0]: lowest index of a particle outside the grid (0xffffffff if none)
+@group(0) @binding(5) var<storage, read_write> outside: array<atomic<u32>>;
+
+@compute @workgroup_size(64)
+fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+         @builtin(local_invocation_index) lid: u32) {
+    let i = linear_index(wid, nwg, lid);
+    if (i >= sizes[3]) {
+        return;
+    }
+    var c = 0u;
+    var stride = 1u;
+    for (var a = 0u; a < DIM; a++) {
+        let f = (x[i * DIM + a] - geometry[a]) * geometry[3];
+        // Also rejects NaN.
+        if (!(f >= 0.0 && f < real(sizes[a]))) {
+            atomicMin(&outside[0], i);
+            return;
+        }
+        c += u32(f) * stride;
+        stride *= sizes[a];
+    }
+    cell_of[i] = c;
+    atomicAdd(&counts[c], 1u);
+}

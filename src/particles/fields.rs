@@ -1,0 +1,243 @@
+//! The integrated particle fields, declared once.
+//!
+//! [`integrated_fields!`] takes the list of fields a time integrator advances (name, value type,
+//! unit, meaning) and derives from it everything that has to follow each field: the state
+//! arrays ([`State`](super::State)), their rates ([`Rates`](super::Rates)), the parallel copy and
+//! the reordering by cell, a visitor over the fields in declaration order (which the checkpoint
+//! writes and reads, and which gives a GPU backend its buffer layout), and the table
+//! [`State::FIELDS`](super::State::FIELDS) of names, shapes and units. Adding a field is one line
+//! of the declaration in `particles/mod.rs` plus the physics that sets it.
+
+use crate::math::{Tensor, Vector};
+
+/// The shape of a field's value per particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// One number.
+    Scalar,
+    /// One component per dimension.
+    Vector,
+    /// A 3x3 tensor (also in 2D, for the out-of-plane stress of plane strain).
+    Tensor,
+}
+
+impl Shape {
+    /// Numbers per particle in `d` dimensions.
+    pub fn components(self, d: usize) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vector => d,
+            Shape::Tensor => 9,
+        }
+    }
+}
+
+/// What the declaration says of one field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldInfo {
+    /// Name, as in the code and in files.
+    pub name: &'static str,
+    /// Shape of the value.
+    pub shape: Shape,
+    /// SI unit (`1` for a pure number).
+    pub unit: &'static str,
+    /// Meaning.
+    pub doc: &'static str,
+}
+
+/// A value a field holds per particle: its numbers are contiguous `f64`s (column-major for a
+/// tensor), which is how checkpoints store them and how a GPU buffer lays them out.
+pub trait FieldValue: Copy + Send + Sync + 'static {
+    /// The shape.
+    const SHAPE: Shape;
+    /// The zero value.
+    fn zero() -> Self;
+    /// The numbers.
+    fn components(&self) -> &[f64];
+    /// The numbers, to write.
+    fn components_mut(&mut self) -> &mut [f64];
+}
+
+impl FieldValue for f64 {
+    const SHAPE: Shape = Shape::Scalar;
+    fn zero() -> Self {
+        0.0
+    }
+    fn components(&self) -> &[f64] {
+        std::slice::from_ref(self)
+    }
+    fn components_mut(&mut self) -> &mut [f64] {
+        std::slice::from_mut(self)
+    }
+}
+
+impl<const D: usize> FieldValue for Vector<D> {
+    const SHAPE: Shape = Shape::Vector;
+    fn zero() -> Self {
+        Vector::<D>::zeros()
+    }
+    fn components(&self) -> &[f64] {
+        self.as_slice()
+    }
+    fn components_mut(&mut self) -> &mut [f64] {
+        self.as_mut_slice()
+    }
+}
+
+impl FieldValue for Tensor {
+    const SHAPE: Shape = Shape::Tensor;
+    fn zero() -> Self {
+        Tensor::zeros()
+    }
+    fn components(&self) -> &[f64] {
+        self.as_slice()
+    }
+    fn components_mut(&mut self) -> &mut [f64] {
+        self.as_mut_slice()
+    }
+}
+
+/// Visits the fields of a state in declaration order.
+pub trait FieldVisitor {
+    /// Called once per field.
+    fn visit<T: FieldValue>(&mut self, info: &FieldInfo, values: &[T]);
+}
+
+/// Visits the fields of a state in declaration order, to change them.
+pub trait FieldVisitorMut {
+    /// Called once per field.
+    fn visit<T: FieldValue>(&mut self, info: &FieldInfo, values: &mut Vec<T>);
+}
+
+/// `v[k] <- v[order[k]]`, through the reusable buffer `buf`.
+pub fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], buf: &mut Vec<T>) {
+    buf.clear();
+    buf.extend(order.iter().map(|&k| v[k as usize]));
+    std::mem::swap(v, buf);
+}
+
+/// Runs the expressions as parallel tasks of nested `rayon::join`s, which keep their jobs on the
+/// stack (so a step allocates nothing).
+macro_rules! join_all {
+    ($e:expr) => {
+        $e
+    };
+    ($e:expr, $($rest:expr),+) => {
+        rayon::join(|| $e, || join_all!($($rest),+))
+    };
+}
+
+/// Declares the integrated fields: `State`, `Rates` (the same fields plus `rho_diffusion` and
+/// `approach`), `StateScratch` (a reordering buffer per field) and their methods.
+macro_rules! integrated_fields {
+    ($first:ident : $first_ty:ty [$first_unit:literal] $first_doc:literal,
+     $($name:ident : $ty:ty [$unit:literal] $doc:literal),* $(,)?) => {
+        /// The fields a time integrator advances (declared in `particles/mod.rs`).
+        #[derive(Clone, Debug, Default)]
+        pub struct State<const D: usize> {
+            #[doc = concat!($first_doc, ", ", $first_unit, ".")]
+            pub $first: Vec<$first_ty>,
+            $(#[doc = concat!($doc, ", ", $unit, ".")] pub $name: Vec<$ty>,)*
+        }
+
+        /// Time derivatives of the [`State`] fields, and two by-products of their evaluation.
+        #[derive(Clone, Debug, Default)]
+        pub struct Rates<const D: usize> {
+            #[doc = concat!("Rate of: ", $first_doc, ".")]
+            pub $first: Vec<$first_ty>,
+            $(#[doc = concat!("Rate of: ", $doc, ".")] pub $name: Vec<$ty>,)*
+            /// The part of `rho` that is density diffusion (already included in `rho`), which
+            /// the Verlet scheme treats apart.
+            pub rho_diffusion: Vec<f64>,
+            /// Largest pair approach rate `|mu_ij|` of each particle, m/s, for the time step.
+            pub approach: Vec<f64>,
+        }
+
+        /// One reordering buffer per field of [`State`], kept between reorderings.
+        #[derive(Debug, Default)]
+        pub struct StateScratch<const D: usize> {
+            $first: Vec<$first_ty>,
+            $($name: Vec<$ty>,)*
+        }
+
+        impl<const D: usize> State<D> {
+            /// Names, shapes, units and meanings of the fields, in declaration order.
+            pub const FIELDS: &'static [FieldInfo] = &[
+                FieldInfo {
+                    name: stringify!($first),
+                    shape: <$first_ty as FieldValue>::SHAPE,
+                    unit: $first_unit,
+                    doc: $first_doc,
+                },
+                $(FieldInfo {
+                    name: stringify!($name),
+                    shape: <$ty as FieldValue>::SHAPE,
+                    unit: $unit,
+                    doc: $doc,
+                },)*
+            ];
+
+            /// Number of particles.
+            pub fn len(&self) -> usize {
+                self.$first.len()
+            }
+
+            /// Whether there are no particles.
+            pub fn is_empty(&self) -> bool {
+                self.$first.is_empty()
+            }
+
+            /// Copies `other` into `self` without reallocating (same length), one parallel task
+            /// per field.
+            pub fn copy_from(&mut self, other: &State<D>) {
+                join_all!(
+                    self.$first.copy_from_slice(&other.$first)
+                    $(, self.$name.copy_from_slice(&other.$name))*
+                );
+            }
+
+            /// Reorders every field so that particle `order[k]` moves to slot `k`, one parallel
+            /// task per field, through `scratch` (no allocation once warmed up).
+            pub fn gather(&mut self, order: &[u32], scratch: &mut StateScratch<D>) {
+                join_all!(
+                    gather(&mut self.$first, order, &mut scratch.$first)
+                    $(, gather(&mut self.$name, order, &mut scratch.$name))*
+                );
+            }
+
+            /// Calls the visitor on every field in declaration order.
+            pub fn visit(&self, visitor: &mut impl FieldVisitor) {
+                let mut fields = Self::FIELDS.iter();
+                visitor.visit(fields.next().expect("declared"), &self.$first);
+                $(visitor.visit(fields.next().expect("declared"), &self.$name);)*
+            }
+
+            /// Calls the visitor on every field in declaration order, to change it.
+            pub fn visit_mut(&mut self, visitor: &mut impl FieldVisitorMut) {
+                let mut fields = Self::FIELDS.iter();
+                visitor.visit(fields.next().expect("declared"), &mut self.$first);
+                $(visitor.visit(fields.next().expect("declared"), &mut self.$name);)*
+            }
+
+            /// Appends one particle's values, the fields not given zero.
+            fn push_zero(&mut self) {
+                self.$first.push(<$first_ty as FieldValue>::zero());
+                $(self.$name.push(<$ty as FieldValue>::zero());)*
+            }
+        }
+
+        impl<const D: usize> Rates<D> {
+            /// Zeroed rates for `n` particles.
+            pub fn zeros(n: usize) -> Self {
+                Rates {
+                    $first: vec![<$first_ty as FieldValue>::zero(); n],
+                    $($name: vec![<$ty as FieldValue>::zero(); n],)*
+                    rho_diffusion: vec![0.0; n],
+                    approach: vec![0.0; n],
+                }
+            }
+        }
+    };
+}
+
+pub(crate) use {integrated_fields, join_all};

@@ -1,0 +1,174 @@
+//! Particle storage as struct-of-arrays: one `Vec` per field, indexed by particle.
+//!
+//! The integrated fields live in [`State`] (so integrators can copy and combine whole states);
+//! their time derivatives in [`Rates`]. Both, with the copying, reordering and checkpointing of
+//! the fields, are derived from one declaration below ([`fields`]). Particles are periodically reordered by cell so that
+//! neighbours are close in memory; `id` keeps each particle's identity across reorderings.
+
+use crate::math::{Tensor, Vector};
+use serde::Serialize;
+
+/// What a particle represents.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+#[repr(u8)]
+pub enum Kind {
+    /// Granular soil (Drucker-Prager continuum).
+    Soil = 0,
+    /// Weakly compressible water.
+    Water = 1,
+    /// Dummy wall particle (fixed boundary).
+    Wall = 2,
+    /// Particle of a rigid body.
+    Rigid = 3,
+}
+
+impl Kind {
+    /// Lower-case name as used in output files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Soil => "soil",
+            Kind::Water => "water",
+            Kind::Wall => "wall",
+            Kind::Rigid => "rigid",
+        }
+    }
+
+    /// Whether the particle's motion is integrated from the SPH equations.
+    pub fn is_material(self) -> bool {
+        matches!(self, Kind::Soil | Kind::Water)
+    }
+}
+
+mod fields;
+
+pub use fields::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Shape};
+use fields::{gather, integrated_fields, join_all};
+
+integrated_fields! {
+    x: Vector<D> ["m"] "Position",
+    v: Vector<D> ["m/s"] "Velocity",
+    rho: f64 ["kg/m^3"] "Density",
+    sigma: Tensor ["Pa"] "Cauchy stress, negative in compression",
+    eps_eq: f64 ["1"] "Accumulated equivalent total (deviatoric) strain",
+    eps_p: f64 ["1"] "Accumulated equivalent plastic strain",
+}
+
+/// All particles of a simulation.
+#[derive(Clone, Debug, Default)]
+pub struct Particles<const D: usize> {
+    /// What each particle is.
+    pub kind: Vec<Kind>,
+    /// Identity, stable across reordering.
+    pub id: Vec<u32>,
+    /// Index of the particle's material (meaningless for walls).
+    pub material: Vec<u16>,
+    /// Reference volume `dx^D`.
+    pub volume: Vec<f64>,
+    /// Mass, kg (per metre of depth in 2D).
+    pub mass: Vec<f64>,
+    /// For a wall particle, +-1 along each axis whose domain face it lies beyond, pointing into
+    /// the domain (zero for other kinds).
+    pub wall_normal: Vec<Vector<D>>,
+    /// Integrated fields.
+    pub state: State<D>,
+}
+
+impl<const D: usize> Particles<D> {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.kind.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.kind.is_empty()
+    }
+
+    /// Appends one particle at rest.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        kind: Kind,
+        material: u16,
+        x: Vector<D>,
+        v: Vector<D>,
+        rho: f64,
+        volume: f64,
+        sigma: Tensor,
+        wall_normal: Vector<D>,
+    ) {
+        self.id.push(self.kind.len() as u32);
+        self.kind.push(kind);
+        self.material.push(material);
+        self.volume.push(volume);
+        self.mass.push(rho * volume);
+        self.wall_normal.push(wall_normal);
+        let s = &mut self.state;
+        s.push_zero();
+        let last = s.len() - 1;
+        (s.x[last], s.v[last], s.rho[last], s.sigma[last]) = (x, v, rho, sigma);
+    }
+
+    /// Reorders a state kept beside the particles (an integrator's previous state) by the same
+    /// `order` as [`Particles::permute`]. A state of another length (none kept) is left alone.
+    pub fn permute_state(state: &mut State<D>, order: &[u32], scratch: &mut PermuteScratch<D>) {
+        if state.len() == order.len() {
+            state.gather(order, &mut scratch.state);
+        }
+    }
+
+    /// Number of particles of a kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Current index of the particle with identity `id`.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.id.iter().position(|&i| i == id)
+    }
+
+    /// Reorders every field so that particle `order[k]` moves to slot `k`, using `scratch`
+    /// buffers that keep their capacity between calls (no allocation once warmed up).
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
+        let PermuteScratch {
+            kind,
+            u32,
+            u16,
+            f64,
+            f64_b,
+            vector,
+            state,
+        } = scratch;
+        let s = &mut self.state;
+        rayon::join(
+            || {
+                rayon::join(
+                    || {
+                        gather(&mut self.kind, order, kind);
+                        gather(&mut self.id, order, u32);
+                        gather(&mut self.material, order, u16);
+                    },
+                    || {
+                        gather(&mut self.volume, order, f64);
+                        gather(&mut self.mass, order, f64_b);
+                        gather(&mut self.wall_normal, order, vector);
+                    },
+                )
+            },
+            || s.gather(order, state),
+        );
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`].
+#[derive(Debug, Default)]
+pub struct PermuteScratch<const D: usize> {
+    kind: Vec<Kind>,
+    u32: Vec<u32>,
+    u16: Vec<u16>,
+    f64: Vec<f64>,
+    f64_b: Vec<f64>,
+    vector: Vec<Vector<D>>,
+    state: StateScratch<D>,
+}

@@ -1,0 +1,345 @@
+//! The time step as a list of named passes over declared buffers.
+//!
+//! [`STEP`] is the order of the passes of one step; each [`Pass`] declares the buffers it reads
+//! and writes ([`Pass::reads`], [`Pass::writes`]), which is what a backend needs to schedule it
+//! and what a reader needs to follow the data. The integrator's own stages (rates, updates,
+//! constraint) run inside [`Pass::Integrate`], from its stage table
+//! ([`crate::integrators::Stage`]).
+
+use super::{Simulation, StepError, check_finite, left_domain};
+use crate::boundaries::collision::enforce_walls;
+use crate::boundaries::extrapolation::{
+    BoundaryMotion, WallSetting, extrapolate_walls,
+};
+use crate::dynamics::{RatesContext, Terms, material_rates};
+use crate::integrators::{CpuStages, IntegratorKind, ensure_len, run_stages};
+use crate::materials::Material;
+use crate::math::{Tensor, Vector};
+use crate::particles::{Kind, Particles, Rates};
+use crate::stabilisation::{
+    SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
+};
+
+/// A buffer a pass reads or writes: a particle field, or a derived structure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Buffer {
+    /// The integrated fields (all of [`crate::particles::State::FIELDS`]).
+    State,
+    /// One integrated field, by its declared name.
+    Field(&'static str),
+    /// The fixed per-particle attributes: kind, id, material, volume, mass, wall normal.
+    Attributes,
+    /// The integrator's work arrays (saved state, rates, sum of rates).
+    Integrator,
+    /// The cell grid and the neighbour list.
+    Neighbours,
+    /// The rigid bodies' states.
+    Bodies,
+    /// The clock, the step counter and the signals that limit the next time step.
+    Clock,
+}
+
+/// One pass of the time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// Every `reorder_every` steps, sort the particles by cell so neighbours are near in memory.
+    Reorder,
+    /// Every `regularisation_every` steps, Shepard-filter the soil stress (Nguyen et al. 2017)
+    /// and, if the soil density follows the stress, set it again.
+    RegulariseStress,
+    /// For `soil_density = "shepard"`, re-initialise the soil density every `every` steps.
+    ShepardDensity,
+    /// The time step: adaptive (CFL, force and viscous conditions on the last step) or fixed.
+    TimeStep,
+    /// The integrator's stage table; each rate evaluation brings the neighbour list up to date,
+    /// extrapolates the wall values and evaluates every material's equations; each update is
+    /// followed by the return mapping (soil) and the equation of state (water).
+    Integrate,
+    /// The rigid bodies under the material forces of the step.
+    MoveBodies,
+    /// Put back any particle that got through a wall face ([`crate::boundaries::collision`]).
+    WallBackstop,
+    /// Advance the clock; check that every particle is finite, with a positive density.
+    Check,
+}
+
+/// The passes of one step, in order.
+pub const STEP: [Pass; 8] = [
+    Pass::Reorder,
+    Pass::RegulariseStress,
+    Pass::ShepardDensity,
+    Pass::TimeStep,
+    Pass::Integrate,
+    Pass::MoveBodies,
+    Pass::WallBackstop,
+    Pass::Check,
+];
+
+impl Pass {
+    /// Name, as in logs and profiles.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Reorder => "reorder",
+            Pass::RegulariseStress => "regularise_stress",
+            Pass::ShepardDensity => "shepard_density",
+            Pass::TimeStep => "time_step",
+            Pass::Integrate => "integrate",
+            Pass::MoveBodies => "move_bodies",
+            Pass::WallBackstop => "wall_backstop",
+            Pass::Check => "check",
+        }
+    }
+
+    /// The buffers the pass reads.
+    pub fn reads(self) -> &'static [Buffer] {
+        use Buffer::*;
+        match self {
+            Pass::Reorder => &[Field("x")],
+            Pass::RegulariseStress => &[Field("x"), Field("sigma"), Field("eps_p"), Attributes],
+            Pass::ShepardDensity => &[Field("x"), Field("rho"), Attributes],
+            Pass::TimeStep => &[Clock],
+            Pass::Integrate => &[State, Attributes, Bodies, Integrator],
+            Pass::MoveBodies => &[Field("x"), Attributes, Integrator, Bodies],
+            Pass::WallBackstop => &[Field("x"), Field("v"), Integrator],
+            Pass::Check => &[State, Integrator],
+        }
+    }
+
+    /// The buffers the pass writes.
+    pub fn writes(self) -> &'static [Buffer] {
+        use Buffer::*;
+        match self {
+            Pass::Reorder => &[State, Attributes, Integrator, Neighbours],
+            Pass::RegulariseStress => &[Field("sigma"), Field("rho"), Neighbours],
+            Pass::ShepardDensity => &[Field("rho"), Neighbours],
+            Pass::TimeStep => &[],
+            Pass::Integrate => &[State, Integrator, Neighbours],
+            Pass::MoveBodies => &[Field("x"), Field("v"), Bodies],
+            Pass::WallBackstop => &[Field("x"), Field("v"), Integrator],
+            Pass::Check => &[Clock],
+        }
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// [`Pass::Reorder`].
+    pub(super) fn reorder(&mut self) -> Result<(), StepError> {
+        if !self.steps.is_multiple_of(self.physics.reorder_every.max(1)) {
+            return Ok(());
+        }
+        self.rebuild_grid()?;
+        self.particles
+            .permute(self.grid.sorted_indices(), &mut self.scratch);
+        if self.physics.integrator == IntegratorKind::Verlet {
+            Particles::permute_state(
+                &mut self.buffers.base,
+                self.grid.sorted_indices(),
+                &mut self.scratch,
+            );
+        }
+        self.neighbours.invalidate();
+        self.index_boundaries();
+        Ok(())
+    }
+
+    /// [`Pass::RegulariseStress`].
+    pub(super) fn regularise_stress(&mut self) -> Result<(), StepError> {
+        let Some(n) = self.physics.regularisation_every else {
+            return Ok(());
+        };
+        if self.steps == 0 || !self.steps.is_multiple_of(n.max(1)) {
+            return Ok(());
+        }
+        self.refresh_neighbours()?;
+        stress_regularisation(
+            &mut self.particles,
+            &self.neighbours,
+            &self.physics.kernel,
+            &mut self.sigma_buffer,
+        );
+        if self.physics.soil_density.from_stress() {
+            densities_from_stress(&mut self.particles, &self.physics.materials);
+        }
+        Ok(())
+    }
+
+    /// [`Pass::ShepardDensity`].
+    pub(super) fn reinitialise_density(&mut self) -> Result<(), StepError> {
+        let SoilDensity::Shepard { every } = self.physics.soil_density else {
+            return Ok(());
+        };
+        if self.steps == 0 || !self.steps.is_multiple_of(every.max(1)) {
+            return Ok(());
+        }
+        self.refresh_neighbours()?;
+        shepard_density(
+            &mut self.particles,
+            &self.neighbours,
+            &self.physics.kernel,
+            &mut self.rho_buffer,
+        );
+        Ok(())
+    }
+
+    /// [`Pass::Integrate`]: the integrator's stage table on the CPU backend.
+    pub(super) fn integrate(&mut self, dt: f64) -> Result<(), StepError> {
+        ensure_len(
+            &mut self.buffers,
+            &self.particles.state,
+            self.physics.integrator,
+        );
+        let Simulation {
+            physics,
+            particles,
+            grid,
+            neighbours,
+            buffers,
+            wall_buffer,
+            boundary_indices,
+            bodies,
+            pair_inputs,
+            damping_rates,
+            ..
+        } = self;
+        let wall_setting = WallSetting {
+            condition: physics.wall_condition,
+            gravity: physics.gravity,
+            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
+            water: physics.materials.iter().find_map(|m| match m {
+                Material::Water(w) => Some(*w),
+                Material::Soil(_) => None,
+            }),
+        };
+        let ctx = RatesContext {
+            kernel: &physics.kernel,
+            materials: &physics.materials,
+            gravity: physics.gravity,
+            artificial_viscosity: physics.artificial_viscosity,
+            damping: physics.damping.map(|_| damping_rates.as_slice()),
+            xsph_epsilon: physics.xsph,
+            density_diffusion: physics.density_diffusion,
+        };
+        let bodies = &*bodies;
+        let rhs =
+            |p: &mut Particles<D>, rates: &mut Rates<D>, terms: Terms| -> Result<(), StepError> {
+                neighbours
+                    .update(grid, &p.state.x, &p.kind)
+                    .map_err(|e| left_domain(p, e.index))?;
+                extrapolate_walls(
+                    p,
+                    boundary_indices,
+                    neighbours,
+                    &physics.kernel,
+                    &wall_setting,
+                    wall_buffer,
+                    |p: &Particles<D>, i: usize| {
+                        (p.kind[i] == Kind::Rigid).then(|| {
+                            let body = &bodies[p.material[i] as usize];
+                            BoundaryMotion {
+                                velocity: body.velocity_at(&p.state.x[i]),
+                                acceleration: body.state.acceleration,
+                            }
+                        })
+                    },
+                );
+                pair_inputs.update(p);
+                material_rates(p, pair_inputs, neighbours, &ctx, rates, terms);
+                Ok(())
+            };
+        let materials = &physics.materials;
+        let density_from_stress = physics.soil_density.from_stress();
+        let constrain =
+            |kind: Kind, material: u16, rho: &mut f64, sigma: &mut Tensor, eps_p: &mut f64| match (
+                kind,
+                &materials[material as usize],
+            ) {
+                (Kind::Soil, Material::Soil(m)) => {
+                    *eps_p += m.return_mapping(sigma);
+                    if density_from_stress {
+                        *rho = m.density_at(sigma, *eps_p);
+                    }
+                }
+                (Kind::Water, Material::Water(w)) => *sigma = w.constrain(rho),
+                _ => {}
+            };
+        run_stages(
+            physics.integrator.stages(),
+            dt,
+            &mut CpuStages {
+                particles,
+                buffers,
+                rhs,
+                constrain: &constrain,
+            },
+        )
+    }
+
+    /// [`Pass::MoveBodies`]: each body under the material forces of the step (RK4: its weighted
+    /// stage rates), its particles moved with it.
+    pub(super) fn move_bodies(&mut self, dt: f64) {
+        let body_rates = self.buffers.slot(self.physics.integrator.body_rates());
+        let particles = &mut self.particles;
+        for body in self.bodies.iter_mut() {
+            let s = &mut particles.state;
+            let (force, moment) = body.resultant(&s.x, |i| body_rates.v[i] * particles.mass[i]);
+            body.advance(
+                self.time + dt,
+                dt,
+                force,
+                moment,
+                &self.physics.gravity,
+                &self.physics.walls,
+                &mut s.x,
+                &mut s.v,
+            );
+        }
+    }
+
+    /// [`Pass::WallBackstop`].
+    pub(super) fn wall_backstop(&mut self) {
+        let previous_v: &mut [Vector<D>] = if self.physics.integrator == IntegratorKind::Verlet {
+            &mut self.buffers.base.v
+        } else {
+            &mut []
+        };
+        self.wall_collisions +=
+            enforce_walls(&mut self.particles, &self.physics.walls, previous_v) as u64;
+    }
+
+    /// [`Pass::Check`].
+    pub(super) fn finish_step(&mut self, dt: f64) -> Result<(), StepError> {
+        self.time += dt;
+        self.dt = dt;
+        self.steps += 1;
+        self.signals = check_finite(&self.particles, &self.buffers.rates)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::State;
+
+    /// The declared buffers name only declared fields, and every integrated field is written by
+    /// some pass.
+    #[test]
+    fn passes_declare_known_fields() {
+        let known = |name: &str| State::<2>::FIELDS.iter().any(|f| f.name == name);
+        for pass in STEP {
+            for b in pass.reads().iter().chain(pass.writes()) {
+                if let Buffer::Field(name) = b {
+                    assert!(known(name), "{}: unknown field {name}", pass.name());
+                }
+            }
+        }
+        for f in State::<2>::FIELDS {
+            assert!(
+                STEP.iter().any(|p| p.writes().iter().any(|b| *b == Buffer::State
+                    || *b == Buffer::Field(f.name))),
+                "no pass writes {}",
+                f.name
+            );
+        }
+    }
+}

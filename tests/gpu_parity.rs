@@ -1,0 +1,219 @@
+//! The wgpu backend's passes against the CPU's on the same input.
+//!
+//! Tolerances: in f64 (lavapipe has SHADER_F64) relative 1e-12 of the quantity's scale; in f32,
+//! where the inputs are first rounded to f32 and the CPU computes from the rounded values,
+//! relative 1e-5 of the scale (a handful of f32 roundings, 6e-8 each). Cell lists are integers
+//! and must agree exactly.
+//!
+//! Where no adapter is found the tests print why and pass, unless `TISPHI_REQUIRE_GPU=1` (set by
+//! `.ci/run`, which installs lavapipe), when they fail.
+
+use rand::{RngExt, SeedableRng};
+use tisphi::gpu::constitutive::ConstraintPass;
+use tisphi::gpu::grid::GpuGrid;
+use tisphi::gpu::{Gpu, Precision};
+use tisphi::materials::drucker_prager::DruckerPragerParameters;
+use tisphi::materials::{DruckerPrager, Material};
+use tisphi::math::{Tensor, Vector};
+use tisphi::neighbour::CellGrid;
+use tisphi::particles::{Kind, Particles};
+
+fn gpu(precision: Precision) -> Option<Gpu> {
+    match Gpu::new(precision) {
+        Ok(g) => {
+            eprintln!("GPU tests ({precision:?}) on {}", g.adapter);
+            Some(g)
+        }
+        Err(e) => {
+            if std::env::var("TISPHI_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("TISPHI_REQUIRE_GPU=1, but {e}");
+            }
+            eprintln!("GPU test skipped: {e}");
+            None
+        }
+    }
+}
+
+/// Rounds to the precision's `real`.
+fn round(p: Precision, v: f64) -> f64 {
+    match p {
+        Precision::F32 => v as f32 as f64,
+        Precision::F64 => v,
+    }
+}
+
+/// Random positions in `[0, extent)^D`; in f32, kept within 0.4 cell of a cell centre, so that
+/// rounding cannot move a particle across a cell face and both sides must agree exactly.
+fn positions<const D: usize>(p: Precision, n: usize, extent: f64, cell: f64, seed: u64) -> Vec<Vector<D>> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            Vector::<D>::from_fn(|_, _| {
+                let v = rng.random::<f64>() * extent;
+                match p {
+                    Precision::F64 => v,
+                    Precision::F32 => {
+                        let c = ((v / cell).floor() + 0.5) * cell;
+                        round(p, c + (rng.random::<f64>() - 0.5) * 0.8 * cell)
+                    }
+                }
+            })
+        })
+        .collect()
+}
+
+fn grid_parity<const D: usize>(p: Precision) {
+    let Some(gpu) = gpu(p) else { return };
+    let (extent, cell) = (1.0, 0.013);
+    for (n, seed) in [(1usize, 1u64), (1000, 2), (60_000, 3)] {
+        let x = positions::<D>(p, n, extent, cell, seed);
+        let lower = Vector::<D>::zeros();
+        let upper = Vector::<D>::repeat(extent);
+        let mut cpu = CellGrid::new(lower, upper, cell);
+        cpu.build(&x).unwrap();
+        let flat: Vec<f64> = x.iter().flat_map(|v| v.iter().copied()).collect();
+        let xb = gpu_positions(&gpu, &flat);
+        let grid = GpuGrid::new(&gpu, lower, upper, cell, n, &xb);
+        grid.build(&gpu).unwrap().unwrap();
+        assert_eq!(grid.read_cell_start(&gpu).unwrap(), cpu.cell_starts(), "{D}D n = {n}");
+        assert_eq!(grid.read_sorted(&gpu).unwrap(), cpu.sorted_indices(), "{D}D n = {n}");
+        eprintln!("{D}D {p:?}: {n} particles in {} cells: identical", grid.cells());
+    }
+    // A particle outside the grid (and a NaN one after it) is reported by its index, as the
+    // CPU reports it.
+    let mut x = positions::<D>(p, 500, extent, cell, 4);
+    x[317][0] = -0.01;
+    x[400][D - 1] = f64::NAN;
+    let mut cpu = CellGrid::new(Vector::<D>::zeros(), Vector::<D>::repeat(extent), cell);
+    let cpu_error = cpu.build(&x).unwrap_err();
+    let flat: Vec<f64> = x.iter().flat_map(|v| v.iter().copied()).collect();
+    let xb = gpu_positions(&gpu, &flat);
+    let grid = GpuGrid::new(&gpu, Vector::<D>::zeros(), Vector::<D>::repeat(extent), cell, 500, &xb);
+    assert_eq!(grid.build(&gpu).unwrap().unwrap_err(), cpu_error);
+}
+
+fn gpu_positions(gpu: &Gpu, flat: &[f64]) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    gpu.device()
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("x"),
+            contents: &gpu.precision.encode(flat),
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+}
+
+#[test]
+fn grid_2d_f64() {
+    grid_parity::<2>(Precision::F64);
+}
+
+#[test]
+fn grid_3d_f64() {
+    grid_parity::<3>(Precision::F64);
+}
+
+#[test]
+fn grid_2d_f32() {
+    grid_parity::<2>(Precision::F32);
+}
+
+#[test]
+fn grid_3d_f32() {
+    grid_parity::<3>(Precision::F32);
+}
+
+/// Soil particles with random stresses: elastic, beyond the cone, in tension beyond its apex;
+/// two materials (cohesionless and non-dilatant; cohesive and dilatant); a water particle among
+/// them that the pass must leave alone.
+fn constraint_parity(p: Precision) {
+    let Some(gpu) = gpu(p) else { return };
+    let sand = DruckerPrager::new(&DruckerPragerParameters {
+        density: 2040.0,
+        youngs_modulus: 5.84e6,
+        poisson_ratio: 0.3,
+        friction_angle: 21.9,
+        cohesion: 0.0,
+        dilatancy_angle: 0.0,
+    });
+    let clay = DruckerPrager::new(&DruckerPragerParameters {
+        density: 1800.0,
+        youngs_modulus: 2.0e7,
+        poisson_ratio: 0.35,
+        friction_angle: 30.0,
+        cohesion: 5.0e3,
+        dilatancy_angle: 8.0,
+    });
+    let materials = vec![Material::Soil(sand), Material::Soil(clay)];
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let mut particles = Particles::<2>::default();
+    let n = 4000;
+    for i in 0..n {
+        let pressure = 2.0e4 * (rng.random::<f64>() - 0.15);
+        let shear = 2.0e4 * rng.random::<f64>();
+        let mut sigma = Tensor::from_fn(|_, _| round(p, shear * (rng.random::<f64>() - 0.5)));
+        sigma = (sigma + sigma.transpose()) * 0.5;
+        for a in 0..3 {
+            sigma[(a, a)] = round(p, sigma[(a, a)] - pressure);
+        }
+        let sigma = sigma.map(|v| round(p, v));
+        let kind = if i == 17 { Kind::Water } else { Kind::Soil };
+        particles.push(
+            kind,
+            (i % 2) as u16,
+            Vector::<2>::zeros(),
+            Vector::<2>::zeros(),
+            2000.0,
+            1e-6,
+            sigma,
+            Vector::<2>::zeros(),
+        );
+        particles.state.eps_p[i] = round(p, 0.01 * rng.random::<f64>());
+    }
+    let pass = ConstraintPass::new(&gpu, &particles, &materials, true);
+    let (sigma, eps_p, rho) = pass.run(&gpu).unwrap();
+    let tol = match p {
+        Precision::F64 => 1e-12,
+        Precision::F32 => 1e-5,
+    };
+    let (mut plastic, mut capped) = (0, 0);
+    for i in 0..n {
+        let mut s = particles.state.sigma[i];
+        let (mut e, mut r) = (particles.state.eps_p[i], particles.state.rho[i]);
+        if particles.kind[i] == Kind::Soil {
+            let Material::Soil(m) = &materials[particles.material[i] as usize] else {
+                unreachable!()
+            };
+            if -m.alpha_phi * s.trace() + m.k_c < 0.0 {
+                capped += 1;
+            }
+            let de = m.return_mapping(&mut s);
+            if de > 0.0 {
+                plastic += 1;
+            }
+            e += de;
+            r = m.density_at(&s, e);
+        }
+        let scale = particles.state.sigma[i].norm().max(1.0);
+        for k in 0..9 {
+            let d = (sigma[9 * i + k] - s.as_slice()[k]).abs();
+            assert!(d <= tol * scale, "{p:?} particle {i} sigma[{k}]: {} vs {} (scale {scale})", sigma[9 * i + k], s.as_slice()[k]);
+        }
+        // The plastic strain increment is a difference (1 - r) of order one; its scale is the
+        // strain of the stress itself.
+        let strain_scale = e.abs().max(scale / 5.84e6);
+        assert!((eps_p[i] - e).abs() <= tol * strain_scale, "{p:?} particle {i} eps_p: {} vs {e}", eps_p[i]);
+        assert!((rho[i] - r).abs() <= tol * r, "{p:?} particle {i} rho: {} vs {r}", rho[i]);
+    }
+    eprintln!("constraint {p:?}: {n} particles, {plastic} returned, {capped} capped at the apex: within {tol:e}");
+    assert!(plastic > n / 4 && capped > 10 && plastic < n - 100, "the sample covers every branch");
+}
+
+#[test]
+fn constraint_f64() {
+    constraint_parity(Precision::F64);
+}
+
+#[test]
+fn constraint_f32() {
+    constraint_parity(Precision::F32);
+}
