@@ -160,11 +160,14 @@ fn main() -> ExitCode {
                         .iter()
                         .map(|(k, v)| format!("{k} = {v:.5e}"))
                         .collect();
-                    let collisions = if s.wall_collisions > 0 {
+                    let mut collisions = if s.wall_collisions > 0 {
                         format!("; {} wall collisions", s.wall_collisions)
                     } else {
                         String::new()
                     };
+                    if s.escaped > 0 {
+                        collisions += &format!("; {} left the domain", s.escaped);
+                    }
                     println!(
                         "{}: {} steps to t = {:.4} s in {:.1} s ({} particles: {}; dt {:.3e}..{:.3e} s{}) -> {}{}{}",
                         s.name,

@@ -50,6 +50,8 @@ pub struct RunSummary {
     pub final_probes: Vec<(String, f64)>,
     /// Particles the wall collision backstop put back onto a wall face, over all steps.
     pub wall_collisions: u64,
+    /// Material particles removed after leaving the domain through a face without a wall.
+    pub escaped: u64,
 }
 
 /// Why a run stopped early.
@@ -145,7 +147,9 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         let path = out.join("checkpoint.bin");
         let c = read_checkpoint::<D>(&path)
             .map_err(|e| RunError::Resume(format!("{}: {e}", path.display())))?;
-        if c.particles.len() != sim.particles.len() {
+        // A checkpoint may hold fewer particles than the scene builds: those that had left the
+        // domain through an open face.
+        if c.particles.len() > sim.particles.len() {
             return Err(RunError::Resume(format!(
                 "{} holds {} particles, the scene builds {}",
                 path.display(),
@@ -153,7 +157,9 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
                 sim.particles.len()
             )));
         }
+        let escaped = (sim.particles.len() - c.particles.len()) as u64;
         sim.restore(c);
+        sim.escaped = escaped;
         rows = read_probe_rows(&out.join("probes.csv"), sim.time);
         body_rows = read_body_rows(&out.join("bodies.csv"), sim.bodies.len(), sim.time);
         frames = read_pvd_frames(&out.join("particles.pvd"), sim.time);
@@ -246,6 +252,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let mut steps_at_report = 0u64;
     let mut steps_per_second;
     let eps = 1e-12 * end_time;
+    let mut escaped_reported = sim.escaped;
     let failure = loop {
         if sim.time >= end_time - eps || sim.steps >= max_steps {
             break None;
@@ -265,6 +272,17 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             });
         }
         dt_range = (dt_range.0.min(sim.dt), dt_range.1.max(sim.dt));
+        if sim.escaped > escaped_reported {
+            bar.suspend(|| {
+                eprintln!(
+                    "note: {} material particle(s) left the domain through a face without a wall by t = {:.6} s and were removed ({} in all)",
+                    sim.escaped - escaped_reported,
+                    sim.time,
+                    sim.escaped
+                )
+            });
+            escaped_reported = sim.escaped;
+        }
         if sim.time >= next_probe - eps {
             sample(&mut sim, &mut rows);
             sample_bodies(&sim, &mut body_rows);
@@ -365,6 +383,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "dt_min": if dt_range.0.is_finite() { dt_range.0 } else { 0.0 },
         "dt_max": dt_range.1,
         "wall_collisions": sim.wall_collisions,
+        "escaped_particles": sim.escaped,
         "neighbour_list_builds": sim.neighbours().builds(),
         "smoothing_length": sim.physics.kernel.smoothing_length(),
         "wall_layers": setup.wall_layers,
@@ -387,6 +406,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         dt_range,
         final_probes,
         wall_collisions: sim.wall_collisions,
+        escaped: sim.escaped,
     })
 }
 

@@ -85,3 +85,32 @@ fn wall_stress_continues_the_hydrostatic_gradient_below_the_floor() {
     }
     assert!(checked > 50, "only {checked} wall particles checked");
 }
+
+/// A grain thrown out through the open top is removed at the end of its step and counted; the
+/// run goes on with the others, and a closed box removes nothing.
+#[test]
+fn a_particle_leaving_through_an_open_face_is_removed_and_counted() {
+    use tisphi::particles::Kind;
+    let s = scene("hydrostatic.toml", &["simulation.spacing=0.01"]);
+    let setup = build::<2>(&s);
+    let (_, upper) = setup.domain;
+    let mut sim = setup.simulation;
+    let n = sim.particles.len();
+    let top = (0..n)
+        .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+        .max_by(|&a, &b| sim.particles.state.x[a][1].total_cmp(&sim.particles.state.x[b][1]))
+        .unwrap();
+    let id = sim.particles.id[top];
+    // Above the open top, moving up: beyond the domain but inside the grid's margin.
+    sim.particles.state.x[top][1] = upper[1] + 0.002;
+    sim.particles.state.v[top][1] = 3.0;
+    sim.step().unwrap();
+    assert_eq!(sim.escaped, 1);
+    assert_eq!(sim.particles.len(), n - 1);
+    assert_eq!(sim.particles.index_of(id), None);
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.escaped, 1, "nothing else leaves");
+    assert_eq!(sim.particles.count(Kind::Soil), 200 - 1);
+}

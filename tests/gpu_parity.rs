@@ -44,7 +44,13 @@ fn round(p: Precision, v: f64) -> f64 {
 
 /// Random positions in `[0, extent)^D`; in f32, kept within 0.4 cell of a cell centre, so that
 /// rounding cannot move a particle across a cell face and both sides must agree exactly.
-fn positions<const D: usize>(p: Precision, n: usize, extent: f64, cell: f64, seed: u64) -> Vec<Vector<D>> {
+fn positions<const D: usize>(
+    p: Precision,
+    n: usize,
+    extent: f64,
+    cell: f64,
+    seed: u64,
+) -> Vec<Vector<D>> {
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
     (0..n)
         .map(|_| {
@@ -75,9 +81,20 @@ fn grid_parity<const D: usize>(p: Precision) {
         let xb = gpu_positions(&gpu, &flat);
         let grid = GpuGrid::new(&gpu, lower, upper, cell, n, &xb);
         grid.build(&gpu).unwrap().unwrap();
-        assert_eq!(grid.read_cell_start(&gpu).unwrap(), cpu.cell_starts(), "{D}D n = {n}");
-        assert_eq!(grid.read_sorted(&gpu).unwrap(), cpu.sorted_indices(), "{D}D n = {n}");
-        eprintln!("{D}D {p:?}: {n} particles in {} cells: identical", grid.cells());
+        assert_eq!(
+            grid.read_cell_start(&gpu).unwrap(),
+            cpu.cell_starts(),
+            "{D}D n = {n}"
+        );
+        assert_eq!(
+            grid.read_sorted(&gpu).unwrap(),
+            cpu.sorted_indices(),
+            "{D}D n = {n}"
+        );
+        eprintln!(
+            "{D}D {p:?}: {n} particles in {} cells: identical",
+            grid.cells()
+        );
     }
     // A particle outside the grid (and a NaN one after it) is reported by its index, as the
     // CPU reports it.
@@ -88,7 +105,14 @@ fn grid_parity<const D: usize>(p: Precision) {
     let cpu_error = cpu.build(&x).unwrap_err();
     let flat: Vec<f64> = x.iter().flat_map(|v| v.iter().copied()).collect();
     let xb = gpu_positions(&gpu, &flat);
-    let grid = GpuGrid::new(&gpu, Vector::<D>::zeros(), Vector::<D>::repeat(extent), cell, 500, &xb);
+    let grid = GpuGrid::new(
+        &gpu,
+        Vector::<D>::zeros(),
+        Vector::<D>::repeat(extent),
+        cell,
+        500,
+        &xb,
+    );
     assert_eq!(grid.build(&gpu).unwrap().unwrap_err(), cpu_error);
 }
 
@@ -170,7 +194,8 @@ fn constraint_parity(p: Precision) {
         particles.state.eps_p[i] = round(p, 0.01 * rng.random::<f64>());
     }
     let pass = ConstraintPass::new(&gpu, &particles, &materials, true);
-    let (sigma, eps_p, rho) = pass.run(&gpu).unwrap();
+    let out = pass.run(&gpu).unwrap();
+    let (sigma, eps_p, rho) = (out.sigma, out.eps_p, out.rho);
     let tol = match p {
         Precision::F64 => 1e-12,
         Precision::F32 => 1e-5,
@@ -196,16 +221,34 @@ fn constraint_parity(p: Precision) {
         let scale = particles.state.sigma[i].norm().max(1.0);
         for k in 0..9 {
             let d = (sigma[9 * i + k] - s.as_slice()[k]).abs();
-            assert!(d <= tol * scale, "{p:?} particle {i} sigma[{k}]: {} vs {} (scale {scale})", sigma[9 * i + k], s.as_slice()[k]);
+            assert!(
+                d <= tol * scale,
+                "{p:?} particle {i} sigma[{k}]: {} vs {} (scale {scale})",
+                sigma[9 * i + k],
+                s.as_slice()[k]
+            );
         }
         // The plastic strain increment is a difference (1 - r) of order one; its scale is the
         // strain of the stress itself.
         let strain_scale = e.abs().max(scale / 5.84e6);
-        assert!((eps_p[i] - e).abs() <= tol * strain_scale, "{p:?} particle {i} eps_p: {} vs {e}", eps_p[i]);
-        assert!((rho[i] - r).abs() <= tol * r, "{p:?} particle {i} rho: {} vs {r}", rho[i]);
+        assert!(
+            (eps_p[i] - e).abs() <= tol * strain_scale,
+            "{p:?} particle {i} eps_p: {} vs {e}",
+            eps_p[i]
+        );
+        assert!(
+            (rho[i] - r).abs() <= tol * r,
+            "{p:?} particle {i} rho: {} vs {r}",
+            rho[i]
+        );
     }
-    eprintln!("constraint {p:?}: {n} particles, {plastic} returned, {capped} capped at the apex: within {tol:e}");
-    assert!(plastic > n / 4 && capped > 10 && plastic < n - 100, "the sample covers every branch");
+    eprintln!(
+        "constraint {p:?}: {n} particles, {plastic} returned, {capped} capped at the apex: within {tol:e}"
+    );
+    assert!(
+        plastic > n / 4 && capped > 10 && plastic < n - 100,
+        "the sample covers every branch"
+    );
 }
 
 #[test]
@@ -216,4 +259,152 @@ fn constraint_f64() {
 #[test]
 fn constraint_f32() {
     constraint_parity(Precision::F32);
+}
+
+/// The soil right-hand side of a collapsing column (coarse, after enough steps that the sand
+/// moves and yields, the wall values extrapolated by the CPU) against the CPU's.
+fn soil_rates_parity(p: Precision) {
+    use tisphi::gpu::rates::{SoilRatesPass, rate_stride};
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(p) else { return };
+    let scene = parse_scene(
+        include_str!("../scenes/column_collapse.toml"),
+        &["simulation.spacing=0.004".into()],
+    )
+    .unwrap();
+    let mut sim = build::<2>(&scene).simulation;
+    for _ in 0..400 {
+        sim.step().unwrap();
+    }
+    let exact = sim.rates_now().unwrap();
+    // In f32 the device starts from the rounded state, and the CPU reference is evaluated on the
+    // same rounded state (its wall values, extrapolated in f64, reach the device rounded).
+    if p == Precision::F32 {
+        let s = &mut sim.particles.state;
+        let r = |v: &mut f64| *v = *v as f32 as f64;
+        s.x.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        s.v.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        s.rho.iter_mut().for_each(r);
+        s.sigma.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        sim.particles.mass.iter_mut().for_each(r);
+    }
+    let cpu = sim.rates_now().unwrap();
+    let (lower, upper) = sim.region;
+    let pass = SoilRatesPass::new(&gpu, &sim.particles, &sim.physics, lower, upper);
+    let out = pass.run::<2>(&gpu).unwrap();
+    let k = rate_stride(2);
+    let soil: Vec<usize> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+        .collect();
+    let tol = match p {
+        Precision::F64 => 1e-12,
+        Precision::F32 => 2e-5,
+    };
+    // Each quantity against the largest of its magnitude over the soil (its scale).
+    type Field<'a> = (&'static str, Box<dyn Fn(usize) -> Vec<f64> + 'a>, usize, usize);
+    let fields: [Field; 6] = [
+        (
+            "x rate",
+            Box::new(|i| cpu.x[i].iter().copied().collect()),
+            0,
+            2,
+        ),
+        (
+            "acceleration",
+            Box::new(|i| cpu.v[i].iter().copied().collect()),
+            2,
+            2,
+        ),
+        ("density rate", Box::new(|i| vec![cpu.rho[i]]), 4, 1),
+        (
+            "stress rate",
+            Box::new(|i| cpu.sigma[i].iter().copied().collect()),
+            5,
+            9,
+        ),
+        (
+            "strain rates",
+            Box::new(|i| vec![cpu.eps_eq[i], cpu.eps_p[i]]),
+            14,
+            2,
+        ),
+        ("approach rate", Box::new(|i| vec![cpu.approach[i]]), 16, 1),
+    ];
+    // In f32 a stress on the yield surface is on it only to f32 resolution: rounding puts about
+    // half of the yielding particles just inside the cone, where the CPU, evaluating the rounded
+    // stress in f64, takes the elastic branch, while the device, with a tolerance of the f32
+    // resolution, still takes the plastic one (as the CPU does on the unrounded state). Such
+    // particles, all within 1e-5 of the surface, are compared apart.
+    let on_surface = |i: usize| {
+        let Material::Soil(m) = &sim.physics.materials[sim.particles.material[i] as usize] else {
+            unreachable!()
+        };
+        let s = &sim.particles.state.sigma[i];
+        let strength = m.k_c - m.alpha_phi * s.trace();
+        m.yield_function(s).abs() <= 1e-5 * strength.abs().max(1.0)
+    };
+    let branch_differs = |i: usize| (out[k * i + 15] > 0.0) != (cpu.eps_p[i] > 0.0);
+    let mut apart = Vec::new();
+    for &i in &soil {
+        if branch_differs(i) {
+            assert!(
+                p == Precision::F32 && on_surface(i),
+                "{p:?} particle {i} takes another branch of the plasticity model away from the yield surface"
+            );
+            apart.push(i);
+        }
+    }
+    for (name, value, at, len) in &fields {
+        let scale = soil
+            .iter()
+            .flat_map(|&i| value(i))
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut worst = 0.0f64;
+        for &i in soil.iter().filter(|&&i| !branch_differs(i)) {
+            let reference = value(i);
+            for c in 0..*len {
+                let d = (out[k * i + at + c] - reference[c]).abs() / scale;
+                worst = worst.max(d);
+                assert!(
+                    d <= tol,
+                    "{p:?} {name} of particle {i}: {} vs {} (scale {scale:e})",
+                    out[k * i + at + c],
+                    reference[c]
+                );
+            }
+        }
+        eprintln!(
+            "soil rates {p:?} {name}: largest difference {worst:.2e} of the scale {scale:.3e}"
+        );
+    }
+    let plastic = soil.iter().filter(|&&i| exact.eps_p[i] > 0.0).count();
+    let unlike_exact: Vec<usize> = soil
+        .iter()
+        .copied()
+        .filter(|&i| (out[k * i + 15] > 0.0) != (exact.eps_p[i] > 0.0))
+        .collect();
+    eprintln!(
+        "soil rates {p:?}: {} soil particles, {plastic} yielding in f64; {} on the yield surface take the other branch than the CPU on the same input; the device's yielding set differs from the f64 one in {}, all on the surface",
+        soil.len(),
+        apart.len(),
+        unlike_exact.len()
+    );
+    assert!(
+        plastic > 10,
+        "the sample yields somewhere ({plastic} particles)"
+    );
+    assert!(
+        unlike_exact.iter().all(|&i| on_surface(i)),
+        "the device yields where the f64 state does, but for particles on the yield surface"
+    );
+}
+
+#[test]
+fn soil_rates_f64() {
+    soil_rates_parity(Precision::F64);
+}
+
+#[test]
+fn soil_rates_f32() {
+    soil_rates_parity(Precision::F32);
 }

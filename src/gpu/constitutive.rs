@@ -38,6 +38,16 @@ pub fn material_table(materials: &[Material]) -> Vec<f64> {
         .collect()
 }
 
+/// The fields the constraint pass writes, read back.
+pub struct ConstrainedFields {
+    /// Stress, 9 per particle, column-major.
+    pub sigma: Vec<f64>,
+    /// Equivalent plastic strain.
+    pub eps_p: Vec<f64>,
+    /// Density.
+    pub rho: Vec<f64>,
+}
+
 /// Device buffers of the fields the constraint reads and writes, for one set of particles.
 pub struct ConstraintPass {
     n: usize,
@@ -104,17 +114,17 @@ impl ConstraintPass {
         Gpu::dispatch(encoder, &self.pipeline, &self.bind, groups(self.n));
     }
 
-    /// Runs the pass and reads back stress (9 per particle), plastic strain and density.
-    pub fn run(&self, gpu: &Gpu) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), GpuError> {
+    /// Runs the pass and reads back the fields it writes.
+    pub fn run(&self, gpu: &Gpu) -> Result<ConstrainedFields, GpuError> {
         let mut encoder = gpu.encoder();
         self.encode(&mut encoder);
         gpu.submit(encoder);
         let p = gpu.precision;
         let real = p.bytes() as u64;
-        Ok((
-            p.decode(&gpu.read(&self.sigma, 9 * real * self.n as u64)?),
-            p.decode(&gpu.read(&self.eps_p, real * self.n as u64)?),
-            p.decode(&gpu.read(&self.rho, real * self.n as u64)?),
-        ))
+        Ok(ConstrainedFields {
+            sigma: p.decode(&gpu.read(&self.sigma, 9 * real * self.n as u64)?),
+            eps_p: p.decode(&gpu.read(&self.eps_p, real * self.n as u64)?),
+            rho: p.decode(&gpu.read(&self.rho, real * self.n as u64)?),
+        })
     }
 }

@@ -52,10 +52,12 @@ fn summary(adapter: &wgpu::Adapter) -> AdapterSummary {
         name: info.name,
         backend: format!("{:?}", info.backend),
         device_type: format!("{:?}", info.device_type),
-        driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
         f64: features.contains(wgpu::Features::SHADER_F64),
         subgroups: features.contains(wgpu::Features::SUBGROUP),
-        max_storage_binding: limits.max_storage_buffer_binding_size as u64,
+        max_storage_binding: limits.max_storage_buffer_binding_size,
         compute: downlevel
             .flags
             .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS),
@@ -93,6 +95,11 @@ pub enum GpuError {
     Device(String),
     /// A read-back failed.
     ReadBack(String),
+    /// A particle was outside the region of the device's cell grid.
+    OutsideGrid {
+        /// Its index.
+        index: usize,
+    },
 }
 
 impl fmt::Display for GpuError {
@@ -116,6 +123,9 @@ impl fmt::Display for GpuError {
             }
             GpuError::Device(e) => write!(f, "the GPU adapter refused a device: {e}"),
             GpuError::ReadBack(e) => write!(f, "reading back from the GPU failed: {e}"),
+            GpuError::OutsideGrid { index } => {
+                write!(f, "particle {index} is outside the region of the cell grid")
+            }
         }
     }
 }

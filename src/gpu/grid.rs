@@ -17,6 +17,7 @@ struct ScanLevel {
 /// A uniform cell grid over a fixed region, for `n` particles, built on the device.
 pub struct GpuGrid {
     n: usize,
+    dims: [u32; 3],
     ncells: usize,
     cells: wgpu::ComputePipeline,
     cells_bind: wgpu::BindGroup,
@@ -70,7 +71,10 @@ impl GpuGrid {
         let cursor = gpu.zeroed("cursor", 4 * (ncells as u64 + 1));
         let sorted = gpu.zeroed("sorted", 4 * n as u64);
         let outside = gpu.zeroed("outside", 4);
-        let grid_source = format!("const DIM: u32 = {D}u;\n{}", include_str!("shaders/grid.wgsl"));
+        let grid_source = format!(
+            "const DIM: u32 = {D}u;\n{}",
+            include_str!("shaders/grid.wgsl")
+        );
         let cells = gpu.pipeline("cells", &grid_source, "cells");
         let cells_bind = gpu.bind(
             &cells,
@@ -101,10 +105,15 @@ impl GpuGrid {
         let scatter = gpu.pipeline("scatter", scatter_source, "scatter");
         let counts = gpu.storage("scatter sizes", &u32s(&[n as u32, ncells as u32]));
         let scatter_bind = gpu.bind(&scatter, &[&counts, &cell_of, &cursor, &sorted]);
-        let sort_cells = gpu.pipeline("sort_cells", include_str!("shaders/sort_cells.wgsl"), "sort_cells");
+        let sort_cells = gpu.pipeline(
+            "sort_cells",
+            include_str!("shaders/sort_cells.wgsl"),
+            "sort_cells",
+        );
         let sort_bind = gpu.bind(&sort_cells, &[&counts, &cell_start, &sorted]);
         GpuGrid {
             n,
+            dims,
             ncells,
             cells,
             cells_bind,
@@ -126,6 +135,11 @@ impl GpuGrid {
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.ncells
+    }
+
+    /// Cells along each axis (1 beyond the dimension) and their product.
+    pub fn dims(&self) -> ([u32; 3], usize) {
+        (self.dims, self.ncells)
     }
 
     /// Records a rebuild of the cell list on the current positions into `encoder`.
@@ -154,7 +168,12 @@ impl GpuGrid {
         }
         encoder.copy_buffer_to_buffer(&self.cell_start, 0, &self.cursor, 0, None);
         Gpu::dispatch(encoder, &self.scatter, &self.scatter_bind, groups(self.n));
-        Gpu::dispatch(encoder, &self.sort_cells, &self.sort_bind, groups(self.ncells));
+        Gpu::dispatch(
+            encoder,
+            &self.sort_cells,
+            &self.sort_bind,
+            groups(self.ncells),
+        );
     }
 
     /// Rebuilds the cell list now; the error names the lowest-index particle outside the grid.
@@ -162,11 +181,7 @@ impl GpuGrid {
         let mut encoder = gpu.encoder();
         self.encode(gpu, &mut encoder);
         gpu.submit(encoder);
-        let outside = u32::from_le_bytes(
-            gpu.read(&self.outside, 4)?
-                .try_into()
-                .expect("4 bytes"),
-        );
+        let outside = u32::from_le_bytes(gpu.read(&self.outside, 4)?.try_into().expect("4 bytes"));
         Ok(if outside == u32::MAX {
             Ok(())
         } else {

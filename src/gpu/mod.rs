@@ -7,7 +7,9 @@
 //!   more), an atomic scatter and a per-cell sort of the slots by particle index, so that the
 //!   result equals the CPU's stable counting sort ([`crate::neighbour::CellGrid`]) bit for bit;
 //! - [`constitutive`]: the per-particle constraint pass (the Drucker-Prager return mapping and
-//!   the soil density from the stress).
+//!   the soil density from the stress);
+//! - [`rates`]: the soil right-hand side (velocity gradient, momentum with artificial viscosity,
+//!   XSPH, damping, the Drucker-Prager stress rate) over the device cell list.
 //!
 //! Shaders are written once against a scalar type `real`, which the host sets to `f32` on every
 //! adapter or to `f64` where the adapter has `SHADER_F64` ([`Precision`]). Vulkan's extended
@@ -20,6 +22,7 @@
 pub mod constitutive;
 pub mod context;
 pub mod grid;
+pub mod rates;
 
 pub use context::{AdapterSummary, Gpu, GpuError, adapters};
 

@@ -47,6 +47,11 @@ impl Kernel {
         }
     }
 
+    /// The normalisation constant `alpha_D` (the kernel's value at `r = 0`).
+    pub fn normalisation(&self) -> f64 {
+        self.norm
+    }
+
     /// Smoothing length `h`.
     pub fn smoothing_length(&self) -> f64 {
         self.h

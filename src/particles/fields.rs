@@ -116,6 +116,15 @@ pub fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], buf: &mut Ve
     std::mem::swap(v, buf);
 }
 
+/// Keeps the elements `v[i]` with `keep[i]`, in order.
+pub fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut i = 0;
+    v.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
+}
+
 /// Runs the expressions as parallel tasks of nested `rayon::join`s, which keep their jobs on the
 /// stack (so a step allocates nothing).
 macro_rules! join_all {
@@ -217,6 +226,12 @@ macro_rules! integrated_fields {
                 let mut fields = Self::FIELDS.iter();
                 visitor.visit(fields.next().expect("declared"), &mut self.$first);
                 $(visitor.visit(fields.next().expect("declared"), &mut self.$name);)*
+            }
+
+            /// Keeps the particles `i` with `keep[i]`, in order.
+            pub fn retain(&mut self, keep: &[bool]) {
+                retain(&mut self.$first, keep);
+                $(retain(&mut self.$name, keep);)*
             }
 
             /// Appends one particle's values, the fields not given zero.

@@ -43,7 +43,7 @@ impl Kind {
 mod fields;
 
 pub use fields::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Shape};
-use fields::{gather, integrated_fields, join_all};
+use fields::{gather, integrated_fields, join_all, retain};
 
 integrated_fields! {
     x: Vector<D> ["m"] "Position",
@@ -116,6 +116,17 @@ impl<const D: usize> Particles<D> {
         if state.len() == order.len() {
             state.gather(order, &mut scratch.state);
         }
+    }
+
+    /// Keeps the particles `i` with `keep[i]`, in order (the others are removed).
+    pub fn retain(&mut self, keep: &[bool]) {
+        retain(&mut self.kind, keep);
+        retain(&mut self.id, keep);
+        retain(&mut self.material, keep);
+        retain(&mut self.volume, keep);
+        retain(&mut self.mass, keep);
+        retain(&mut self.wall_normal, keep);
+        self.state.retain(keep);
     }
 
     /// Number of particles of a kind.

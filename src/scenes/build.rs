@@ -208,8 +208,10 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         reorder_every: sim.reorder_every,
         neighbour_skin: sim.neighbour_skin * kernel.smoothing_length(),
     };
-    // Particles may move within the domain, the wall layers and a margin of one support radius;
-    // beyond that a particle has left the domain and the run stops.
+    // The grid covers the domain, the wall layers and a margin of one support radius. A material
+    // particle beyond an open face of the domain is removed at the end of its step
+    // (`Pass::Escape`), inside the margin; one beyond the grid has left in a single step, which
+    // only a numerical failure does, and the run stops.
     let margin = (layers as f64 + 1.0) * dx + kernel.support_radius();
     let mut grid_lower = lower;
     let mut grid_upper = upper;

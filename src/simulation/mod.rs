@@ -86,8 +86,12 @@ pub struct Simulation<const D: usize> {
     pub dt: f64,
     /// Particles put back onto a wall face by the collision backstop, summed over the steps.
     pub wall_collisions: u64,
+    /// Material particles removed after leaving the domain through a face without a wall.
+    pub escaped: u64,
     /// Rigid bodies; body `k` owns the particles of kind `Rigid` whose `material` is `k`.
     pub bodies: Vec<RigidBody<D>>,
+    /// The region the particles are confined to (that of the cell grid), lower and upper corner.
+    pub region: (Vector<D>, Vector<D>),
     grid: CellGrid<D>,
     neighbours: NeighbourList<D>,
     buffers: IntegratorBuffers<D>,
@@ -149,7 +153,9 @@ impl<const D: usize> Simulation<D> {
             steps: 0,
             dt: 0.0,
             wall_collisions: 0,
+            escaped: 0,
             bodies: Vec::new(),
+            region: (lower, upper),
             grid,
             neighbours,
             buffers,
@@ -313,10 +319,10 @@ impl<const D: usize> Simulation<D> {
                 Pass::Integrate => self.integrate(dt)?,
                 Pass::MoveBodies => self.move_bodies(dt),
                 Pass::WallBackstop => self.wall_backstop(),
+                Pass::Escape => self.remove_escaped(),
                 Pass::Check => self.finish_step(dt)?,
             }
         }
         Ok(())
     }
 }
-

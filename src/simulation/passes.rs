@@ -6,19 +6,22 @@
 //! constraint) run inside [`Pass::Integrate`], from its stage table
 //! ([`crate::integrators::Stage`]).
 
-use super::{Simulation, StepError, check_finite, left_domain};
+use super::{Physics, Simulation, StepError, check_finite, left_domain};
 use crate::boundaries::collision::enforce_walls;
 use crate::boundaries::extrapolation::{
-    BoundaryMotion, WallSetting, extrapolate_walls,
+    BoundaryMotion, WallSetting, WallValues, extrapolate_walls,
 };
-use crate::dynamics::{RatesContext, Terms, material_rates};
-use crate::integrators::{CpuStages, IntegratorKind, ensure_len, run_stages};
+use crate::dynamics::{PairInputs, RatesContext, Terms, material_rates};
+use crate::integrators::{CpuStages, IntegratorBuffers, IntegratorKind, ensure_len, run_stages};
 use crate::materials::Material;
 use crate::math::{Tensor, Vector};
+use crate::neighbour::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Rates};
+use crate::rigid::RigidBody;
 use crate::stabilisation::{
     SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
 };
+use rayon::prelude::*;
 
 /// A buffer a pass reads or writes: a particle field, or a derived structure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -59,12 +62,15 @@ pub enum Pass {
     MoveBodies,
     /// Put back any particle that got through a wall face ([`crate::boundaries::collision`]).
     WallBackstop,
+    /// Remove the material particles that left the domain through a face without a wall (sand
+    /// thrown out of the box), counting them in [`Simulation::escaped`].
+    Escape,
     /// Advance the clock; check that every particle is finite, with a positive density.
     Check,
 }
 
 /// The passes of one step, in order.
-pub const STEP: [Pass; 8] = [
+pub const STEP: [Pass; 9] = [
     Pass::Reorder,
     Pass::RegulariseStress,
     Pass::ShepardDensity,
@@ -72,6 +78,7 @@ pub const STEP: [Pass; 8] = [
     Pass::Integrate,
     Pass::MoveBodies,
     Pass::WallBackstop,
+    Pass::Escape,
     Pass::Check,
 ];
 
@@ -86,6 +93,7 @@ impl Pass {
             Pass::Integrate => "integrate",
             Pass::MoveBodies => "move_bodies",
             Pass::WallBackstop => "wall_backstop",
+            Pass::Escape => "escape",
             Pass::Check => "check",
         }
     }
@@ -101,6 +109,7 @@ impl Pass {
             Pass::Integrate => &[State, Attributes, Bodies, Integrator],
             Pass::MoveBodies => &[Field("x"), Attributes, Integrator, Bodies],
             Pass::WallBackstop => &[Field("x"), Field("v"), Integrator],
+            Pass::Escape => &[Field("x"), Attributes],
             Pass::Check => &[State, Integrator],
         }
     }
@@ -116,6 +125,7 @@ impl Pass {
             Pass::Integrate => &[State, Integrator, Neighbours],
             Pass::MoveBodies => &[Field("x"), Field("v"), Bodies],
             Pass::WallBackstop => &[Field("x"), Field("v"), Integrator],
+            Pass::Escape => &[State, Attributes, Integrator, Neighbours, Clock],
             Pass::Check => &[Clock],
         }
     }
@@ -188,64 +198,10 @@ impl<const D: usize> Simulation<D> {
             &self.particles.state,
             self.physics.integrator,
         );
-        let Simulation {
-            physics,
-            particles,
-            grid,
-            neighbours,
-            buffers,
-            wall_buffer,
-            boundary_indices,
-            bodies,
-            pair_inputs,
-            damping_rates,
-            ..
-        } = self;
-        let wall_setting = WallSetting {
-            condition: physics.wall_condition,
-            gravity: physics.gravity,
-            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
-            water: physics.materials.iter().find_map(|m| match m {
-                Material::Water(w) => Some(*w),
-                Material::Soil(_) => None,
-            }),
-        };
-        let ctx = RatesContext {
-            kernel: &physics.kernel,
-            materials: &physics.materials,
-            gravity: physics.gravity,
-            artificial_viscosity: physics.artificial_viscosity,
-            damping: physics.damping.map(|_| damping_rates.as_slice()),
-            xsph_epsilon: physics.xsph,
-            density_diffusion: physics.density_diffusion,
-        };
-        let bodies = &*bodies;
-        let rhs =
-            |p: &mut Particles<D>, rates: &mut Rates<D>, terms: Terms| -> Result<(), StepError> {
-                neighbours
-                    .update(grid, &p.state.x, &p.kind)
-                    .map_err(|e| left_domain(p, e.index))?;
-                extrapolate_walls(
-                    p,
-                    boundary_indices,
-                    neighbours,
-                    &physics.kernel,
-                    &wall_setting,
-                    wall_buffer,
-                    |p: &Particles<D>, i: usize| {
-                        (p.kind[i] == Kind::Rigid).then(|| {
-                            let body = &bodies[p.material[i] as usize];
-                            BoundaryMotion {
-                                velocity: body.velocity_at(&p.state.x[i]),
-                                acceleration: body.state.acceleration,
-                            }
-                        })
-                    },
-                );
-                pair_inputs.update(p);
-                material_rates(p, pair_inputs, neighbours, &ctx, rates, terms);
-                Ok(())
-            };
+        let (mut rhs, particles, buffers) = self.right_hand_side();
+        let physics = rhs.physics;
+        let rates =
+            |p: &mut Particles<D>, r: &mut Rates<D>, terms: Terms| rhs.evaluate(p, r, terms);
         let materials = &physics.materials;
         let density_from_stress = physics.soil_density.from_stress();
         let constrain =
@@ -268,9 +224,57 @@ impl<const D: usize> Simulation<D> {
             &mut CpuStages {
                 particles,
                 buffers,
-                rhs,
+                rhs: rates,
                 constrain: &constrain,
             },
+        )
+    }
+
+    /// The rates of the current state as the integrator's first evaluation of a step sees them
+    /// (neighbour list brought up to date, wall values extrapolated into the wall particles, every
+    /// material's equations): the CPU reference of the device passes.
+    pub fn rates_now(&mut self) -> Result<Rates<D>, StepError> {
+        let mut rates = Rates::zeros(self.particles.len());
+        let (mut rhs, particles, _) = self.right_hand_side();
+        rhs.evaluate(particles, &mut rates, Terms::All)?;
+        Ok(rates)
+    }
+
+    /// The right-hand side, borrowing what it needs, beside the particles and the integrator's
+    /// buffers that it is applied to.
+    fn right_hand_side(
+        &mut self,
+    ) -> (
+        RightHandSide<'_, D>,
+        &mut Particles<D>,
+        &mut crate::integrators::IntegratorBuffers<D>,
+    ) {
+        let Simulation {
+            physics,
+            particles,
+            grid,
+            neighbours,
+            buffers,
+            wall_buffer,
+            boundary_indices,
+            bodies,
+            pair_inputs,
+            damping_rates,
+            ..
+        } = self;
+        (
+            RightHandSide {
+                physics,
+                grid,
+                neighbours,
+                wall_buffer,
+                boundary_indices,
+                bodies,
+                pair_inputs,
+                damping_rates,
+            },
+            particles,
+            buffers,
         )
     }
 
@@ -306,12 +310,117 @@ impl<const D: usize> Simulation<D> {
             enforce_walls(&mut self.particles, &self.physics.walls, previous_v) as u64;
     }
 
+    /// [`Pass::Escape`]: a material particle beyond an open face of the domain is removed (the
+    /// grid reaches a support radius and more beyond the domain, so it cannot have left the grid
+    /// within the step). The integrator's buffers are rebuilt for the new count (a Verlet run
+    /// takes an Euler step next).
+    pub(super) fn remove_escaped(&mut self) {
+        let walls = &self.physics.walls;
+        if (0..D).all(|a| walls.faces[a][0] && walls.faces[a][1]) {
+            return;
+        }
+        let p = &self.particles;
+        let outside = |i: usize| {
+            p.kind[i].is_material()
+                && (0..D).any(|a| {
+                    let x = p.state.x[i][a];
+                    (!walls.faces[a][0] && x < walls.lower[a])
+                        || (!walls.faces[a][1] && x > walls.upper[a])
+                })
+        };
+        let leaving = (0..p.len())
+            .into_par_iter()
+            .with_min_len(crate::parallel::STREAM_CHUNK)
+            .filter(|&i| outside(i))
+            .count();
+        if leaving == 0 {
+            return;
+        }
+        let keep: Vec<bool> = (0..p.len()).map(|i| !outside(i)).collect();
+        self.particles.retain(&keep);
+        self.escaped += leaving as u64;
+        self.buffers = IntegratorBuffers::new(
+            self.particles.len(),
+            &self.particles.state,
+            self.physics.integrator,
+        );
+        self.neighbours.invalidate();
+        self.index_boundaries();
+    }
+
     /// [`Pass::Check`].
     pub(super) fn finish_step(&mut self, dt: f64) -> Result<(), StepError> {
         self.time += dt;
         self.dt = dt;
         self.steps += 1;
         self.signals = check_finite(&self.particles, &self.buffers.rates)?;
+        Ok(())
+    }
+}
+
+/// What one evaluation of the right-hand side reads and reuses besides the particles.
+struct RightHandSide<'a, const D: usize> {
+    physics: &'a Physics<D>,
+    grid: &'a mut CellGrid<D>,
+    neighbours: &'a mut NeighbourList<D>,
+    wall_buffer: &'a mut Vec<WallValues<D>>,
+    boundary_indices: &'a [u32],
+    bodies: &'a [RigidBody<D>],
+    pair_inputs: &'a mut PairInputs<D>,
+    damping_rates: &'a [f64],
+}
+
+impl<const D: usize> RightHandSide<'_, D> {
+    /// Brings the neighbour list up to date, extrapolates the wall values and evaluates the
+    /// `terms` of every material into `rates`.
+    fn evaluate(
+        &mut self,
+        p: &mut Particles<D>,
+        rates: &mut Rates<D>,
+        terms: Terms,
+    ) -> Result<(), StepError> {
+        let physics = self.physics;
+        self.neighbours
+            .update(self.grid, &p.state.x, &p.kind)
+            .map_err(|e| left_domain(p, e.index))?;
+        let wall_setting = WallSetting {
+            condition: physics.wall_condition,
+            gravity: physics.gravity,
+            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
+            water: physics.materials.iter().find_map(|m| match m {
+                Material::Water(w) => Some(*w),
+                Material::Soil(_) => None,
+            }),
+        };
+        let bodies = self.bodies;
+        extrapolate_walls(
+            p,
+            self.boundary_indices,
+            self.neighbours,
+            &physics.kernel,
+            &wall_setting,
+            self.wall_buffer,
+            |p: &Particles<D>, i: usize| {
+                (p.kind[i] == Kind::Rigid).then(|| {
+                    let body = &bodies[p.material[i] as usize];
+                    BoundaryMotion {
+                        velocity: body.velocity_at(&p.state.x[i]),
+                        acceleration: body.state.acceleration,
+                    }
+                })
+            },
+        );
+        self.pair_inputs.update(p);
+        let ctx = RatesContext {
+            kernel: &physics.kernel,
+            materials: &physics.materials,
+            gravity: physics.gravity,
+            artificial_viscosity: physics.artificial_viscosity,
+            damping: physics.damping.map(|_| self.damping_rates),
+            xsph_epsilon: physics.xsph,
+            density_diffusion: physics.density_diffusion,
+        };
+        material_rates(p, self.pair_inputs, self.neighbours, &ctx, rates, terms);
         Ok(())
     }
 }
@@ -335,8 +444,10 @@ mod tests {
         }
         for f in State::<2>::FIELDS {
             assert!(
-                STEP.iter().any(|p| p.writes().iter().any(|b| *b == Buffer::State
-                    || *b == Buffer::Field(f.name))),
+                STEP.iter().any(|p| p
+                    .writes()
+                    .iter()
+                    .any(|b| *b == Buffer::State || *b == Buffer::Field(f.name))),
                 "no pass writes {}",
                 f.name
             );

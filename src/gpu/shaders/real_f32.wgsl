@@ -1,6 +1,10 @@
 // Single precision.
 alias real = f32;
 
+// A stress within this relative distance of the yield surface is on it (the return mapping
+// leaves it there to a few roundings of the precision).
+const YIELD_TOLERANCE: real = 1e-6;
+
 fn exp_real(x: real) -> real {
     return exp(x);
 }

@@ -1,0 +1,293 @@
+// The right-hand side of the soil (see dynamics/granular.rs and dynamics/equations.rs): one
+// invocation per particle sums over its neighbours, found in the cells of the counting-sort
+// grid, the velocity gradient, the momentum terms with Monaghan's artificial viscosity, the
+// XSPH correction and the largest pair approach rate; the Drucker-Prager model of Bui et al.
+// (2008) then turns the strain rate and spin into the stress rate. DIM is set by the host.
+//
+// Output per particle, RATE_STRIDE reals: x rate (DIM), v rate (DIM), rho rate, sigma rate (9,
+// column-major), eps_eq rate, eps_p rate, approach rate.
+
+const RATE_STRIDE: u32 = 2u * DIM + 13u;
+const MATERIAL_STRIDE: u32 = 8u;
+const SOIL: u32 = 0u;
+const SQRT3: real = 1.7320508075688772;
+
+// n, dims (3), cell count, cell reach, kernel (0 Wendland C2, 1 cubic spline),
+// artificial viscosity on, XSPH on, damping on
+@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// origin (3), inverse cell size, h, support radius^2, kernel norm, gravity (3), alpha, beta,
+// XSPH epsilon
+@group(0) @binding(1) var<storage, read> params: array<real>;
+// per material: alpha_phi, alpha_psi, k_c, G, K, rho_0, wave speed, damping rate
+@group(0) @binding(2) var<storage, read> materials: array<real>;
+// kind | material << 8
+@group(0) @binding(3) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(4) var<storage, read> x: array<real>;
+@group(0) @binding(5) var<storage, read> v: array<real>;
+// rho, mass per particle
+@group(0) @binding(6) var<storage, read> rho_mass: array<real>;
+@group(0) @binding(7) var<storage, read> sigma: array<real>;
+@group(0) @binding(8) var<storage, read> cell_start: array<u32>;
+@group(0) @binding(9) var<storage, read> sorted: array<u32>;
+@group(0) @binding(10) var<storage, read_write> rates: array<real>;
+
+// (W, F) with grad W = r_ij F.
+fn kernel_value_and_factor(r: real) -> vec2<real> {
+    let h = params[4];
+    let norm = params[6];
+    let inv_h = 1.0 / h;
+    let q = r * inv_h;
+    if (sizes[6] == 0u) {
+        let t = max(1.0 - 0.5 * q, 0.0);
+        let t3 = t * t * t;
+        return vec2<real>(norm * t3 * t * (1.0 + 2.0 * q), -5.0 * norm * inv_h * inv_h * t3);
+    }
+    var w: real = 0.0;
+    var dw: real = 0.0;
+    if (q < 1.0) {
+        w = norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        dw = norm * inv_h * (-3.0 * q + 2.25 * q * q);
+    } else if (q < 2.0) {
+        let t = 2.0 - q;
+        w = norm * 0.25 * t * t * t;
+        dw = -0.75 * norm * inv_h * t * t;
+    }
+    var f: real = 0.0;
+    if (r > 0.0) {
+        f = dw / r;
+    }
+    return vec2<real>(w, f);
+}
+
+fn coord(i: u32, a: u32) -> real {
+    return x[i * DIM + a];
+}
+
+fn vel(i: u32, a: u32) -> real {
+    return v[i * DIM + a];
+}
+
+// sigma_j / rho_j^2, entry (a, b) (column-major).
+fn stress(j: u32, a: u32, b: u32) -> real {
+    return sigma[9u * j + 3u * b + a];
+}
+
+@compute @workgroup_size(64)
+fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+              @builtin(local_invocation_index) lid: u32) {
+    let i = linear_index(wid, nwg, lid);
+    if (i >= sizes[0] || (kind_material[i] & 0xffu) != SOIL) {
+        return;
+    }
+    let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
+    let c = materials[m + 6u];
+    let h = params[4];
+    let support2 = params[5];
+    let rho_i = rho_mass[2u * i];
+    var xi: array<real, 3>;
+    var vi: array<real, 3>;
+    var cell: array<i32, 3>;
+    for (var a = 0u; a < DIM; a++) {
+        xi[a] = coord(i, a);
+        vi[a] = vel(i, a);
+        cell[a] = i32(floor((xi[a] - params[a]) * params[3]));
+    }
+    var grad_v: array<real, 9>;
+    var mass_gradient: array<real, 3>;
+    var neighbour_terms: array<real, 3>;
+    var xsph_sum: array<real, 3>;
+    var max_approach: real = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        grad_v[k] = 0.0;
+    }
+    for (var a = 0u; a < 3u; a++) {
+        mass_gradient[a] = 0.0;
+        neighbour_terms[a] = 0.0;
+        xsph_sum[a] = 0.0;
+    }
+    let reach = i32(sizes[5]);
+    let width = 2 * reach + 1;
+    var rows = width;
+    if (DIM == 3u) {
+        rows = width * width;
+    }
+    let xlo = max(cell[0] - reach, 0);
+    let xhi = min(cell[0] + reach, i32(sizes[1]) - 1);
+    for (var row = 0; row < rows; row++) {
+        let cy = cell[1] + row % width - reach;
+        var cz = 0;
+        if (DIM == 3u) {
+            cz = cell[2] + row / width - reach;
+        }
+        if (cy < 0 || cy >= i32(sizes[2]) || cz < 0 || cz >= i32(sizes[3])) {
+            continue;
+        }
+        let first = u32(xlo) + sizes[1] * (u32(cy) + sizes[2] * u32(cz));
+        let last = first + u32(xhi - xlo);
+        for (var s = cell_start[first]; s < cell_start[last + 1u]; s++) {
+            let j = sorted[s];
+            var r_ij: array<real, 3>;
+            var r2: real = 0.0;
+            for (var a = 0u; a < DIM; a++) {
+                r_ij[a] = xi[a] - coord(j, a);
+                r2 += r_ij[a] * r_ij[a];
+            }
+            if (j == i || !(r2 < support2)) {
+                continue;
+            }
+            let r = sqrt(r2);
+            let wf = kernel_value_and_factor(r);
+            let rho_j = rho_mass[2u * j];
+            let m_j = rho_mass[2u * j + 1u];
+            let vol_j = m_j * (1.0 / rho_j);
+            let inv_rho_ij = 2.0 / (rho_i + rho_j);
+            var grad_w: array<real, 3>;
+            var v_ij: array<real, 3>;
+            var v_dot_r: real = 0.0;
+            for (var a = 0u; a < DIM; a++) {
+                grad_w[a] = r_ij[a] * wf.y;
+                v_ij[a] = vi[a] - vel(j, a);
+                v_dot_r += v_ij[a] * r_ij[a];
+            }
+            // Velocity gradient: L += -(v_ij (x) grad W) V_j.
+            for (var b = 0u; b < DIM; b++) {
+                for (var a = 0u; a < DIM; a++) {
+                    grad_v[3u * b + a] += -(v_ij[a] * grad_w[b]) * vol_j;
+                }
+            }
+            if (sizes[8] == 1u && (kind_material[j] & 0xffu) == SOIL) {
+                let weight = params[12] * m_j * inv_rho_ij * wf.x;
+                for (var a = 0u; a < DIM; a++) {
+                    xsph_sum[a] += -v_ij[a] * weight;
+                }
+            }
+            // Approach rate mu_ij = h v_ij . r_ij / (r^2 + 0.01 h^2) and viscosity Pi_ij.
+            let approach = h * v_dot_r * (1.0 / (r2 + 0.01 * h * h));
+            max_approach = max(max_approach, abs(approach));
+            var pi_ij: real = 0.0;
+            if (sizes[7] == 1u) {
+                let mu = min(approach, 0.0);
+                pi_ij = (-params[10] * c * mu + params[11] * mu * mu) * inv_rho_ij;
+            }
+            // Momentum: sum m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2 - Pi_ij) grad W.
+            let inv_rho_j2 = (1.0 / rho_j) * (1.0 / rho_j);
+            for (var a = 0u; a < DIM; a++) {
+                let mg = grad_w[a] * m_j;
+                mass_gradient[a] += mg;
+            }
+            for (var a = 0u; a < DIM; a++) {
+                var sum: real = 0.0;
+                for (var b = 0u; b < DIM; b++) {
+                    sum += stress(j, a, b) * inv_rho_j2 * (grad_w[b] * m_j);
+                }
+                neighbour_terms[a] += sum - (grad_w[a] * m_j) * pi_ij;
+            }
+        }
+    }
+    let o = i * RATE_STRIDE;
+    // Acceleration.
+    let inv_rho_i2 = (1.0 / rho_i) * (1.0 / rho_i);
+    for (var a = 0u; a < DIM; a++) {
+        var sum: real = 0.0;
+        for (var b = 0u; b < DIM; b++) {
+            sum += stress(i, a, b) * inv_rho_i2 * mass_gradient[b];
+        }
+        var acc = sum + neighbour_terms[a] + params[7u + a];
+        if (sizes[9] == 1u) {
+            acc += -vi[a] * materials[m + 7u];
+        }
+        rates[o + DIM + a] = acc;
+        rates[o + a] = vi[a] + xsph_sum[a];
+    }
+    // Continuity.
+    var trace_l: real = 0.0;
+    for (var a = 0u; a < DIM; a++) {
+        trace_l += grad_v[4u * a];
+    }
+    rates[o + 2u * DIM] = -rho_i * trace_l;
+    // Strain rate d and spin w (3x3, plane strain in 2D: the out-of-plane row and column zero).
+    var d: array<real, 9>;
+    var w: array<real, 9>;
+    for (var b = 0u; b < 3u; b++) {
+        for (var a = 0u; a < 3u; a++) {
+            d[3u * b + a] = (grad_v[3u * b + a] + grad_v[3u * a + b]) * 0.5;
+            w[3u * b + a] = (grad_v[3u * b + a] - grad_v[3u * a + b]) * 0.5;
+        }
+    }
+    // Stress rate: Jaumann term + elastic rate - plastic correction.
+    let g = materials[m + 3u];
+    let bulk = materials[m + 4u];
+    let alpha_phi = materials[m];
+    let alpha_psi = materials[m + 1u];
+    let k_c = materials[m + 2u];
+    var s: array<real, 9>;
+    for (var k = 0u; k < 9u; k++) {
+        s[k] = sigma[9u * i + k];
+    }
+    let eps_v = d[0] + d[4] + d[8];
+    var rate: array<real, 9>;
+    for (var b = 0u; b < 3u; b++) {
+        for (var a = 0u; a < 3u; a++) {
+            var jaumann: real = 0.0;
+            for (var k = 0u; k < DIM; k++) {
+                if (a < DIM) {
+                    jaumann += w[3u * k + a] * s[3u * b + k];
+                }
+                if (b < DIM) {
+                    jaumann -= s[3u * k + a] * w[3u * b + k];
+                }
+            }
+            var e_dev = d[3u * b + a];
+            var iso: real = 0.0;
+            if (a == b) {
+                e_dev -= eps_v / 3.0;
+                iso = bulk * eps_v;
+            }
+            rate[3u * b + a] = jaumann + e_dev * (2.0 * g) + iso;
+        }
+    }
+    let i1 = s[0] + s[4] + s[8];
+    var dev: array<real, 9>;
+    var j2: real = 0.0;
+    var s_dot_d: real = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        dev[k] = s[k];
+        if (k % 4u == 0u) {
+            dev[k] -= i1 / 3.0;
+        }
+        j2 += dev[k] * dev[k];
+        s_dot_d += dev[k] * d[k];
+    }
+    let sqrt_j2 = sqrt(0.5 * j2);
+    let strength = k_c - alpha_phi * i1;
+    var lambda: real = 0.0;
+    if (sqrt_j2 > 1e-12 * max(abs(strength), 1.0) && sqrt_j2 - strength >= -YIELD_TOLERANCE * abs(strength)) {
+        let numerator = 3.0 * alpha_phi * bulk * eps_v + (g / sqrt_j2) * s_dot_d;
+        let denominator = 9.0 * bulk * alpha_phi * alpha_psi + g;
+        lambda = max(numerator / denominator, 0.0);
+        if (lambda > 0.0) {
+            for (var k = 0u; k < 9u; k++) {
+                var iso: real = 0.0;
+                if (k % 4u == 0u) {
+                    iso = 3.0 * bulk * alpha_psi;
+                }
+                rate[k] -= (iso + dev[k] * (g / sqrt_j2)) * lambda;
+            }
+        }
+    }
+    for (var k = 0u; k < 9u; k++) {
+        rates[o + 2u * DIM + 1u + k] = rate[k];
+    }
+    // Equivalent strain rate sqrt(2/3 e:e) of the deviatoric strain rate.
+    var e2: real = 0.0;
+    for (var k = 0u; k < 9u; k++) {
+        var e = d[k];
+        if (k % 4u == 0u) {
+            e -= eps_v / 3.0;
+        }
+        e2 += e * e;
+    }
+    rates[o + 2u * DIM + 10u] = sqrt(2.0 / 3.0 * e2);
+    rates[o + 2u * DIM + 11u] = lambda / SQRT3;
+    rates[o + 2u * DIM + 12u] = max_approach;
+}
