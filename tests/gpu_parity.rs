@@ -79,7 +79,7 @@ fn grid_parity<const D: usize>(p: Precision) {
         cpu.build(&x).unwrap();
         let flat: Vec<f64> = x.iter().flat_map(|v| v.iter().copied()).collect();
         let xb = gpu_positions(&gpu, &flat);
-        let grid = GpuGrid::new(&gpu, lower, upper, cell, n, &xb);
+        let grid = GpuGrid::new(&gpu, lower, upper, cell, n, &xb, D, 0);
         grid.build(&gpu).unwrap().unwrap();
         assert_eq!(
             grid.read_cell_start(&gpu).unwrap(),
@@ -112,6 +112,8 @@ fn grid_parity<const D: usize>(p: Precision) {
         cell,
         500,
         &xb,
+        D,
+        0,
     );
     assert_eq!(grid.build(&gpu).unwrap().unwrap_err(), cpu_error);
 }
@@ -264,7 +266,8 @@ fn constraint_f32() {
 /// The soil right-hand side of a collapsing column (coarse, after enough steps that the sand
 /// moves and yields, the wall values extrapolated by the CPU) against the CPU's.
 fn soil_rates_parity(p: Precision) {
-    use tisphi::gpu::rates::{SoilRatesPass, rate_stride};
+    use tisphi::gpu::device::DeviceParticles;
+    use tisphi::gpu::rates::{SoilRatesPass, cell_size};
     use tisphi::scenes::{build, parse_scene};
     let Some(gpu) = gpu(p) else { return };
     let scene = parse_scene(
@@ -290,9 +293,26 @@ fn soil_rates_parity(p: Precision) {
     }
     let cpu = sim.rates_now().unwrap();
     let (lower, upper) = sim.region;
-    let pass = SoilRatesPass::new(&gpu, &sim.particles, &sim.physics, lower, upper);
-    let out = pass.run::<2>(&gpu).unwrap();
-    let k = rate_stride(2);
+    let dev = DeviceParticles::upload(&gpu, &sim.particles);
+    let n = sim.particles.len();
+    let x_offset = 0;
+    let grid = GpuGrid::new(
+        &gpu,
+        lower,
+        upper,
+        cell_size(&sim.physics),
+        n,
+        &dev.state,
+        dev.layout.stride,
+        x_offset,
+    );
+    grid.build(&gpu).unwrap().unwrap();
+    let pass = SoilRatesPass::new(&gpu, &dev, &sim.physics, &grid, lower);
+    let mut encoder = gpu.device().create_command_encoder(&Default::default());
+    pass.encode(&mut encoder);
+    gpu.queue().submit([encoder.finish()]);
+    let out = dev.read_rates(&gpu).unwrap();
+    let k = dev.layout.stride + 1;
     let soil: Vec<usize> = (0..sim.particles.len())
         .filter(|&i| sim.particles.kind[i] == Kind::Soil)
         .collect();
@@ -301,7 +321,12 @@ fn soil_rates_parity(p: Precision) {
         Precision::F32 => 2e-5,
     };
     // Each quantity against the largest of its magnitude over the soil (its scale).
-    type Field<'a> = (&'static str, Box<dyn Fn(usize) -> Vec<f64> + 'a>, usize, usize);
+    type Field<'a> = (
+        &'static str,
+        Box<dyn Fn(usize) -> Vec<f64> + 'a>,
+        usize,
+        usize,
+    );
     let fields: [Field; 6] = [
         (
             "x rate",

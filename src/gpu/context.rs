@@ -194,6 +194,11 @@ impl Gpu {
         &self.device
     }
 
+    /// The queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
     /// A compute pipeline from the WGSL `source` (after the precision's prelude), entry `entry`,
     /// its bind group layout derived from the shader.
     pub(crate) fn pipeline(&self, label: &str, source: &str, entry: &str) -> wgpu::ComputePipeline {

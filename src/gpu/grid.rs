@@ -40,8 +40,9 @@ pub struct GpuGrid {
 
 impl GpuGrid {
     /// A grid covering `[lower, upper]` with cells of edge `cell_size` (the cell count and
-    /// numbering of [`crate::neighbour::CellGrid::new`]) for the `n` positions in `x`
-    /// (`n * D` reals).
+    /// numbering of [`crate::neighbour::CellGrid::new`]) for the `n` positions in `x`, particle
+    /// `i`'s `D` coordinates at the real `offset + i * stride`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new<const D: usize>(
         gpu: &Gpu,
         lower: Vector<D>,
@@ -49,6 +50,8 @@ impl GpuGrid {
         cell_size: f64,
         n: usize,
         x: &wgpu::Buffer,
+        stride: usize,
+        offset: usize,
     ) -> GpuGrid {
         let mut dims = [1u32; 3];
         for a in 0..D {
@@ -72,7 +75,7 @@ impl GpuGrid {
         let sorted = gpu.zeroed("sorted", 4 * n as u64);
         let outside = gpu.zeroed("outside", 4);
         let grid_source = format!(
-            "const DIM: u32 = {D}u;\n{}",
+            "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}",
             include_str!("shaders/grid.wgsl")
         );
         let cells = gpu.pipeline("cells", &grid_source, "cells");

@@ -21,7 +21,9 @@
 
 pub mod constitutive;
 pub mod context;
+pub mod device;
 pub mod grid;
+pub mod layout;
 pub mod rates;
 
 pub use context::{AdapterSummary, Gpu, GpuError, adapters};

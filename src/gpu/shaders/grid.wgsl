@@ -2,7 +2,8 @@
 // `cells` (cell of each particle, atomic count per cell), the exclusive prefix sum of the counts
 // (scan.wgsl), `scatter` (each particle takes the next slot of its cell), and `sort_cells`
 // (the slots of each cell ordered by particle index, which makes the result that of a stable
-// counting sort, as on the CPU). Cells are numbered with x fastest. DIM is set by the host.
+// counting sort, as on the CPU). Cells are numbered with x fastest. DIM is set by the host, and
+// where the positions lie: particle i's at X_OFFSET + i * X_STRIDE.
 
 @group(0) @binding(0) var<storage, read> x: array<real>;
 // origin (3), inverse cell size
@@ -24,7 +25,7 @@ fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
     var c = 0u;
     var stride = 1u;
     for (var a = 0u; a < DIM; a++) {
-        let f = (x[i * DIM + a] - geometry[a]) * geometry[3];
+        let f = (x[i * X_STRIDE + X_OFFSET + a] - geometry[a]) * geometry[3];
         // Also rejects NaN.
         if (!(f >= 0.0 && f < real(sizes[a]))) {
             atomicMin(&outside[0], i);

@@ -2,12 +2,12 @@
 // invocation per particle sums over its neighbours, found in the cells of the counting-sort
 // grid, the velocity gradient, the momentum terms with Monaghan's artificial viscosity, the
 // XSPH correction and the largest pair approach rate; the Drucker-Prager model of Bui et al.
-// (2008) then turns the strain rate and spin into the stress rate. DIM is set by the host.
+// (2008) then turns the strain rate and spin into the stress rate. DIM and the state layout
+// (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, RATE_STRIDE) are set by the host.
 //
-// Output per particle, RATE_STRIDE reals: x rate (DIM), v rate (DIM), rho rate, sigma rate (9,
-// column-major), eps_eq rate, eps_p rate, approach rate.
+// Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, then the
+// largest pair approach rate.
 
-const RATE_STRIDE: u32 = 2u * DIM + 13u;
 const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 const SQRT3: real = 1.7320508075688772;
@@ -22,14 +22,11 @@ const SQRT3: real = 1.7320508075688772;
 @group(0) @binding(2) var<storage, read> materials: array<real>;
 // kind | material << 8
 @group(0) @binding(3) var<storage, read> kind_material: array<u32>;
-@group(0) @binding(4) var<storage, read> x: array<real>;
-@group(0) @binding(5) var<storage, read> v: array<real>;
-// rho, mass per particle
-@group(0) @binding(6) var<storage, read> rho_mass: array<real>;
-@group(0) @binding(7) var<storage, read> sigma: array<real>;
-@group(0) @binding(8) var<storage, read> cell_start: array<u32>;
-@group(0) @binding(9) var<storage, read> sorted: array<u32>;
-@group(0) @binding(10) var<storage, read_write> rates: array<real>;
+@group(0) @binding(4) var<storage, read> state: array<real>;
+@group(0) @binding(5) var<storage, read> mass: array<real>;
+@group(0) @binding(6) var<storage, read> cell_start: array<u32>;
+@group(0) @binding(7) var<storage, read> sorted: array<u32>;
+@group(0) @binding(8) var<storage, read_write> rates: array<real>;
 
 // (W, F) with grad W = r_ij F.
 fn kernel_value_and_factor(r: real) -> vec2<real> {
@@ -60,16 +57,20 @@ fn kernel_value_and_factor(r: real) -> vec2<real> {
 }
 
 fn coord(i: u32, a: u32) -> real {
-    return x[i * DIM + a];
+    return state[i * STATE_STRIDE + X + a];
 }
 
 fn vel(i: u32, a: u32) -> real {
-    return v[i * DIM + a];
+    return state[i * STATE_STRIDE + V + a];
 }
 
-// sigma_j / rho_j^2, entry (a, b) (column-major).
+fn density(i: u32) -> real {
+    return state[i * STATE_STRIDE + RHO];
+}
+
+// Stress entry (a, b) (column-major).
 fn stress(j: u32, a: u32, b: u32) -> real {
-    return sigma[9u * j + 3u * b + a];
+    return state[j * STATE_STRIDE + SIGMA + 3u * b + a];
 }
 
 @compute @workgroup_size(64)
@@ -83,7 +84,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     let c = materials[m + 6u];
     let h = params[4];
     let support2 = params[5];
-    let rho_i = rho_mass[2u * i];
+    let rho_i = density(i);
     var xi: array<real, 3>;
     var vi: array<real, 3>;
     var cell: array<i32, 3>;
@@ -137,8 +138,8 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
             }
             let r = sqrt(r2);
             let wf = kernel_value_and_factor(r);
-            let rho_j = rho_mass[2u * j];
-            let m_j = rho_mass[2u * j + 1u];
+            let rho_j = density(j);
+            let m_j = mass[j];
             let vol_j = m_j * (1.0 / rho_j);
             let inv_rho_ij = 2.0 / (rho_i + rho_j);
             var grad_w: array<real, 3>;
@@ -196,15 +197,15 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         if (sizes[9] == 1u) {
             acc += -vi[a] * materials[m + 7u];
         }
-        rates[o + DIM + a] = acc;
-        rates[o + a] = vi[a] + xsph_sum[a];
+        rates[o + V + a] = acc;
+        rates[o + X + a] = vi[a] + xsph_sum[a];
     }
     // Continuity.
     var trace_l: real = 0.0;
     for (var a = 0u; a < DIM; a++) {
         trace_l += grad_v[4u * a];
     }
-    rates[o + 2u * DIM] = -rho_i * trace_l;
+    rates[o + RHO] = -rho_i * trace_l;
     // Strain rate d and spin w (3x3, plane strain in 2D: the out-of-plane row and column zero).
     var d: array<real, 9>;
     var w: array<real, 9>;
@@ -222,7 +223,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     let k_c = materials[m + 2u];
     var s: array<real, 9>;
     for (var k = 0u; k < 9u; k++) {
-        s[k] = sigma[9u * i + k];
+        s[k] = state[i * STATE_STRIDE + SIGMA + k];
     }
     let eps_v = d[0] + d[4] + d[8];
     var rate: array<real, 9>;
@@ -276,7 +277,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         }
     }
     for (var k = 0u; k < 9u; k++) {
-        rates[o + 2u * DIM + 1u + k] = rate[k];
+        rates[o + SIGMA + k] = rate[k];
     }
     // Equivalent strain rate sqrt(2/3 e:e) of the deviatoric strain rate.
     var e2: real = 0.0;
@@ -287,7 +288,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         }
         e2 += e * e;
     }
-    rates[o + 2u * DIM + 10u] = sqrt(2.0 / 3.0 * e2);
-    rates[o + 2u * DIM + 11u] = lambda / SQRT3;
-    rates[o + 2u * DIM + 12u] = max_approach;
+    rates[o + EPS_EQ] = sqrt(2.0 / 3.0 * e2);
+    rates[o + EPS_P] = lambda / SQRT3;
+    rates[o + STATE_STRIDE] = max_approach;
 }

@@ -1,0 +1,93 @@
+//! The particles resident on the device: the packed integrated fields ([`StateLayout`]), the
+//! integrator's saved state, rates and sum of rates, and the per-particle attributes the passes
+//! read (kind and material, mass, volume, wall normal).
+
+use super::context::{Gpu, GpuError};
+use super::layout::StateLayout;
+use crate::particles::Particles;
+
+/// Device buffers of one set of particles.
+pub struct DeviceParticles {
+    /// Number of particles.
+    pub n: usize,
+    /// Layout of a particle's record in `state`, `base`, `rates` and `sum`.
+    pub layout: StateLayout,
+    /// The integrated fields.
+    pub state: wgpu::Buffer,
+    /// The state at the start of the step.
+    pub base: wgpu::Buffer,
+    /// Rates of the latest evaluation (`layout.stride + 1` reals per particle).
+    pub rates: wgpu::Buffer,
+    /// Weighted sum of stage rates.
+    pub sum: wgpu::Buffer,
+    /// Mass (a wall particle's follows its extrapolated density).
+    pub mass: wgpu::Buffer,
+    /// Reference volume.
+    pub volume: wgpu::Buffer,
+    /// `kind | material << 8`.
+    pub kind_material: wgpu::Buffer,
+    /// Wall normal, `D` reals per particle.
+    pub wall_normal: wgpu::Buffer,
+}
+
+impl DeviceParticles {
+    /// Uploads the particles.
+    pub fn upload<const D: usize>(gpu: &Gpu, p: &Particles<D>) -> DeviceParticles {
+        let n = p.len();
+        let layout = StateLayout::new::<D>();
+        let enc = |v: &[f64]| gpu.precision.encode(v);
+        let packed = layout.pack(&p.state);
+        let state = gpu.storage("state", &enc(&packed));
+        let base = gpu.storage("base", &enc(&packed));
+        let rate_bytes = ((layout.stride + 1) * n * gpu.precision.bytes()) as u64;
+        let rates = gpu.zeroed("rates", rate_bytes);
+        let sum = gpu.zeroed("sum of rates", rate_bytes);
+        let mass = gpu.storage("mass", &enc(&p.mass));
+        let volume = gpu.storage("volume", &enc(&p.volume));
+        let kind_material: Vec<u8> = (0..n)
+            .flat_map(|i| (p.kind[i] as u32 | (p.material[i] as u32) << 8).to_le_bytes())
+            .collect();
+        let kind_material = gpu.storage("kind, material", &kind_material);
+        let normals: Vec<f64> = p
+            .wall_normal
+            .iter()
+            .flat_map(|v| v.iter().copied())
+            .collect();
+        let wall_normal = gpu.storage("wall normal", &enc(&normals));
+        DeviceParticles {
+            n,
+            layout,
+            state,
+            base,
+            rates,
+            sum,
+            mass,
+            volume,
+            kind_material,
+            wall_normal,
+        }
+    }
+
+    /// Reads the integrated fields and the masses back into `p` (of the same particles).
+    pub fn download<const D: usize>(
+        &self,
+        gpu: &Gpu,
+        p: &mut Particles<D>,
+    ) -> Result<(), GpuError> {
+        let real = gpu.precision.bytes() as u64;
+        let packed = gpu
+            .precision
+            .decode(&gpu.read(&self.state, real * (self.layout.stride * self.n) as u64)?);
+        self.layout.unpack(&packed, &mut p.state);
+        p.mass = gpu
+            .precision
+            .decode(&gpu.read(&self.mass, real * self.n as u64)?);
+        Ok(())
+    }
+
+    /// The latest rates, read back: `layout.stride + 1` reals per particle.
+    pub fn read_rates(&self, gpu: &Gpu) -> Result<Vec<f64>, GpuError> {
+        let bytes = ((self.layout.stride + 1) * self.n * gpu.precision.bytes()) as u64;
+        Ok(gpu.precision.decode(&gpu.read(&self.rates, bytes)?))
+    }
+}
