@@ -433,3 +433,66 @@ fn soil_rates_f64() {
 fn soil_rates_f32() {
     soil_rates_parity(Precision::F32);
 }
+
+/// Whole leap-frog steps of the coarse column collapse on the device against the CPU from the
+/// same start (particles compared by identity: the CPU reorders them by cell, the device does
+/// not). The two sum neighbours in different orders, so they part by roundings that the collapse
+/// amplifies; the positions must agree to `tol` of the spacing after `steps` steps.
+fn whole_steps(p: Precision, steps: u64, tol: f64) {
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(p) else { return };
+    let dx = 0.008;
+    let scene = parse_scene(
+        include_str!("../scenes/column_collapse.toml"),
+        &[format!("simulation.spacing={dx}")],
+    )
+    .unwrap();
+    let mut cpu = build::<2>(&scene).simulation;
+    let mut on_device = build::<2>(&scene).simulation;
+    let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
+    for _ in 0..steps {
+        cpu.step().unwrap();
+    }
+    device.advance_steps(steps);
+    device.download(&mut on_device).unwrap();
+    assert_eq!(on_device.steps, cpu.steps);
+    let rel_time = (on_device.time - cpu.time).abs() / cpu.time;
+    let (mut worst_x, mut worst_sigma, mut moving) = (0.0f64, 0.0f64, 0);
+    let sigma_scale = cpu
+        .particles
+        .state
+        .sigma
+        .iter()
+        .map(|s| s.norm())
+        .fold(0.0, f64::max);
+    for i in 0..cpu.particles.len() {
+        if cpu.particles.kind[i] != Kind::Soil {
+            continue;
+        }
+        let j = on_device.particles.index_of(cpu.particles.id[i]).unwrap();
+        let dxi = (cpu.particles.state.x[i] - on_device.particles.state.x[j]).norm();
+        worst_x = worst_x.max(dxi / dx);
+        let ds = (cpu.particles.state.sigma[i] - on_device.particles.state.sigma[j]).norm();
+        worst_sigma = worst_sigma.max(ds / sigma_scale);
+        if cpu.particles.state.v[i].norm() > 0.05 {
+            moving += 1;
+        }
+    }
+    eprintln!(
+        "whole steps {p:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
+        cpu.time, on_device.time
+    );
+    assert!(moving > 50, "the column is collapsing");
+    assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol);
+}
+
+#[test]
+fn whole_steps_f64() {
+    whole_steps(Precision::F64, 1000, 1e-12);
+}
+
+#[test]
+fn whole_steps_f32() {
+    whole_steps(Precision::F32, 1000, 1e-3);
+}

@@ -90,11 +90,12 @@ impl ConstraintPass {
         let sigma = gpu.storage("sigma", &p.encode(&flat));
         let eps_p = gpu.storage("eps_p", &p.encode(&s.eps_p));
         let rho = gpu.storage("rho", &p.encode(&s.rho));
-        let pipeline = gpu.pipeline(
-            "return_mapping",
-            include_str!("shaders/constitutive.wgsl"),
-            "return_mapping",
+        let source = format!(
+            "{}\n{}",
+            include_str!("shaders/drucker_prager.wgsl"),
+            include_str!("shaders/constitutive.wgsl")
         );
+        let pipeline = gpu.pipeline("return_mapping", &source, "return_mapping_pass");
         let bind = gpu.bind(
             &pipeline,
             &[&sizes, &kind, &material, &table, &sigma, &eps_p, &rho],

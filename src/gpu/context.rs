@@ -95,6 +95,8 @@ pub enum GpuError {
     Device(String),
     /// A read-back failed.
     ReadBack(String),
+    /// The simulation uses what the device passes do not provide yet.
+    Unsupported(String),
     /// A particle was outside the region of the device's cell grid.
     OutsideGrid {
         /// Its index.
@@ -123,6 +125,7 @@ impl fmt::Display for GpuError {
             }
             GpuError::Device(e) => write!(f, "the GPU adapter refused a device: {e}"),
             GpuError::ReadBack(e) => write!(f, "reading back from the GPU failed: {e}"),
+            GpuError::Unsupported(why) => write!(f, "{why}"),
             GpuError::OutsideGrid { index } => {
                 write!(f, "particle {index} is outside the region of the cell grid")
             }

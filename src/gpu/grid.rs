@@ -194,6 +194,13 @@ impl GpuGrid {
         })
     }
 
+    /// The lowest index of a particle found outside the grid by the builds since the last
+    /// submission, read back.
+    pub fn read_outside(&self, gpu: &Gpu) -> Result<Option<usize>, GpuError> {
+        let v = read_u32(gpu, &self.outside, 1)?[0];
+        Ok((v != u32::MAX).then_some(v as usize))
+    }
+
     /// The cell start offsets (`cells() + 1` entries), read back.
     pub fn read_cell_start(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
         read_u32(gpu, &self.cell_start, self.ncells + 1)

@@ -25,6 +25,7 @@ pub mod device;
 pub mod grid;
 pub mod layout;
 pub mod rates;
+pub mod step;
 
 pub use context::{AdapterSummary, Gpu, GpuError, adapters};
 

@@ -108,7 +108,8 @@ pub enum Stage {
     VerletUpdate,
 }
 
-/// The operations a backend provides to run a stage table.
+/// The operations a backend provides to run a stage table, for a step of the length `dt` the
+/// backend holds (on a GPU it is computed, and stays, on the device).
 pub trait StageOps {
     /// Error of a rate evaluation.
     type Error;
@@ -116,29 +117,29 @@ pub trait StageOps {
     fn save_base(&mut self);
     /// `k <- f(phi)`.
     fn rates(&mut self, terms: Terms) -> Result<(), Self::Error>;
-    /// `phi <- base + a * rates(from)`, then the constraint.
-    fn advance(&mut self, a: f64, from: RateSlot);
+    /// `phi <- base + c dt rates(from)`, then the constraint.
+    fn advance(&mut self, c: f64, from: RateSlot);
     /// `s <- w k` or `s <- s + w k`.
     fn accumulate(&mut self, w: f64, first: bool);
     /// `v <- v + dt k_v`.
-    fn kick(&mut self, dt: f64);
+    fn kick(&mut self);
     /// The kinematic fields `<- + dt k`, then the constraint.
-    fn drift(&mut self, dt: f64);
+    fn drift(&mut self);
     /// The Verlet update.
-    fn verlet_update(&mut self, dt: f64);
+    fn verlet_update(&mut self);
 }
 
-/// Runs one step of length `dt` of the stage table `stages` on a backend.
-pub fn run_stages<B: StageOps>(stages: &[Stage], dt: f64, backend: &mut B) -> Result<(), B::Error> {
+/// Runs one step of the stage table `stages` on a backend.
+pub fn run_stages<B: StageOps>(stages: &[Stage], backend: &mut B) -> Result<(), B::Error> {
     for stage in stages {
         match *stage {
             Stage::SaveBase => backend.save_base(),
             Stage::Rates(terms) => backend.rates(terms)?,
-            Stage::Advance { c, from } => backend.advance(c * dt, from),
+            Stage::Advance { c, from } => backend.advance(c, from),
             Stage::Accumulate { w, first } => backend.accumulate(w, first),
-            Stage::Kick => backend.kick(dt),
-            Stage::Drift => backend.drift(dt),
-            Stage::VerletUpdate => backend.verlet_update(dt),
+            Stage::Kick => backend.kick(),
+            Stage::Drift => backend.drift(),
+            Stage::VerletUpdate => backend.verlet_update(),
         }
     }
     Ok(())
@@ -208,6 +209,8 @@ pub struct CpuStages<'a, const D: usize, R, C> {
     pub rhs: R,
     /// The constraint.
     pub constrain: &'a C,
+    /// The step, s.
+    pub dt: f64,
 }
 
 impl<const D: usize, E, R, C> StageOps for CpuStages<'_, D, R, C>
@@ -225,8 +228,9 @@ where
         (self.rhs)(self.particles, &mut self.buffers.rates, terms)
     }
 
-    fn advance(&mut self, a: f64, from: RateSlot) {
+    fn advance(&mut self, c: f64, from: RateSlot) {
         let rates = self.buffers.slot(from);
+        let a = c * self.dt;
         advance(self.particles, &self.buffers.base, a, rates, self.constrain);
     }
 
@@ -234,16 +238,16 @@ where
         accumulate(&mut self.buffers.sum, &self.buffers.rates, w, first);
     }
 
-    fn kick(&mut self, dt: f64) {
-        symplectic_euler::kick(self.particles, &self.buffers.rates, dt);
+    fn kick(&mut self) {
+        symplectic_euler::kick(self.particles, &self.buffers.rates, self.dt);
     }
 
-    fn drift(&mut self, dt: f64) {
-        symplectic_euler::drift(self.particles, &self.buffers.rates, dt, self.constrain);
+    fn drift(&mut self) {
+        symplectic_euler::drift(self.particles, &self.buffers.rates, self.dt, self.constrain);
     }
 
-    fn verlet_update(&mut self, dt: f64) {
-        verlet::update(self.particles, self.buffers, dt, self.constrain);
+    fn verlet_update(&mut self) {
+        verlet::update(self.particles, self.buffers, self.dt, self.constrain);
     }
 }
 

@@ -9,6 +9,8 @@ use std::fmt;
 /// Why a step could not be completed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
+    /// The device failed (lost, out of memory, a read-back error).
+    Device(String),
     /// A particle left the region covered by the neighbour grid.
     LeftDomain {
         /// Particle identity.
@@ -45,6 +47,7 @@ pub enum StepError {
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            StepError::Device(e) => write!(f, "the GPU failed: {e}"),
             StepError::LeftDomain { id, kind, position } => write!(
                 f,
                 "{} particle {id} left the domain at position {position:?}",

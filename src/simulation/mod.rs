@@ -258,6 +258,15 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// Sets the maxima of the last step that limit the next time step (a backend that ran the
+    /// step elsewhere reports them).
+    pub fn set_signals(&mut self, approach: f64, acceleration: f64) {
+        self.signals = StepSignals {
+            approach,
+            acceleration,
+        };
+    }
+
     /// The fastest wave speed of the materials at rest, m/s.
     pub fn wave_speed(&self) -> f64 {
         self.wave_speed

@@ -220,12 +220,12 @@ impl<const D: usize> Simulation<D> {
             };
         run_stages(
             physics.integrator.stages(),
-            dt,
             &mut CpuStages {
                 particles,
                 buffers,
                 rhs: rates,
                 constrain: &constrain,
+                dt,
             },
         )
     }

@@ -29,6 +29,7 @@ fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         // Also rejects NaN.
         if (!(f >= 0.0 && f < real(sizes[a]))) {
             atomicMin(&outside[0], i);
+            cell_of[i] = 0xffffffffu;
             return;
         }
         c += u32(f) * stride;

@@ -10,7 +10,7 @@
 fn scatter(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
            @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0]) {
+    if (i >= sizes[0] || cell_of[i] == 0xffffffffu) {
         return;
     }
     let slot = atomicAdd(&cursor[cell_of[i]], 1u);

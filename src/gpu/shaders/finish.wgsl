@@ -1,0 +1,56 @@
+// The clock at the end of a step, on the device so that no step waits for the host: the time
+// advances by the step's dt (compensated summation, so that f32 keeps the time to its
+// resolution), and the next dt is the adaptive one of integrators/time_step.rs from the maxima
+// in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max)), or stays for a
+// fixed step. One workgroup.
+
+// partial count, 1 if the step is fixed
+@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// cfl, h, wave speed
+@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(2) var<storage, read> partials: array<real>;
+// dt, time, compensation of the time sum, largest acceleration, largest approach rate
+@group(0) @binding(3) var<storage, read_write> clock: array<real>;
+
+var<workgroup> acceleration: array<real, 64>;
+var<workgroup> approach: array<real, 64>;
+
+@compute @workgroup_size(64)
+fn finish(@builtin(local_invocation_index) lid: u32) {
+    var a2: real = 0.0;
+    var mu: real = 0.0;
+    for (var g = lid; g < sizes[0]; g += 64u) {
+        a2 = max(a2, partials[2u * g]);
+        mu = max(mu, partials[2u * g + 1u]);
+    }
+    acceleration[lid] = a2;
+    approach[lid] = mu;
+    workgroupBarrier();
+    for (var half = 32u; half > 0u; half /= 2u) {
+        if (lid < half) {
+            acceleration[lid] = max(acceleration[lid], acceleration[lid + half]);
+            approach[lid] = max(approach[lid], approach[lid + half]);
+        }
+        workgroupBarrier();
+    }
+    if (lid != 0u) {
+        return;
+    }
+    let dt = clock[0];
+    let y = dt - clock[2];
+    let t = clock[1] + y;
+    clock[2] = (t - clock[1]) - y;
+    clock[1] = t;
+    let acc = sqrt(acceleration[0]);
+    clock[3] = acc;
+    clock[4] = approach[0];
+    if (sizes[1] == 1u) {
+        return;
+    }
+    let h = params[1];
+    var next = params[0] * h / (params[2] + approach[0]);
+    if (acc > 0.0) {
+        next = min(next, 0.25 * sqrt(h / acc));
+    }
+    clock[0] = next;
+}

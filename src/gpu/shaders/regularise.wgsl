@@ -1,0 +1,104 @@
+// Shepard filter of the soil stress (Nguyen et al. 2017; see stabilisation/shepard_filter.rs):
+// sigma_i <- sum_j sigma_j V_j W_ij / sum_j V_j W_ij over the soil of the same material, the
+// particle itself included; then, for the default soil density, rho_i from the filtered stress.
+// Written to `filtered` (stress 9, density 1 per particle), then copied into the state by
+// `apply`, so that every particle filters the stresses of before. DIM and the state layout are
+// set by the host.
+
+const MATERIAL_STRIDE: u32 = 8u;
+const SOIL: u32 = 0u;
+
+// n, dims (3), cell count, cell reach, 1 if the soil density follows the stress
+@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// origin (3), inverse cell size, h, support radius^2, kernel normalisation
+@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(2) var<storage, read> materials: array<real>;
+@group(0) @binding(3) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(4) var<storage, read> state: array<real>;
+@group(0) @binding(5) var<storage, read> mass: array<real>;
+@group(0) @binding(6) var<storage, read> cell_start: array<u32>;
+@group(0) @binding(7) var<storage, read> sorted: array<u32>;
+@group(0) @binding(8) var<storage, read_write> filtered: array<real>;
+
+fn kernel_value(r: real) -> real {
+    let q = r * (1.0 / params[4]);
+    if (q >= 2.0) {
+        return 0.0;
+    }
+    let t = 1.0 - 0.5 * q;
+    let t2 = t * t;
+    return params[6] * t2 * t2 * (1.0 + 2.0 * q);
+}
+
+@compute @workgroup_size(64)
+fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+                  @builtin(local_invocation_index) lid: u32) {
+    let i = linear_index(wid, nwg, lid);
+    if (i >= sizes[0] || (kind_material[i] & 0xffu) != SOIL) {
+        return;
+    }
+    let oi = i * STATE_STRIDE;
+    let self_weight = mass[i] / state[oi + RHO] * params[6];
+    var sum: array<real, 9>;
+    for (var k = 0u; k < 9u; k++) {
+        sum[k] = state[oi + SIGMA + k] * self_weight;
+    }
+    var weight = self_weight;
+    var xi: array<real, 3>;
+    var cell: array<i32, 3>;
+    for (var a = 0u; a < DIM; a++) {
+        xi[a] = state[oi + X + a];
+        cell[a] = i32(floor((xi[a] - params[a]) * params[3]));
+    }
+    let reach = i32(sizes[5]);
+    let width = 2 * reach + 1;
+    var rows = width;
+    if (DIM == 3u) {
+        rows = width * width;
+    }
+    let xlo = max(cell[0] - reach, 0);
+    let xhi = min(cell[0] + reach, i32(sizes[1]) - 1);
+    for (var row = 0; row < rows; row++) {
+        let cy = cell[1] + row % width - reach;
+        var cz = 0;
+        if (DIM == 3u) {
+            cz = cell[2] + row / width - reach;
+        }
+        if (cy < 0 || cy >= i32(sizes[2]) || cz < 0 || cz >= i32(sizes[3])) {
+            continue;
+        }
+        let first = u32(xlo) + sizes[1] * (u32(cy) + sizes[2] * u32(cz));
+        let last = first + u32(xhi - xlo);
+        for (var s = cell_start[first]; s < cell_start[last + 1u]; s++) {
+            let j = sorted[s];
+            if (j == i || kind_material[j] != kind_material[i]) {
+                continue;
+            }
+            let oj = j * STATE_STRIDE;
+            var r2: real = 0.0;
+            for (var a = 0u; a < DIM; a++) {
+                let d = xi[a] - state[oj + X + a];
+                r2 += d * d;
+            }
+            if (!(r2 < params[5])) {
+                continue;
+            }
+            let vw = mass[j] / state[oj + RHO] * kernel_value(sqrt(r2));
+            for (var k = 0u; k < 9u; k++) {
+                sum[k] += state[oj + SIGMA + k] * vw;
+            }
+            weight += vw;
+        }
+    }
+    var s: array<real, 9>;
+    for (var k = 0u; k < 9u; k++) {
+        s[k] = sum[k] / weight;
+        filtered[10u * i + k] = s[k];
+    }
+    var rho = state[oi + RHO];
+    if (sizes[6] == 1u) {
+        let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
+        rho = soil_density(&s, state[oi + EPS_P], materials[m + 1u], materials[m + 4u], materials[m + 5u]);
+    }
+    filtered[10u * i + 9u] = rho;
+}

@@ -1,0 +1,89 @@
+// End of a step, per particle (see simulation/passes.rs): the wall backstop (a material particle
+// beyond a walled face of the domain is put back onto it without its outward velocity), the check
+// that every material particle is finite with a positive density (the lowest index of one that is
+// not), and the largest acceleration^2 and pair approach rate of the step's rates, reduced per
+// workgroup into `partials` for `finish` (finish.wgsl). DIM and the state layout are set by the host.
+
+const SOIL: u32 = 0u;
+const WATER: u32 = 1u;
+
+// n, walled faces as bits (axis a lower: bit 2a, upper: bit 2a + 1)
+@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// lower corner (3), upper corner (3), largest finite real
+@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(2) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(3) var<storage, read_write> state: array<real>;
+@group(0) @binding(4) var<storage, read> rates: array<real>;
+// [0]: lowest index of a particle in a non-physical state (0xffffffff if none),
+// [1]: wall collisions, [2]: lowest index of a particle whose density is not positive
+@group(0) @binding(5) var<storage, read_write> flags: array<atomic<u32>>;
+@group(0) @binding(6) var<storage, read_write> partials: array<real>;
+
+var<workgroup> acceleration: array<real, 64>;
+var<workgroup> approach: array<real, 64>;
+
+fn finite(v: real) -> bool {
+    return abs(v) <= params[6];
+}
+
+@compute @workgroup_size(64)
+fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+           @builtin(local_invocation_index) lid: u32) {
+    let i = linear_index(wid, nwg, lid);
+    var a2: real = 0.0;
+    var mu: real = 0.0;
+    if (i < sizes[0]) {
+        let k = kind_material[i] & 0xffu;
+        if (k == SOIL || k == WATER) {
+            let o = i * STATE_STRIDE;
+            var hit = false;
+            for (var a = 0u; a < DIM; a++) {
+                if ((sizes[1] & (1u << (2u * a))) != 0u && state[o + X + a] < params[a]) {
+                    state[o + X + a] = params[a];
+                    state[o + V + a] = max(state[o + V + a], 0.0);
+                    hit = true;
+                }
+                if ((sizes[1] & (1u << (2u * a + 1u))) != 0u && state[o + X + a] > params[3u + a]) {
+                    state[o + X + a] = params[3u + a];
+                    state[o + V + a] = min(state[o + V + a], 0.0);
+                    hit = true;
+                }
+            }
+            if (hit) {
+                atomicAdd(&flags[1], 1u);
+            }
+            var ok = finite(state[o + RHO]);
+            for (var a = 0u; a < DIM; a++) {
+                ok = ok && finite(state[o + X + a]) && finite(state[o + V + a]);
+            }
+            for (var c = 0u; c < 9u; c++) {
+                ok = ok && finite(state[o + SIGMA + c]);
+            }
+            if (!ok) {
+                atomicMin(&flags[0], i);
+            } else if (!(state[o + RHO] > 0.0)) {
+                atomicMin(&flags[2], i);
+            }
+            let r = i * RATE_STRIDE;
+            for (var a = 0u; a < DIM; a++) {
+                a2 += rates[r + V + a] * rates[r + V + a];
+            }
+            mu = rates[r + STATE_STRIDE];
+        }
+    }
+    acceleration[lid] = a2;
+    approach[lid] = mu;
+    workgroupBarrier();
+    for (var half = 32u; half > 0u; half /= 2u) {
+        if (lid < half) {
+            acceleration[lid] = max(acceleration[lid], acceleration[lid + half]);
+            approach[lid] = max(approach[lid], approach[lid + half]);
+        }
+        workgroupBarrier();
+    }
+    if (lid == 0u) {
+        let g = wid.y * nwg.x + wid.x;
+        partials[2u * g] = acceleration[0];
+        partials[2u * g + 1u] = approach[0];
+    }
+}

@@ -1,0 +1,498 @@
+//! A whole time step on the device: the integrator's stage table ([`crate::integrators`]) run
+//! by a backend whose operations are compute passes, the state resident on the device, the time
+//! step computed there, and the host reading back only when it asks ([`GpuSimulation::download`]).
+//!
+//! Each rate evaluation rebuilds the cell list (counting sort, [`GpuGrid`]), extrapolates the
+//! wall values and evaluates the soil equations; each update is followed by the return mapping;
+//! every `regularisation_every` steps the stress is Shepard-filtered; each step ends with the
+//! wall backstop, the finiteness check, the reduction of the step signals and the next `dt`.
+//!
+//! What runs here so far: soil (Drucker-Prager) between fixed dummy walls, with artificial
+//! viscosity, XSPH, damping, stress regularisation and the default soil density, integrated by
+//! leap-frog or RK4. A scene with water, rigid bodies, another integrator or soil density is
+//! refused with a message naming what is missing ([`GpuSimulation::new`]); a particle that leaves
+//! the grid (through an open face: the CPU removes it) stops the run at the next read-back.
+
+use super::constitutive::material_table;
+use super::context::{Gpu, GpuError, groups};
+use super::device::DeviceParticles;
+use super::grid::GpuGrid;
+use super::rates::{SoilRatesPass, cell_size, constants, search_parameters};
+use crate::boundaries::WallCondition;
+use crate::dynamics::Terms;
+use crate::integrators::time_step::TimeStepKind;
+use crate::integrators::{IntegratorKind, RateSlot, StageOps, run_stages};
+use crate::materials::Material;
+use crate::simulation::{Simulation, StepError};
+use crate::stabilisation::SoilDensity;
+
+fn u32_bytes(v: &[u32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// What keeps a simulation off the device, if anything.
+pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
+    let physics = &sim.physics;
+    let mut missing = Vec::new();
+    if physics
+        .materials
+        .iter()
+        .any(|m| matches!(m, Material::Water(_)))
+    {
+        missing.push("water".to_string());
+    }
+    if !sim.bodies.is_empty() {
+        missing.push("rigid bodies".to_string());
+    }
+    if !matches!(
+        physics.integrator,
+        IntegratorKind::LeapFrog | IntegratorKind::Rk4
+    ) {
+        missing.push(format!("the {:?} integrator", physics.integrator));
+    }
+    if physics.soil_density != SoilDensity::ElasticStrain {
+        missing.push(format!("soil_density {:?}", physics.soil_density));
+    }
+    (!missing.is_empty()).then(|| {
+        format!(
+            "the GPU backend does not run {} yet (it runs soil between fixed walls, leap-frog or RK4)",
+            missing.join(", ")
+        )
+    })
+}
+
+/// One compute pass with its bindings, dispatched over `items` invocations.
+struct Kernel {
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    items: usize,
+}
+
+impl Kernel {
+    fn new(
+        gpu: &Gpu,
+        label: &str,
+        source: &str,
+        entry: &str,
+        buffers: &[&wgpu::Buffer],
+        items: usize,
+    ) -> Kernel {
+        let pipeline = gpu.pipeline(label, source, entry);
+        let bind = gpu.bind(&pipeline, buffers);
+        Kernel {
+            pipeline,
+            bind,
+            items,
+        }
+    }
+
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
+        Gpu::dispatch(encoder, &self.pipeline, &self.bind, groups(self.items));
+    }
+
+    /// One workgroup.
+    fn encode_one(&self, encoder: &mut wgpu::CommandEncoder) {
+        Gpu::dispatch(encoder, &self.pipeline, &self.bind, 1);
+    }
+}
+
+/// A simulation's particles and passes on the device.
+pub struct GpuSimulation<const D: usize> {
+    /// The device.
+    pub gpu: Gpu,
+    particles: DeviceParticles,
+    grid: GpuGrid,
+    walls: Kernel,
+    soil: SoilRatesPass,
+    /// Advance kernels by stage coefficient and rate slot.
+    advances: Vec<(f64, RateSlot, Kernel)>,
+    /// Accumulate kernels by weight and whether first.
+    accumulates: Vec<(f64, bool, Kernel)>,
+    shepard: Kernel,
+    apply_filtered: Kernel,
+    signals: Kernel,
+    finish: Kernel,
+    flags: wgpu::Buffer,
+    clock: wgpu::Buffer,
+    integrator: IntegratorKind,
+    regularisation_every: Option<u64>,
+    /// Steps taken on the device.
+    pub steps: u64,
+}
+
+impl<const D: usize> GpuSimulation<D> {
+    /// Uploads `sim` (its particles, clock and next time step) to the device.
+    pub fn new(gpu: Gpu, sim: &Simulation<D>) -> Result<GpuSimulation<D>, GpuError> {
+        if let Some(why) = unsupported(sim) {
+            return Err(GpuError::Unsupported(why));
+        }
+        let physics = &sim.physics;
+        let p = gpu.precision;
+        let n = sim.particles.len();
+        let particles = DeviceParticles::upload(&gpu, &sim.particles);
+        let (lower, upper) = sim.region;
+        let x_offset = 0;
+        let grid = GpuGrid::new(
+            &gpu,
+            lower,
+            upper,
+            cell_size(physics),
+            n,
+            &particles.state,
+            particles.layout.stride,
+            x_offset,
+        );
+        let header = constants::<D>(&particles);
+        let with = |file: &str| format!("{header}\n{file}");
+        let dp = include_str!("shaders/drucker_prager.wgsl");
+        let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
+        let from_stress = physics.soil_density.from_stress() as u32;
+        let table = gpu.storage("materials", &p.encode(&material_table(&physics.materials)));
+
+        // Walls.
+        let mut sizes = search_sizes.clone();
+        sizes.push((physics.wall_condition == WallCondition::FreeSlip) as u32);
+        let mut params = search_params.clone();
+        params.resize(11, 0.0);
+        for a in 0..D {
+            params[7 + a] = physics.gravity[a];
+        }
+        params[10] = physics.materials.first().map_or(1000.0, |m| m.density());
+        let walls = Kernel::new(
+            &gpu,
+            "walls",
+            &with(include_str!("shaders/walls.wgsl")),
+            "walls",
+            &[
+                &gpu.storage("wall sizes", &u32_bytes(&sizes)),
+                &gpu.storage("wall params", &p.encode(&params)),
+                &particles.kind_material,
+                &particles.state,
+                &particles.mass,
+                &particles.volume,
+                &particles.wall_normal,
+                &grid.cell_start,
+                &grid.sorted,
+            ],
+            n,
+        );
+        let soil = SoilRatesPass::new(&gpu, &particles, physics, &grid, lower);
+
+        // The updates of the stage table.
+        let clock = gpu.zeroed("clock", 5 * p.bytes() as u64);
+        let advance_source = format!("{header}\n{dp}\n{}", include_str!("shaders/advance.wgsl"));
+        let advance_sizes = gpu.storage("advance sizes", &u32_bytes(&[n as u32, from_stress]));
+        let mut advances = Vec::new();
+        let mut accumulates = Vec::new();
+        let accumulate_sizes = gpu.storage(
+            "accumulate sizes",
+            &u32_bytes(&[(n * (particles.layout.stride + 1)) as u32]),
+        );
+        for stage in physics.integrator.stages() {
+            match *stage {
+                crate::integrators::Stage::Advance { c, from } => {
+                    if advances.iter().any(|(c2, f2, _)| *c2 == c && *f2 == from) {
+                        continue;
+                    }
+                    let rates = match from {
+                        RateSlot::Latest => &particles.rates,
+                        RateSlot::Sum => &particles.sum,
+                    };
+                    let kernel = Kernel::new(
+                        &gpu,
+                        "advance",
+                        &advance_source,
+                        "advance",
+                        &[
+                            &advance_sizes,
+                            &gpu.storage("coefficient", &p.encode(&[c])),
+                            &clock,
+                            &particles.kind_material,
+                            &table,
+                            &particles.base,
+                            rates,
+                            &particles.state,
+                        ],
+                        n,
+                    );
+                    advances.push((c, from, kernel));
+                }
+                crate::integrators::Stage::Accumulate { w, first } => {
+                    let kernel = Kernel::new(
+                        &gpu,
+                        "accumulate",
+                        &with(include_str!("shaders/accumulate.wgsl")),
+                        "accumulate",
+                        &[
+                            &accumulate_sizes,
+                            &gpu.storage("weight", &p.encode(&[w, first as u32 as f64])),
+                            &particles.rates,
+                            &particles.sum,
+                        ],
+                        n * (particles.layout.stride + 1),
+                    );
+                    accumulates.push((w, first, kernel));
+                }
+                _ => {}
+            }
+        }
+
+        // Stress regularisation.
+        let mut sizes = search_sizes.clone();
+        sizes.push(from_stress);
+        let filtered = gpu.zeroed("filtered", (10 * n * p.bytes()) as u64);
+        let shepard = Kernel::new(
+            &gpu,
+            "shepard_stress",
+            &format!(
+                "{header}\n{dp}\n{}",
+                include_str!("shaders/regularise.wgsl")
+            ),
+            "shepard_stress",
+            &[
+                &gpu.storage("regularise sizes", &u32_bytes(&sizes)),
+                &gpu.storage("regularise params", &p.encode(&search_params)),
+                &table,
+                &particles.kind_material,
+                &particles.state,
+                &particles.mass,
+                &grid.cell_start,
+                &grid.sorted,
+                &filtered,
+            ],
+            n,
+        );
+        let apply_filtered = Kernel::new(
+            &gpu,
+            "apply_filtered",
+            &with(include_str!("shaders/apply_filtered.wgsl")),
+            "apply",
+            &[
+                &gpu.storage("apply sizes", &u32_bytes(&[n as u32])),
+                &particles.kind_material,
+                &filtered,
+                &particles.state,
+            ],
+            n,
+        );
+
+        // End of step.
+        let walls_box = &physics.walls;
+        let mut faces = 0u32;
+        for a in 0..D {
+            for (side, walled) in walls_box.faces[a].iter().enumerate() {
+                if *walled {
+                    faces |= 1 << (2 * a + side);
+                }
+            }
+        }
+        let mut box_params = vec![0.0; 7];
+        for a in 0..D {
+            box_params[a] = walls_box.lower[a];
+            box_params[3 + a] = walls_box.upper[a];
+        }
+        box_params[6] = match p {
+            super::Precision::F32 => f32::MAX as f64,
+            super::Precision::F64 => f64::MAX,
+        };
+        let flags = gpu.zeroed("flags", 12);
+        let workgroups = groups(n) as usize;
+        let partials = gpu.zeroed("partials", (2 * workgroups.max(1) * p.bytes()) as u64);
+        let signals = Kernel::new(
+            &gpu,
+            "signals",
+            &with(include_str!("shaders/signals.wgsl")),
+            "signals",
+            &[
+                &gpu.storage("signal sizes", &u32_bytes(&[n as u32, faces])),
+                &gpu.storage("signal params", &p.encode(&box_params)),
+                &particles.kind_material,
+                &particles.state,
+                &particles.rates,
+                &flags,
+                &partials,
+            ],
+            n,
+        );
+        let wave_speed = sim.wave_speed();
+        let finish = Kernel::new(
+            &gpu,
+            "finish",
+            include_str!("shaders/finish.wgsl"),
+            "finish",
+            &[
+                &gpu.storage(
+                    "finish sizes",
+                    &u32_bytes(&[
+                        workgroups as u32,
+                        (physics.time_step == TimeStepKind::Fixed) as u32,
+                    ]),
+                ),
+                &gpu.storage(
+                    "finish params",
+                    &p.encode(&[physics.cfl, physics.kernel.smoothing_length(), wave_speed]),
+                ),
+                &partials,
+                &clock,
+            ],
+            1,
+        );
+        gpu.queue.write_buffer(
+            &clock,
+            0,
+            &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0]),
+        );
+        gpu.queue
+            .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX]));
+        Ok(GpuSimulation {
+            gpu,
+            particles,
+            grid,
+            walls,
+            soil,
+            advances,
+            accumulates,
+            shepard,
+            apply_filtered,
+            signals,
+            finish,
+            flags,
+            clock,
+            integrator: physics.integrator,
+            regularisation_every: physics.regularisation_every,
+            steps: sim.steps,
+        })
+    }
+
+    /// Records and submits `count` steps; nothing is read back.
+    pub fn advance_steps(&mut self, count: u64) {
+        let mut encoder = self.gpu.encoder();
+        for _ in 0..count {
+            self.encode_step(&mut encoder);
+        }
+        self.gpu.submit(encoder);
+    }
+
+    fn encode_step(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        if let Some(every) = self.regularisation_every
+            && self.steps > 0
+            && self.steps.is_multiple_of(every.max(1))
+        {
+            self.grid.encode(&self.gpu, encoder);
+            self.shepard.encode(encoder);
+            self.apply_filtered.encode(encoder);
+        }
+        let mut stages = DeviceStages { sim: self, encoder };
+        let stages_table = stages.sim.integrator.stages();
+        run_stages(stages_table, &mut stages).expect("device stages do not fail when recorded");
+        self.signals.encode(encoder);
+        self.finish.encode_one(encoder);
+        self.steps += 1;
+    }
+
+    /// Reads the state back into `sim` (particles, clock, step count, next time step, wall
+    /// collisions); a particle the device found in a non-physical state is an error naming it.
+    pub fn download(&self, sim: &mut Simulation<D>) -> Result<(), StepError> {
+        let mut read = || -> Result<(Vec<f64>, Vec<u32>), GpuError> {
+            self.particles.download(&self.gpu, &mut sim.particles)?;
+            let clock = self.gpu.precision.decode(
+                &self
+                    .gpu
+                    .read(&self.clock, 5 * self.gpu.precision.bytes() as u64)?,
+            );
+            let flags = self
+                .gpu
+                .read(&self.flags, 12)?
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+                .collect();
+            Ok((clock, flags))
+        };
+        let (clock, flags) = read().map_err(|e| StepError::Device(e.to_string()))?;
+        sim.time = clock[1];
+        sim.dt = clock[0];
+        sim.steps = self.steps;
+        sim.wall_collisions = flags[1] as u64;
+        sim.set_signals(clock[4], clock[3]);
+        for bad in [flags[0], flags[2]] {
+            if bad != u32::MAX {
+                let rates = crate::particles::Rates::zeros(0);
+                return Err(crate::simulation::check_finite(&sim.particles, &rates)
+                    .err()
+                    .unwrap_or(StepError::Device(format!(
+                        "particle {bad} reached a non-physical state on the device"
+                    ))));
+            }
+        }
+        let outside = self
+            .grid
+            .read_outside(&self.gpu)
+            .map_err(|e| StepError::Device(e.to_string()))?;
+        if let Some(i) = outside {
+            return Err(StepError::LeftDomain {
+                id: sim.particles.id[i],
+                kind: sim.particles.kind[i],
+                position: sim.particles.state.x[i].iter().copied().collect(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The stage operations as compute passes recorded into one command encoder.
+struct DeviceStages<'a, const D: usize> {
+    sim: &'a GpuSimulation<D>,
+    encoder: &'a mut wgpu::CommandEncoder,
+}
+
+impl<const D: usize> StageOps for DeviceStages<'_, D> {
+    type Error = GpuError;
+
+    fn save_base(&mut self) {
+        let p = &self.sim.particles;
+        self.encoder
+            .copy_buffer_to_buffer(&p.state, 0, &p.base, 0, None);
+    }
+
+    fn rates(&mut self, terms: Terms) -> Result<(), GpuError> {
+        debug_assert_eq!(terms, Terms::All);
+        self.sim.grid.encode(&self.sim.gpu, self.encoder);
+        self.sim.walls.encode(self.encoder);
+        self.sim.soil.encode(self.encoder);
+        Ok(())
+    }
+
+    fn advance(&mut self, c: f64, from: RateSlot) {
+        if let Some((_, _, k)) = self
+            .sim
+            .advances
+            .iter()
+            .find(|(c2, f2, _)| *c2 == c && *f2 == from)
+        {
+            k.encode(self.encoder);
+        }
+    }
+
+    fn accumulate(&mut self, w: f64, first: bool) {
+        if let Some((_, _, k)) = self
+            .sim
+            .accumulates
+            .iter()
+            .find(|(w2, f2, _)| *w2 == w && *f2 == first)
+        {
+            k.encode(self.encoder);
+        }
+    }
+
+    fn kick(&mut self) {
+        unreachable!("refused by GpuSimulation::new")
+    }
+
+    fn drift(&mut self) {
+        unreachable!("refused by GpuSimulation::new")
+    }
+
+    fn verlet_update(&mut self) {
+        unreachable!("refused by GpuSimulation::new")
+    }
+}
