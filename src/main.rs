@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use tisphi::bench::{BenchOptions, run_benchmarks};
 use tisphi::output::picture::{Scale, picture_from_csv};
-use tisphi::runner::{RunError, RunOptions, run_scene};
+use tisphi::runner::{Backend, RunError, RunOptions, run_scene};
 use tisphi::scenes::load_scene;
 
 #[derive(Parser)]
@@ -46,6 +46,11 @@ enum Command {
         /// slower on a machine of its own, kinder when several runs share the cores.
         #[arg(long)]
         no_spin: bool,
+        /// Where the time steps run: `cpu` (f64), `gpu` (wgpu, in the scene's
+        /// `simulation.precision`; `tisphi devices` lists the adapters) or `auto` (the GPU if one
+        /// can run the scene, else the CPU, saying which).
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
     },
     /// Draw a particle table (final.csv) as a PNG coloured by one of its columns.
     Picture {
@@ -123,6 +128,24 @@ fn stop_on_interrupt() -> Arc<AtomicBool> {
     flag
 }
 
+/// `--backend`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum BackendArg {
+    Cpu,
+    Gpu,
+    Auto,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Backend {
+        match b {
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+            BackendArg::Auto => Backend::Auto,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -134,6 +157,7 @@ fn main() -> ExitCode {
             quiet,
             resume,
             no_spin,
+            backend,
         } => {
             let scene_data = match load_scene(&scene, &set) {
                 Ok(s) => s,
@@ -150,6 +174,7 @@ fn main() -> ExitCode {
                 resume,
                 stop: Some(stop_on_interrupt()),
                 spin: !no_spin,
+                backend: backend.into(),
             };
             match in_pool(threads, || run_scene(&scene_data, &options)) {
                 Ok(s) => {

@@ -8,6 +8,7 @@ use crate::output::vtk::{write_pvd, write_vtu};
 use crate::output::write_atomic;
 use crate::particles::Kind;
 use crate::probes::{Probe, ProbeGeometry};
+use crate::gpu::step::GpuSimulation;
 use crate::scenes::{Scene, build};
 use crate::simulation::StepError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,6 +30,48 @@ pub struct RunOptions {
     /// Idle workers poll for work between passes instead of sleeping (faster on a machine of
     /// its own; wasteful when several runs share the cores).
     pub spin: bool,
+    /// Where the time steps run.
+    pub backend: Backend,
+}
+
+/// Where the time steps run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// The CPU, in f64 (the default).
+    #[default]
+    Cpu,
+    /// A GPU through wgpu, in the scene's `simulation.precision`; an error if there is none or
+    /// the scene uses what the GPU passes do not provide yet.
+    Gpu,
+    /// The GPU if there is one that can run the scene, else the CPU; the run says which.
+    Auto,
+}
+
+/// The device simulation for `options.backend`, or `None` for the CPU; for `Auto`, why not the
+/// GPU is told on stderr.
+fn start_device<const D: usize>(
+    sim: &crate::simulation::Simulation<D>,
+    precision: crate::gpu::Precision,
+    backend: Backend,
+) -> Result<Option<GpuSimulation<D>>, RunError> {
+    if backend == Backend::Cpu {
+        return Ok(None);
+    }
+    let started = crate::gpu::Gpu::new(precision).and_then(|gpu| GpuSimulation::new(gpu, sim));
+    match (started, backend) {
+        (Ok(device), _) => {
+            eprintln!(
+                "backend: GPU, {precision:?}, on {}",
+                device.gpu.adapter
+            );
+            Ok(Some(device))
+        }
+        (Err(e), Backend::Auto) => {
+            eprintln!("backend: CPU (no GPU for this scene: {e})");
+            Ok(None)
+        }
+        (Err(e), _) => Err(RunError::Gpu(e.to_string())),
+    }
 }
 
 /// What a finished run reports.
@@ -68,6 +111,8 @@ pub enum RunError {
     },
     /// An output file could not be written.
     Io(std::io::Error),
+    /// The GPU backend was asked for and cannot run the scene.
+    Gpu(String),
     /// The checkpoint to resume from is missing or does not fit the scene.
     Resume(String),
     /// The run was asked to stop; everything up to that time is written.
@@ -88,6 +133,7 @@ impl std::fmt::Display for RunError {
             }
             RunError::Io(e) => write!(f, "cannot write output: {e}"),
             RunError::Resume(e) => write!(f, "cannot resume: {e}"),
+            RunError::Gpu(e) => write!(f, "cannot run on the GPU: {e}"),
             RunError::Interrupted { time } => write!(
                 f,
                 "interrupted at t = {time:.6} s; outputs and checkpoint written (continue with --resume)"
@@ -115,6 +161,9 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunE
         run()
     }
 }
+
+/// Most steps the device takes between two read-backs.
+const DEVICE_BATCH: u64 = 2000;
 
 fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
@@ -252,6 +301,10 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let mut steps_at_report = 0u64;
     let mut steps_per_second;
     let eps = 1e-12 * end_time;
+    let mut device = start_device(&sim, scene.simulation.precision, options.backend)?;
+    if device.is_none() && scene.simulation.precision == crate::gpu::Precision::F32 {
+        eprintln!("note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU");
+    }
     let mut escaped_reported = sim.escaped;
     let failure = loop {
         if sim.time >= end_time - eps || sim.steps >= max_steps {
@@ -264,7 +317,24 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         {
             break Some(RunError::Interrupted { time: sim.time });
         }
-        if let Err(error) = sim.step() {
+        let stepped = match &mut device {
+            None => sim.step(),
+            Some(device) => {
+                // The device runs until about the next probe, frame or the end, then the state
+                // comes back once.
+                let mut next_event = next_probe.min(end_time);
+                if frame_interval > 0.0 {
+                    next_event = next_event.min(next_frame);
+                }
+                let dt = if sim.dt > 0.0 { sim.dt } else { sim.stable_time_step() };
+                let batch = (((next_event - sim.time) / dt).ceil().max(1.0) as u64)
+                    .min(DEVICE_BATCH)
+                    .min(max_steps - sim.steps);
+                device.advance_steps(batch);
+                device.download(&mut sim)
+            }
+        };
+        if let Err(error) = stepped {
             break Some(RunError::Simulation {
                 time: sim.time,
                 step: sim.steps,
@@ -309,6 +379,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         }
     };
     bar.finish_and_clear();
+    let backend_gpu = device.is_some();
     // After a failed step the state is not worth a frame or a checkpoint; after an interruption
     // it is, so that the run can be resumed from where it stopped.
     let healthy = !matches!(failure, Some(RunError::Simulation { .. }));
@@ -384,6 +455,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "dt_max": dt_range.1,
         "wall_collisions": sim.wall_collisions,
         "escaped_particles": sim.escaped,
+        "backend": if backend_gpu { format!("gpu {:?}", scene.simulation.precision) } else { "cpu".to_string() },
         "neighbour_list_builds": sim.neighbours().builds(),
         "smoothing_length": sim.physics.kernel.smoothing_length(),
         "wall_layers": setup.wall_layers,

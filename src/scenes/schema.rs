@@ -82,6 +82,10 @@ pub struct SimulationSection {
     /// the skin and kept until a particle has moved half the skin (0 rebuilds every evaluation).
     #[serde(default = "default_neighbour_skin")]
     pub neighbour_skin: f64,
+    /// Floating-point precision of the GPU backend: `f64` (default; adapters with SHADER_F64)
+    /// or `f32` (every adapter). The CPU computes in f64 whatever this says.
+    #[serde(default = "default_precision")]
+    pub precision: crate::gpu::Precision,
 }
 
 /// `[domain]`.
@@ -567,6 +571,10 @@ fn default_smoothing_ratio() -> f64 {
 
 fn default_cfl() -> f64 {
     0.2
+}
+
+fn default_precision() -> crate::gpu::Precision {
+    crate::gpu::Precision::F64
 }
 
 fn default_neighbour_skin() -> f64 {
