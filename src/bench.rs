@@ -25,6 +25,8 @@ pub struct BenchOptions {
     pub warm_up: u64,
     /// `KEY=VALUE` overrides applied to every case's scene.
     pub overrides: Vec<String>,
+    /// Time the GPU backend in this precision instead of the CPU.
+    pub gpu: Option<crate::gpu::Precision>,
 }
 
 const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
@@ -66,8 +68,24 @@ fn measure(
     threads: usize,
     steps: u64,
     warm_up: u64,
+    gpu: Option<crate::gpu::Precision>,
 ) -> Result<BenchResult, String> {
     let scene = parse_scene(text, overrides).map_err(|e| e.to_string())?;
+    if let Some(precision) = gpu {
+        let (particles, seconds, simulated, bytes) = match scene.simulation.dimension {
+            2 => time_device_steps::<2>(&scene, precision, steps, warm_up),
+            _ => time_device_steps::<3>(&scene, precision, steps, warm_up),
+        }?;
+        return Ok(BenchResult {
+            case: case.to_string(),
+            particles,
+            threads: 0,
+            ms_per_step: 1e3 * seconds / steps as f64,
+            particle_steps_per_second: particles as f64 * steps as f64 / seconds,
+            simulated_per_wall_second: simulated / seconds,
+            bytes_per_particle: bytes,
+        });
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -117,6 +135,35 @@ fn time_steps<const D: usize>(
 }
 
 /// Runs the benchmark table and prints it.
+/// As [`time_steps`] on the device: the steps are submitted in one batch and timed to the end of
+/// their execution; the memory is that of the device buffers per particle.
+fn time_device_steps<const D: usize>(
+    scene: &crate::scenes::Scene,
+    precision: crate::gpu::Precision,
+    steps: u64,
+    warm_up: u64,
+) -> Result<(usize, f64, f64, f64), String> {
+    use crate::gpu::step::GpuSimulation;
+    let mut sim = build::<D>(scene).simulation;
+    let n = sim.particles.len();
+    let gpu = crate::gpu::Gpu::new(precision).map_err(|e| e.to_string())?;
+    let mut device = GpuSimulation::new(gpu, &sim).map_err(|e| e.to_string())?;
+    device.advance_steps(warm_up.max(3));
+    device.download(&mut sim).map_err(|e| e.to_string())?;
+    let t0 = sim.time;
+    let t = Instant::now();
+    device.advance_steps(steps);
+    device.synchronise();
+    let el = t.elapsed().as_secs_f64();
+    device.download(&mut sim).map_err(|e| e.to_string())?;
+    Ok((
+        n,
+        el,
+        sim.time - t0,
+        device.device_bytes() as f64 / n as f64,
+    ))
+}
+
 pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
     let with_spacing = |dx: f64| {
         let mut o = vec![format!("simulation.spacing={dx}")];
@@ -187,9 +234,22 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
     if let Some(f) = &options.filter {
         cases.retain(|c| c.0.contains(f.as_str()));
     }
+    let threads = if options.gpu.is_some() {
+        vec![0]
+    } else {
+        options.threads.clone()
+    };
     for (case, text, overrides, steps) in &cases {
-        for &threads in &options.threads {
-            let r = measure(case, text, overrides, threads, *steps, options.warm_up)?;
+        for &threads in &threads {
+            let r = measure(
+                case,
+                text,
+                overrides,
+                threads,
+                *steps,
+                options.warm_up,
+                options.gpu,
+            )?;
             println!(
                 "{:<28} {:>10} {:>7} {:>11.3} {:>16.3e} {:>12.4} {:>12.0}",
                 r.case,

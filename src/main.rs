@@ -98,6 +98,12 @@ enum Command {
         /// `--set simulation.neighbour_skin=0.1`).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// `cpu` (default) or `gpu`: time the device passes (soil scenes only so far).
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
+        /// Precision of the GPU benchmark.
+        #[arg(long, value_enum, default_value = "f32")]
+        precision: PrecisionArg,
     },
 }
 
@@ -126,6 +132,13 @@ fn stop_on_interrupt() -> Arc<AtomicBool> {
         eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
     }
     flag
+}
+
+/// `--precision`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum PrecisionArg {
+    F32,
+    F64,
 }
 
 /// `--backend`.
@@ -273,7 +286,17 @@ fn main() -> ExitCode {
             filter,
             warm_up,
             set,
+            backend,
+            precision,
         } => {
+            let precision = match precision {
+                PrecisionArg::F32 => tisphi::gpu::Precision::F32,
+                PrecisionArg::F64 => tisphi::gpu::Precision::F64,
+            };
+            let gpu = match backend {
+                BackendArg::Cpu => None,
+                _ => Some(precision),
+            };
             let options = BenchOptions {
                 threads,
                 steps,
@@ -282,6 +305,7 @@ fn main() -> ExitCode {
                 filter,
                 warm_up,
                 overrides: set,
+                gpu,
             };
             match run_benchmarks(&options) {
                 Ok(()) => ExitCode::SUCCESS,

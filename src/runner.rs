@@ -1,5 +1,6 @@
 //! Running a scene end to end: build, time loop with progress, probes and output files.
 
+use crate::gpu::step::GpuSimulation;
 use crate::math::to_xyz;
 use crate::output::checkpoint::{read_checkpoint, write_checkpoint};
 use crate::output::csv::{BODY_COLUMNS, write_bodies, write_particles, write_probes};
@@ -8,7 +9,6 @@ use crate::output::vtk::{write_pvd, write_vtu};
 use crate::output::write_atomic;
 use crate::particles::Kind;
 use crate::probes::{Probe, ProbeGeometry};
-use crate::gpu::step::GpuSimulation;
 use crate::scenes::{Scene, build};
 use crate::simulation::StepError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -60,10 +60,7 @@ fn start_device<const D: usize>(
     let started = crate::gpu::Gpu::new(precision).and_then(|gpu| GpuSimulation::new(gpu, sim));
     match (started, backend) {
         (Ok(device), _) => {
-            eprintln!(
-                "backend: GPU, {precision:?}, on {}",
-                device.gpu.adapter
-            );
+            eprintln!("backend: GPU, {precision:?}, on {}", device.gpu.adapter);
             Ok(Some(device))
         }
         (Err(e), Backend::Auto) => {
@@ -303,7 +300,9 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let eps = 1e-12 * end_time;
     let mut device = start_device(&sim, scene.simulation.precision, options.backend)?;
     if device.is_none() && scene.simulation.precision == crate::gpu::Precision::F32 {
-        eprintln!("note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU");
+        eprintln!(
+            "note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU"
+        );
     }
     let mut escaped_reported = sim.escaped;
     let failure = loop {
@@ -326,7 +325,11 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
                 if frame_interval > 0.0 {
                     next_event = next_event.min(next_frame);
                 }
-                let dt = if sim.dt > 0.0 { sim.dt } else { sim.stable_time_step() };
+                let dt = if sim.dt > 0.0 {
+                    sim.dt
+                } else {
+                    sim.stable_time_step()
+                };
                 let batch = (((next_event - sim.time) / dt).ceil().max(1.0) as u64)
                     .min(DEVICE_BATCH)
                     .min(max_steps - sim.steps);

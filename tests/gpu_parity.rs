@@ -293,7 +293,7 @@ fn soil_rates_parity(p: Precision) {
     }
     let cpu = sim.rates_now().unwrap();
     let (lower, upper) = sim.region;
-    let dev = DeviceParticles::upload(&gpu, &sim.particles);
+    let dev = DeviceParticles::upload(&gpu, &sim.particles, false);
     let n = sim.particles.len();
     let x_offset = 0;
     let grid = GpuGrid::new(
@@ -438,14 +438,17 @@ fn soil_rates_f32() {
 /// same start (particles compared by identity: the CPU reorders them by cell, the device does
 /// not). The two sum neighbours in different orders, so they part by roundings that the collapse
 /// amplifies; the positions must agree to `tol` of the spacing after `steps` steps.
-fn whole_steps(p: Precision, steps: u64, tol: f64) {
+fn whole_steps(p: Precision, integrator: &str, steps: u64, tol: f64, min_moving: usize) {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
     let Some(gpu) = gpu(p) else { return };
     let dx = 0.008;
     let scene = parse_scene(
         include_str!("../scenes/column_collapse.toml"),
-        &[format!("simulation.spacing={dx}")],
+        &[
+            format!("simulation.spacing={dx}"),
+            format!("simulation.integrator={integrator}"),
+        ],
     )
     .unwrap();
     let mut cpu = build::<2>(&scene).simulation;
@@ -480,19 +483,53 @@ fn whole_steps(p: Precision, steps: u64, tol: f64) {
         }
     }
     eprintln!(
-        "whole steps {p:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
+        "whole steps {p:?} {integrator}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
         cpu.time, on_device.time
     );
-    assert!(moving > 50, "the column is collapsing");
+    assert!(moving >= min_moving, "the column is collapsing");
     assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol);
 }
 
 #[test]
 fn whole_steps_f64() {
-    whole_steps(Precision::F64, 1000, 1e-12);
+    whole_steps(Precision::F64, "leap_frog", 1000, 1e-12, 50);
+}
+
+/// RK4 over the first 120 steps (the collapse starting). Beyond them the RK4 run amplifies any
+/// rounding by about 1.17 per step in a few particles at this spacing: on the CPU alone, one ulp
+/// added to one position grows to 2e-3 of the stress in 300 steps (leap-frog: 7e-16), and the
+/// device differs from the CPU by as much (1.2e-3), so a longer comparison measures that
+/// sensitivity, not the device.
+#[test]
+fn whole_rk4_steps_f64() {
+    whole_steps(Precision::F64, "rk4", 120, 1e-12, 0);
 }
 
 #[test]
 fn whole_steps_f32() {
-    whole_steps(Precision::F32, 1000, 1e-3);
+    whole_steps(Precision::F32, "leap_frog", 1000, 1e-3, 50);
+}
+
+/// A scene the device passes do not cover yet is refused with a message naming what is missing.
+#[test]
+fn unsupported_scenes_are_refused_by_name() {
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(Precision::F32) else {
+        return;
+    };
+    let scene = parse_scene(
+        include_str!("../scenes/dambreak.toml"),
+        &["simulation.spacing=0.05".into()],
+    )
+    .unwrap();
+    let sim = build::<2>(&scene).simulation;
+    let e = GpuSimulation::new(gpu, &sim)
+        .err()
+        .expect("water is not on the device yet");
+    let message = e.to_string();
+    assert!(
+        message.contains("water") && message.contains("Verlet"),
+        "{message}"
+    );
 }

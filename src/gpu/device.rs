@@ -31,8 +31,9 @@ pub struct DeviceParticles {
 }
 
 impl DeviceParticles {
-    /// Uploads the particles.
-    pub fn upload<const D: usize>(gpu: &Gpu, p: &Particles<D>) -> DeviceParticles {
+    /// Uploads the particles; `with_sum`: whether the integrator accumulates stage rates (else
+    /// the sum of rates takes no memory).
+    pub fn upload<const D: usize>(gpu: &Gpu, p: &Particles<D>, with_sum: bool) -> DeviceParticles {
         let n = p.len();
         let layout = StateLayout::new::<D>();
         let enc = |v: &[f64]| gpu.precision.encode(v);
@@ -41,7 +42,7 @@ impl DeviceParticles {
         let base = gpu.storage("base", &enc(&packed));
         let rate_bytes = ((layout.stride + 1) * n * gpu.precision.bytes()) as u64;
         let rates = gpu.zeroed("rates", rate_bytes);
-        let sum = gpu.zeroed("sum of rates", rate_bytes);
+        let sum = gpu.zeroed("sum of rates", if with_sum { rate_bytes } else { 4 });
         let mass = gpu.storage("mass", &enc(&p.mass));
         let volume = gpu.storage("volume", &enc(&p.volume));
         let kind_material: Vec<u8> = (0..n)
@@ -66,6 +67,23 @@ impl DeviceParticles {
             kind_material,
             wall_normal,
         }
+    }
+
+    /// Bytes of the buffers.
+    pub fn bytes(&self) -> u64 {
+        [
+            &self.state,
+            &self.base,
+            &self.rates,
+            &self.sum,
+            &self.mass,
+            &self.volume,
+            &self.kind_material,
+            &self.wall_normal,
+        ]
+        .iter()
+        .map(|b| b.size())
+        .sum()
     }
 
     /// Reads the integrated fields and the masses back into `p` (of the same particles).

@@ -135,6 +135,14 @@ impl GpuGrid {
         }
     }
 
+    /// Bytes of the per-particle and per-cell buffers.
+    pub fn bytes(&self) -> u64 {
+        [&self.cell_of, &self.cell_start, &self.cursor, &self.sorted]
+            .iter()
+            .map(|b| b.size())
+            .sum()
+    }
+
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.ncells

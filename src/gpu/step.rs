@@ -116,6 +116,7 @@ pub struct GpuSimulation<const D: usize> {
     clock: wgpu::Buffer,
     integrator: IntegratorKind,
     regularisation_every: Option<u64>,
+    filtered_bytes: u64,
     /// Steps taken on the device.
     pub steps: u64,
 }
@@ -129,7 +130,12 @@ impl<const D: usize> GpuSimulation<D> {
         let physics = &sim.physics;
         let p = gpu.precision;
         let n = sim.particles.len();
-        let particles = DeviceParticles::upload(&gpu, &sim.particles);
+        let with_sum = physics
+            .integrator
+            .stages()
+            .iter()
+            .any(|s| matches!(s, crate::integrators::Stage::Accumulate { .. }));
+        let particles = DeviceParticles::upload(&gpu, &sim.particles, with_sum);
         let (lower, upper) = sim.region;
         let x_offset = 0;
         let grid = GpuGrid::new(
@@ -297,7 +303,8 @@ impl<const D: usize> GpuSimulation<D> {
         };
         let flags = gpu.zeroed("flags", 12);
         let workgroups = groups(n) as usize;
-        let partials = gpu.zeroed("partials", (2 * workgroups.max(1) * p.bytes()) as u64);
+        let partials_bytes = (2 * workgroups.max(1) * p.bytes()) as u64;
+        let partials = gpu.zeroed("partials", partials_bytes);
         let signals = Kernel::new(
             &gpu,
             "signals",
@@ -360,8 +367,19 @@ impl<const D: usize> GpuSimulation<D> {
             clock,
             integrator: physics.integrator,
             regularisation_every: physics.regularisation_every,
+            filtered_bytes: filtered.size() + partials_bytes,
             steps: sim.steps,
         })
+    }
+
+    /// Waits until the submitted work has run.
+    pub fn synchronise(&self) {
+        let _ = self.gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+
+    /// Bytes of the device buffers that grow with the particle count.
+    pub fn device_bytes(&self) -> u64 {
+        self.particles.bytes() + self.grid.bytes() + self.filtered_bytes
     }
 
     /// Records and submits `count` steps; nothing is read back.
