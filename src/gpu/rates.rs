@@ -16,9 +16,18 @@ pub fn cell_size<const D: usize>(physics: &Physics<D>) -> f64 {
     0.5 * (physics.kernel.support_radius() + physics.neighbour_skin)
 }
 
-/// The WGSL constants every neighbour pass shares: dimension and state layout.
+/// The WGSL constants every pass over the state shares: dimension and state layout.
 pub fn constants<const D: usize>(particles: &DeviceParticles) -> String {
     format!("const DIM: u32 = {D}u;\n{}", particles.layout.wgsl())
+}
+
+/// The source of a neighbour pass: the constants, the shared search functions and its own file.
+pub fn neighbour_pass_source<const D: usize>(particles: &DeviceParticles, pass: &str) -> String {
+    format!(
+        "{}\n{}\n{pass}",
+        constants::<D>(particles),
+        include_str!("shaders/search.wgsl")
+    )
 }
 
 /// The neighbour-search parameters of the passes: `sizes` (u32: n, dims (3), cell count, cell
@@ -101,11 +110,7 @@ impl SoilRatesPass {
             }
         }
         let table = gpu.storage("soil materials", &p.encode(&table));
-        let source = format!(
-            "{}\n{}",
-            constants::<D>(particles),
-            include_str!("shaders/soil_rates.wgsl")
-        );
+        let source = neighbour_pass_source::<D>(particles, include_str!("shaders/soil_rates.wgsl"));
         let pipeline = gpu.pipeline("soil_rates", &source, "soil_rates");
         let bind = gpu.bind(
             &pipeline,

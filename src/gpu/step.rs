@@ -17,7 +17,7 @@ use super::constitutive::material_table;
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
-use super::rates::{SoilRatesPass, cell_size, constants, search_parameters};
+use super::rates::{SoilRatesPass, cell_size, constants, neighbour_pass_source, search_parameters};
 use crate::boundaries::WallCondition;
 use crate::dynamics::Terms;
 use crate::integrators::time_step::TimeStepKind;
@@ -167,7 +167,7 @@ impl<const D: usize> GpuSimulation<D> {
         let walls = Kernel::new(
             &gpu,
             "walls",
-            &with(include_str!("shaders/walls.wgsl")),
+            &neighbour_pass_source::<D>(&particles, include_str!("shaders/walls.wgsl")),
             "walls",
             &[
                 &gpu.storage("wall sizes", &u32_bytes(&sizes)),
@@ -250,9 +250,9 @@ impl<const D: usize> GpuSimulation<D> {
         let shepard = Kernel::new(
             &gpu,
             "shepard_stress",
-            &format!(
-                "{header}\n{dp}\n{}",
-                include_str!("shaders/regularise.wgsl")
+            &neighbour_pass_source::<D>(
+                &particles,
+                &format!("{dp}\n{}", include_str!("shaders/regularise.wgsl")),
             ),
             "shepard_stress",
             &[

@@ -20,16 +20,6 @@ const SOIL: u32 = 0u;
 @group(0) @binding(7) var<storage, read> sorted: array<u32>;
 @group(0) @binding(8) var<storage, read_write> filtered: array<real>;
 
-fn kernel_value(r: real) -> real {
-    let q = r * (1.0 / params[4]);
-    if (q >= 2.0) {
-        return 0.0;
-    }
-    let t = 1.0 - 0.5 * q;
-    let t2 = t * t;
-    return params[6] * t2 * t2 * (1.0 + 2.0 * q);
-}
-
 @compute @workgroup_size(64)
 fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
@@ -45,31 +35,13 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
     }
     var weight = self_weight;
     var xi: array<real, 3>;
-    var cell: array<i32, 3>;
     for (var a = 0u; a < DIM; a++) {
         xi[a] = state[oi + X + a];
-        cell[a] = i32(floor((xi[a] - params[a]) * params[3]));
     }
-    let reach = i32(sizes[5]);
-    let width = 2 * reach + 1;
-    var rows = width;
-    if (DIM == 3u) {
-        rows = width * width;
-    }
-    let xlo = max(cell[0] - reach, 0);
-    let xhi = min(cell[0] + reach, i32(sizes[1]) - 1);
-    for (var row = 0; row < rows; row++) {
-        let cy = cell[1] + row % width - reach;
-        var cz = 0;
-        if (DIM == 3u) {
-            cz = cell[2] + row / width - reach;
-        }
-        if (cy < 0 || cy >= i32(sizes[2]) || cz < 0 || cz >= i32(sizes[3])) {
-            continue;
-        }
-        let first = u32(xlo) + sizes[1] * (u32(cy) + sizes[2] * u32(cz));
-        let last = first + u32(xhi - xlo);
-        for (var s = cell_start[first]; s < cell_start[last + 1u]; s++) {
+    let cell = cell_of_point(xi);
+    for (var row = 0; row < search_rows(); row++) {
+        let slots = row_slots(cell, row);
+        for (var s = slots.x; s < slots.y; s++) {
             let j = sorted[s];
             if (j == i || kind_material[j] != kind_material[i]) {
                 continue;

@@ -87,12 +87,11 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     let rho_i = density(i);
     var xi: array<real, 3>;
     var vi: array<real, 3>;
-    var cell: array<i32, 3>;
     for (var a = 0u; a < DIM; a++) {
         xi[a] = coord(i, a);
         vi[a] = vel(i, a);
-        cell[a] = i32(floor((xi[a] - params[a]) * params[3]));
     }
+    let cell = cell_of_point(xi);
     var grad_v: array<real, 9>;
     var mass_gradient: array<real, 3>;
     var neighbour_terms: array<real, 3>;
@@ -106,26 +105,9 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         neighbour_terms[a] = 0.0;
         xsph_sum[a] = 0.0;
     }
-    let reach = i32(sizes[5]);
-    let width = 2 * reach + 1;
-    var rows = width;
-    if (DIM == 3u) {
-        rows = width * width;
-    }
-    let xlo = max(cell[0] - reach, 0);
-    let xhi = min(cell[0] + reach, i32(sizes[1]) - 1);
-    for (var row = 0; row < rows; row++) {
-        let cy = cell[1] + row % width - reach;
-        var cz = 0;
-        if (DIM == 3u) {
-            cz = cell[2] + row / width - reach;
-        }
-        if (cy < 0 || cy >= i32(sizes[2]) || cz < 0 || cz >= i32(sizes[3])) {
-            continue;
-        }
-        let first = u32(xlo) + sizes[1] * (u32(cy) + sizes[2] * u32(cz));
-        let last = first + u32(xhi - xlo);
-        for (var s = cell_start[first]; s < cell_start[last + 1u]; s++) {
+    for (var row = 0; row < search_rows(); row++) {
+        let slots = row_slots(cell, row);
+        for (var s = slots.x; s < slots.y; s++) {
             let j = sorted[s];
             var r_ij: array<real, 3>;
             var r2: real = 0.0;

@@ -1,0 +1,52 @@
+// The neighbour search of the passes over the device cell list (grid.wgsl), shared by every
+// neighbour pass. A pass declares the bindings it reads: `sizes` (n, dims (3), cell count, cell
+// reach, then its own), `params` (origin (3), inverse cell size, h, support radius^2, kernel
+// normalisation, then its own) and `cell_start`. The cells within `reach` of a particle's cell
+// form `search_rows()` rows along x, each a contiguous range of slots of `sorted`.
+
+fn cell_of_point(x: array<real, 3>) -> array<i32, 3> {
+    var cell: array<i32, 3>;
+    for (var a = 0u; a < DIM; a++) {
+        cell[a] = i32(floor((x[a] - params[a]) * params[3]));
+    }
+    return cell;
+}
+
+fn search_rows() -> i32 {
+    let width = 2 * i32(sizes[5]) + 1;
+    if (DIM == 3u) {
+        return width * width;
+    }
+    return width;
+}
+
+// The slots [x, y) of `sorted` holding the particles of row `row` around `cell` (empty where the
+// row lies outside the grid).
+fn row_slots(cell: array<i32, 3>, row: i32) -> vec2<u32> {
+    let reach = i32(sizes[5]);
+    let width = 2 * reach + 1;
+    let cy = cell[1] + row % width - reach;
+    var cz = 0;
+    if (DIM == 3u) {
+        cz = cell[2] + row / width - reach;
+    }
+    let xlo = max(cell[0] - reach, 0);
+    let xhi = min(cell[0] + reach, i32(sizes[1]) - 1);
+    if (cy < 0 || cy >= i32(sizes[2]) || cz < 0 || cz >= i32(sizes[3]) || xlo > xhi) {
+        return vec2<u32>(0u, 0u);
+    }
+    let first = u32(xlo) + sizes[1] * (u32(cy) + sizes[2] * u32(cz));
+    let last = first + u32(xhi - xlo);
+    return vec2<u32>(cell_start[first], cell_start[last + 1u]);
+}
+
+// The Wendland C2 kernel W(r) (kernel/mod.rs, `Kernel::value`).
+fn kernel_value(r: real) -> real {
+    let q = r * (1.0 / params[4]);
+    if (q >= 2.0) {
+        return 0.0;
+    }
+    let t = 1.0 - 0.5 * q;
+    let t2 = t * t;
+    return params[6] * t2 * t2 * (1.0 + 2.0 * q);
+}
