@@ -238,9 +238,10 @@ fn the_binary_exits_with_status_2_naming_the_key() {
 }
 
 #[test]
-fn a_particle_leaving_the_domain_stops_the_run_with_status_3_and_keeps_its_output() {
+fn a_particle_leaving_the_grid_stops_the_run_with_status_3_and_keeps_its_output() {
     let dir = std::env::temp_dir().join(format!("tisphi-nan-{}", std::process::id()));
-    // Soil thrown upwards at 50 m/s leaves the open-topped box within a few milliseconds.
+    // Soil thrown upwards at 1e6 m/s crosses the grid's margin beyond the open top within one
+    // step, which only a numerical failure does.
     let out = Command::new(env!("CARGO_BIN_EXE_tisphi"))
         .args([
             "run",
@@ -248,7 +249,7 @@ fn a_particle_leaving_the_domain_stops_the_run_with_status_3_and_keeps_its_outpu
             "--set",
             "simulation.spacing=0.01",
             "--set",
-            "blocks.0.velocity=[0.0, 50.0]",
+            "blocks.0.velocity=[0.0, 1e6]",
             "--set",
             "output.interval=0.001",
             "--out",
@@ -266,6 +267,39 @@ fn a_particle_leaving_the_domain_stops_the_run_with_status_3_and_keeps_its_outpu
     assert!(dir.join("run.json").exists());
     let report = std::fs::read_to_string(dir.join("run.json")).unwrap();
     assert!(report.contains("failed"), "{report}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sand_thrown_out_through_the_open_top_is_removed_and_the_run_goes_on() {
+    let dir = std::env::temp_dir().join(format!("tisphi-escape-{}", std::process::id()));
+    // At 3 m/s upwards the whole bed leaves the open-topped box (0.02 m of headroom) in 0.05 s.
+    let out = Command::new(env!("CARGO_BIN_EXE_tisphi"))
+        .args([
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/hydrostatic.toml"),
+            "--set",
+            "simulation.spacing=0.01",
+            "--set",
+            "blocks.0.velocity=[0.0, 3.0]",
+            "--set",
+            "simulation.end_time=0.06",
+            "--out",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("left the domain through a face without a wall"),
+        "{err}"
+    );
+    assert!(summary.contains("200 left the domain"), "{summary}");
+    let report = std::fs::read_to_string(dir.join("run.json")).unwrap();
+    assert!(report.contains("\"escaped_particles\": 200"), "{report}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -324,4 +358,16 @@ fn malformed_soil_density_and_runout_settings_are_named() {
     let column = include_str!("../scenes/column_collapse.toml");
     let e = error_of(column, &["probes.2.thickness=-0.01"]);
     assert_eq!(e, "key `probes[2].thickness`: must be positive (got -0.01)");
+}
+
+#[test]
+fn an_unknown_precision_is_named() {
+    let e = error_of(
+        include_str!("../scenes/column_collapse.toml"),
+        &["simulation.precision=f16"],
+    );
+    assert!(
+        e.contains("simulation.precision") && e.contains("f32"),
+        "{e}"
+    );
 }
