@@ -62,13 +62,13 @@ pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
 }
 
 /// One compute pass with its bindings, dispatched over `items` invocations.
-struct Kernel {
+struct ComputePass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     items: usize,
 }
 
-impl Kernel {
+impl ComputePass {
     fn new(
         gpu: &Gpu,
         label: &str,
@@ -76,10 +76,10 @@ impl Kernel {
         entry: &str,
         buffers: &[&wgpu::Buffer],
         items: usize,
-    ) -> Kernel {
+    ) -> ComputePass {
         let pipeline = gpu.pipeline(label, source, entry);
         let bind = gpu.bind(&pipeline, buffers);
-        Kernel {
+        ComputePass {
             pipeline,
             bind,
             items,
@@ -102,16 +102,16 @@ pub struct GpuSimulation<const D: usize> {
     pub gpu: Gpu,
     particles: DeviceParticles,
     grid: GpuGrid,
-    walls: Kernel,
+    walls: ComputePass,
     soil: SoilRatesPass,
     /// Advance kernels by stage coefficient and rate slot.
-    advances: Vec<(f64, RateSlot, Kernel)>,
+    advances: Vec<(f64, RateSlot, ComputePass)>,
     /// Accumulate kernels by weight and whether first.
-    accumulates: Vec<(f64, bool, Kernel)>,
-    shepard: Kernel,
-    apply_filtered: Kernel,
-    signals: Kernel,
-    finish: Kernel,
+    accumulates: Vec<(f64, bool, ComputePass)>,
+    shepard: ComputePass,
+    apply_filtered: ComputePass,
+    signals: ComputePass,
+    finish: ComputePass,
     flags: wgpu::Buffer,
     clock: wgpu::Buffer,
     integrator: IntegratorKind,
@@ -164,7 +164,7 @@ impl<const D: usize> GpuSimulation<D> {
             params[7 + a] = physics.gravity[a];
         }
         params[10] = physics.materials.first().map_or(1000.0, |m| m.density());
-        let walls = Kernel::new(
+        let walls = ComputePass::new(
             &gpu,
             "walls",
             &neighbour_pass_source::<D>(&particles, include_str!("shaders/walls.wgsl")),
@@ -204,7 +204,7 @@ impl<const D: usize> GpuSimulation<D> {
                         RateSlot::Latest => &particles.rates,
                         RateSlot::Sum => &particles.sum,
                     };
-                    let kernel = Kernel::new(
+                    let kernel = ComputePass::new(
                         &gpu,
                         "advance",
                         &advance_source,
@@ -224,7 +224,7 @@ impl<const D: usize> GpuSimulation<D> {
                     advances.push((c, from, kernel));
                 }
                 crate::integrators::Stage::Accumulate { w, first } => {
-                    let kernel = Kernel::new(
+                    let kernel = ComputePass::new(
                         &gpu,
                         "accumulate",
                         &with(include_str!("shaders/accumulate.wgsl")),
@@ -247,7 +247,7 @@ impl<const D: usize> GpuSimulation<D> {
         let mut sizes = search_sizes.clone();
         sizes.push(from_stress);
         let filtered = gpu.zeroed("filtered", (10 * n * p.bytes()) as u64);
-        let shepard = Kernel::new(
+        let shepard = ComputePass::new(
             &gpu,
             "shepard_stress",
             &neighbour_pass_source::<D>(
@@ -268,7 +268,7 @@ impl<const D: usize> GpuSimulation<D> {
             ],
             n,
         );
-        let apply_filtered = Kernel::new(
+        let apply_filtered = ComputePass::new(
             &gpu,
             "apply_filtered",
             &with(include_str!("shaders/apply_filtered.wgsl")),
@@ -305,7 +305,7 @@ impl<const D: usize> GpuSimulation<D> {
         let workgroups = groups(n) as usize;
         let partials_bytes = (2 * workgroups.max(1) * p.bytes()) as u64;
         let partials = gpu.zeroed("partials", partials_bytes);
-        let signals = Kernel::new(
+        let signals = ComputePass::new(
             &gpu,
             "signals",
             &with(include_str!("shaders/signals.wgsl")),
@@ -322,7 +322,7 @@ impl<const D: usize> GpuSimulation<D> {
             n,
         );
         let wave_speed = sim.wave_speed();
-        let finish = Kernel::new(
+        let finish = ComputePass::new(
             &gpu,
             "finish",
             include_str!("shaders/finish.wgsl"),
