@@ -99,3 +99,58 @@ impl FieldVisitorMut for Unpacker<'_> {
         self.at += k;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Tensor, Vector};
+    use crate::particles::{Kind, Particles};
+
+    /// The layout follows the declaration (offsets in order, stride their sum) and packing is
+    /// undone by unpacking.
+    #[test]
+    fn layout_follows_the_declaration_and_round_trips() {
+        let layout = StateLayout::new::<3>();
+        let names: Vec<&str> = layout.offsets.iter().map(|(n, _)| *n).collect();
+        assert_eq!(names, ["x", "v", "rho", "sigma", "eps_eq", "eps_p"]);
+        let offsets: Vec<usize> = layout.offsets.iter().map(|(_, o)| *o).collect();
+        assert_eq!(offsets, [0, 3, 6, 7, 16, 17]);
+        assert_eq!(layout.stride, 18);
+        assert!(layout.wgsl().contains("const SIGMA: u32 = 7u;"));
+        let mut p = Particles::<3>::default();
+        for k in 0..5 {
+            let f = k as f64;
+            p.push(
+                Kind::Soil,
+                0,
+                Vector::<3>::new(f, f + 0.1, f + 0.2),
+                Vector::<3>::new(-f, 1.0, 2.0),
+                1000.0 + f,
+                1e-6,
+                Tensor::from_fn(|a, b| f * 10.0 + (3 * b + a) as f64),
+                Vector::<3>::zeros(),
+            );
+            p.state.eps_eq[k] = 0.5 * f;
+            p.state.eps_p[k] = 0.25 * f;
+        }
+        let packed = layout.pack(&p.state);
+        assert_eq!(
+            packed[18 + 7 + 3],
+            10.0 + 3.0,
+            "sigma(0, 1) of particle 1, column-major"
+        );
+        let mut back = p.clone();
+        back.state
+            .sigma
+            .iter_mut()
+            .for_each(|s| *s = Tensor::zeros());
+        back.state
+            .x
+            .iter_mut()
+            .for_each(|x| *x = Vector::<3>::zeros());
+        layout.unpack(&packed, &mut back.state);
+        assert_eq!(back.state.x, p.state.x);
+        assert_eq!(back.state.sigma, p.state.sigma);
+        assert_eq!(back.state.eps_p, p.state.eps_p);
+    }
+}
