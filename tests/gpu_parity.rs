@@ -533,3 +533,40 @@ fn unsupported_scenes_are_refused_by_name() {
         "{message}"
     );
 }
+
+/// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is
+/// removed at the end of its step, counted, and left out of what comes back; the others go on.
+#[test]
+fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(Precision::F64) else {
+        return;
+    };
+    let scene = parse_scene(
+        include_str!("../scenes/hydrostatic.toml"),
+        &["simulation.spacing=0.01".into()],
+    )
+    .unwrap();
+    let setup = build::<2>(&scene);
+    let (_, upper) = setup.domain;
+    let mut sim = setup.simulation;
+    let n = sim.particles.len();
+    let top = (0..n)
+        .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+        .max_by(|&a, &b| sim.particles.state.x[a][1].total_cmp(&sim.particles.state.x[b][1]))
+        .unwrap();
+    let id = sim.particles.id[top];
+    sim.particles.state.x[top][1] = upper[1] + 0.002;
+    sim.particles.state.v[top][1] = 3.0;
+    let mut device = GpuSimulation::new(gpu, &sim).unwrap();
+    device.advance_steps(1);
+    device.download(&mut sim).unwrap();
+    assert_eq!(sim.escaped, 1);
+    assert_eq!(sim.particles.len(), n - 1);
+    assert_eq!(sim.particles.index_of(id), None);
+    device.advance_steps(20);
+    device.download(&mut sim).unwrap();
+    assert_eq!(sim.escaped, 1, "nothing else leaves");
+    assert_eq!(sim.particles.count(Kind::Soil), 200 - 1);
+}

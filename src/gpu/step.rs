@@ -10,8 +10,9 @@
 //! What runs here so far: soil (Drucker-Prager) between fixed dummy walls, with artificial
 //! viscosity, XSPH, damping, stress regularisation and the default soil density, integrated by
 //! leap-frog or RK4. A scene with water, rigid bodies, another integrator or soil density is
-//! refused with a message naming what is missing ([`GpuSimulation::new`]); a particle that leaves
-//! the grid (through an open face: the CPU removes it) stops the run at the next read-back.
+//! refused with a message naming what is missing ([`GpuSimulation::new`]). A material particle
+//! beyond a face without a wall is removed, as on the CPU (it stays on the device, marked, and
+//! is left out of what is read back).
 
 use super::constitutive::material_table;
 use super::context::{Gpu, GpuError, groups};
@@ -23,6 +24,7 @@ use crate::dynamics::Terms;
 use crate::integrators::time_step::TimeStepKind;
 use crate::integrators::{IntegratorKind, RateSlot, StageOps, run_stages};
 use crate::materials::Material;
+use crate::particles::Particles;
 use crate::simulation::{Simulation, StepError};
 use crate::stabilisation::SoilDensity;
 
@@ -117,6 +119,10 @@ pub struct GpuSimulation<const D: usize> {
     integrator: IntegratorKind,
     regularisation_every: Option<u64>,
     filtered_bytes: u64,
+    /// The particles in device order, all of them (those removed on the device too).
+    mirror: Particles<D>,
+    escaped_at_upload: u64,
+    wall_collisions_at_upload: u64,
     /// Steps taken on the device.
     pub steps: u64,
 }
@@ -301,7 +307,7 @@ impl<const D: usize> GpuSimulation<D> {
             super::Precision::F32 => f32::MAX as f64,
             super::Precision::F64 => f64::MAX,
         };
-        let flags = gpu.zeroed("flags", 12);
+        let flags = gpu.zeroed("flags", 16);
         let workgroups = groups(n) as usize;
         let partials_bytes = (2 * workgroups.max(1) * p.bytes()) as u64;
         let partials = gpu.zeroed("partials", partials_bytes);
@@ -368,6 +374,9 @@ impl<const D: usize> GpuSimulation<D> {
             integrator: physics.integrator,
             regularisation_every: physics.regularisation_every,
             filtered_bytes: filtered.size() + partials_bytes,
+            mirror: sim.particles.clone(),
+            escaped_at_upload: sim.escaped,
+            wall_collisions_at_upload: sim.wall_collisions,
             steps: sim.steps,
         })
     }
@@ -409,52 +418,67 @@ impl<const D: usize> GpuSimulation<D> {
     }
 
     /// Reads the state back into `sim` (particles, clock, step count, next time step, wall
-    /// collisions); a particle the device found in a non-physical state is an error naming it.
-    pub fn download(&self, sim: &mut Simulation<D>) -> Result<(), StepError> {
-        let mut read = || -> Result<(Vec<f64>, Vec<u32>), GpuError> {
-            self.particles.download(&self.gpu, &mut sim.particles)?;
-            let clock = self.gpu.precision.decode(
-                &self
-                    .gpu
-                    .read(&self.clock, 5 * self.gpu.precision.bytes() as u64)?,
-            );
-            let flags = self
-                .gpu
-                .read(&self.flags, 12)?
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
-                .collect();
-            Ok((clock, flags))
-        };
-        let (clock, flags) = read().map_err(|e| StepError::Device(e.to_string()))?;
+    /// collisions, particles removed beyond an open face); a particle the device found in a
+    /// non-physical state is an error naming it.
+    pub fn download(&mut self, sim: &mut Simulation<D>) -> Result<(), StepError> {
+        let device = |e: GpuError| StepError::Device(e.to_string());
+        let gpu = &self.gpu;
+        self.particles
+            .download(gpu, &mut self.mirror)
+            .map_err(device)?;
+        let clock = gpu.precision.decode(
+            &gpu.read(&self.clock, 5 * gpu.precision.bytes() as u64)
+                .map_err(device)?,
+        );
+        let flags = read_u32(gpu, &self.flags, 4).map_err(device)?;
         sim.time = clock[1];
         sim.dt = clock[0];
         sim.steps = self.steps;
-        sim.wall_collisions = flags[1] as u64;
+        sim.wall_collisions = self.wall_collisions_at_upload + flags[1] as u64;
         sim.set_signals(clock[4], clock[3]);
+        let removed = flags[3] as u64;
+        if removed == 0 {
+            sim.particles.clone_from(&self.mirror);
+        } else {
+            let kinds =
+                read_u32(gpu, &self.particles.kind_material, self.particles.n).map_err(device)?;
+            let keep: Vec<bool> = kinds.iter().map(|k| k & 0xff != REMOVED).collect();
+            let mut p = self.mirror.clone();
+            p.retain(&keep);
+            sim.particles = p;
+        }
+        sim.escaped = self.escaped_at_upload + removed;
         for bad in [flags[0], flags[2]] {
             if bad != u32::MAX {
                 let rates = crate::particles::Rates::zeros(0);
-                return Err(crate::simulation::check_finite(&sim.particles, &rates)
+                return Err(crate::simulation::check_finite(&self.mirror, &rates)
                     .err()
                     .unwrap_or(StepError::Device(format!(
                         "particle {bad} reached a non-physical state on the device"
                     ))));
             }
         }
-        let outside = self
-            .grid
-            .read_outside(&self.gpu)
-            .map_err(|e| StepError::Device(e.to_string()))?;
-        if let Some(i) = outside {
+        if let Some(i) = self.grid.read_outside(gpu).map_err(device)? {
+            let p = &self.mirror;
             return Err(StepError::LeftDomain {
-                id: sim.particles.id[i],
-                kind: sim.particles.kind[i],
-                position: sim.particles.state.x[i].iter().copied().collect(),
+                id: p.id[i],
+                kind: p.kind[i],
+                position: p.state.x[i].iter().copied().collect(),
             });
         }
         Ok(())
     }
+}
+
+/// The kind code of a particle removed on the device (signals.wgsl).
+const REMOVED: u32 = 255;
+
+fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<u32>, GpuError> {
+    Ok(gpu
+        .read(buffer, 4 * len as u64)?
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+        .collect())
 }
 
 /// The stage operations as compute passes recorded into one command encoder.

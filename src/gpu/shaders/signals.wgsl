@@ -1,21 +1,25 @@
 // End of a step, per particle (see simulation/passes.rs): the wall backstop (a material particle
-// beyond a walled face of the domain is put back onto it without its outward velocity), the check
+// beyond a walled face of the domain is put back onto it without its outward velocity), the
+// removal of one beyond a face without a wall (its kind becomes REMOVED: every pass skips it,
+// and it stays where it is, inside the grid's margin; counted in flags[3]), the check
 // that every material particle is finite with a positive density (the lowest index of one that is
 // not), and the largest acceleration^2 and pair approach rate of the step's rates, reduced per
 // workgroup into `partials` for `finish` (finish.wgsl). DIM and the state layout are set by the host.
 
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
+const REMOVED: u32 = 255u;
 
 // n, walled faces as bits (axis a lower: bit 2a, upper: bit 2a + 1)
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;
 // lower corner (3), upper corner (3), largest finite real
 @group(0) @binding(1) var<storage, read> params: array<real>;
-@group(0) @binding(2) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(2) var<storage, read_write> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
 @group(0) @binding(4) var<storage, read> rates: array<real>;
 // [0]: lowest index of a particle in a non-physical state (0xffffffff if none),
-// [1]: wall collisions, [2]: lowest index of a particle whose density is not positive
+// [1]: wall collisions, [2]: lowest index of a particle whose density is not positive,
+// [3]: particles removed
 @group(0) @binding(5) var<storage, read_write> flags: array<atomic<u32>>;
 @group(0) @binding(6) var<storage, read_write> partials: array<real>;
 
@@ -51,6 +55,16 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
             }
             if (hit) {
                 atomicAdd(&flags[1], 1u);
+            }
+            var beyond = false;
+            for (var a = 0u; a < DIM; a++) {
+                let x = state[o + X + a];
+                beyond = beyond || ((sizes[1] & (1u << (2u * a))) == 0u && x < params[a]);
+                beyond = beyond || ((sizes[1] & (1u << (2u * a + 1u))) == 0u && x > params[3u + a]);
+            }
+            if (beyond) {
+                kind_material[i] = (kind_material[i] & 0xffffff00u) | REMOVED;
+                atomicAdd(&flags[3], 1u);
             }
             var ok = finite(state[o + RHO]);
             for (var a = 0u; a < DIM; a++) {

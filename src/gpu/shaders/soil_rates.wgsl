@@ -10,6 +10,7 @@
 
 const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
+const REMOVED: u32 = 255u;
 const SQRT3: real = 1.7320508075688772;
 
 // n, dims (3), cell count, cell reach, kernel (0 Wendland C2, 1 cubic spline),
@@ -115,7 +116,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
                 r_ij[a] = xi[a] - coord(j, a);
                 r2 += r_ij[a] * r_ij[a];
             }
-            if (j == i || !(r2 < support2)) {
+            if (j == i || !(r2 < support2) || (kind_material[j] & 0xffu) == REMOVED) {
                 continue;
             }
             let r = sqrt(r2);
