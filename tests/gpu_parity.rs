@@ -570,3 +570,46 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
     assert_eq!(sim.escaped, 1, "nothing else leaves");
     assert_eq!(sim.particles.count(Kind::Soil), 200 - 1);
 }
+
+/// Whole leap-frog steps of a coarse 3D column on the device against the CPU (f64), particles
+/// compared by identity.
+#[test]
+fn whole_steps_3d_f64() {
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(Precision::F64) else {
+        return;
+    };
+    let dx = 0.01;
+    let scene = parse_scene(
+        include_str!("../scenes/column_collapse_3d.toml"),
+        &[format!("simulation.spacing={dx}")],
+    )
+    .unwrap();
+    let mut cpu = build::<3>(&scene).simulation;
+    let mut on_device = build::<3>(&scene).simulation;
+    let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
+    let steps = 300;
+    for _ in 0..steps {
+        cpu.step().unwrap();
+    }
+    device.advance_steps(steps);
+    device.download(&mut on_device).unwrap();
+    let mut worst = 0.0f64;
+    let mut fastest = 0.0f64;
+    for i in 0..cpu.particles.len() {
+        if cpu.particles.kind[i] == Kind::Soil {
+            let j = on_device.particles.index_of(cpu.particles.id[i]).unwrap();
+            let d = (cpu.particles.state.x[i] - on_device.particles.state.x[j]).norm() / dx;
+            worst = worst.max(d);
+            fastest = fastest.max(cpu.particles.state.v[i].norm());
+        }
+    }
+    eprintln!(
+        "whole steps 3D F64: {} particles, {steps} steps to t = {:.5} s, fastest {fastest:.3} m/s; largest position difference {worst:.2e} dx",
+        cpu.particles.len(),
+        cpu.time
+    );
+    assert!(fastest > 0.05, "the column is collapsing");
+    assert!(worst <= 1e-12 && (on_device.time - cpu.time).abs() <= 1e-12 * cpu.time);
+}
