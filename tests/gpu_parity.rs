@@ -438,7 +438,14 @@ fn soil_rates_f32() {
 /// same start (particles compared by identity: the CPU reorders them by cell, the device does
 /// not). The two sum neighbours in different orders, so they part by roundings that the collapse
 /// amplifies; the positions must agree to `tol` of the spacing after `steps` steps.
-fn whole_steps(p: Precision, integrator: &str, steps: u64, tol: f64, min_moving: usize) {
+fn whole_steps(
+    p: Precision,
+    integrator: &str,
+    kernel: &str,
+    steps: u64,
+    tol: f64,
+    min_moving: usize,
+) {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
     let Some(gpu) = gpu(p) else { return };
@@ -448,6 +455,7 @@ fn whole_steps(p: Precision, integrator: &str, steps: u64, tol: f64, min_moving:
         &[
             format!("simulation.spacing={dx}"),
             format!("simulation.integrator={integrator}"),
+            format!("simulation.kernel={kernel}"),
         ],
     )
     .unwrap();
@@ -483,7 +491,7 @@ fn whole_steps(p: Precision, integrator: &str, steps: u64, tol: f64, min_moving:
         }
     }
     eprintln!(
-        "whole steps {p:?} {integrator}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
+        "whole steps {p:?} {integrator} {kernel}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
         cpu.time, on_device.time
     );
     assert!(moving >= min_moving, "the column is collapsing");
@@ -492,7 +500,13 @@ fn whole_steps(p: Precision, integrator: &str, steps: u64, tol: f64, min_moving:
 
 #[test]
 fn whole_steps_f64() {
-    whole_steps(Precision::F64, "leap_frog", 1000, 1e-12, 50);
+    whole_steps(Precision::F64, "leap_frog", "wendland_c2", 1000, 1e-12, 50);
+}
+
+/// The cubic spline in every neighbour pass (soil rates, walls, regularisation).
+#[test]
+fn whole_steps_cubic_spline_f64() {
+    whole_steps(Precision::F64, "leap_frog", "cubic_spline", 500, 1e-12, 0);
 }
 
 /// RK4 over the first 120 steps (the collapse starting). Beyond them the RK4 run amplifies any
@@ -502,12 +516,12 @@ fn whole_steps_f64() {
 /// sensitivity, not the device.
 #[test]
 fn whole_rk4_steps_f64() {
-    whole_steps(Precision::F64, "rk4", 120, 1e-12, 0);
+    whole_steps(Precision::F64, "rk4", "wendland_c2", 120, 1e-12, 0);
 }
 
 #[test]
 fn whole_steps_f32() {
-    whole_steps(Precision::F32, "leap_frog", 1000, 1e-3, 50);
+    whole_steps(Precision::F32, "leap_frog", "wendland_c2", 1000, 1e-3, 50);
 }
 
 /// A scene the device passes do not cover yet is refused with a message naming what is missing.

@@ -332,6 +332,15 @@ impl Gpu {
         staging.unmap();
         Ok(data[..bytes as usize].to_vec())
     }
+
+    /// The first `len` `u32`s of `buffer`, after all submitted work (blocking).
+    pub(crate) fn read_u32(&self, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<u32>, GpuError> {
+        Ok(self
+            .read(buffer, 4 * len as u64)?
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect())
+    }
 }
 
 /// Workgroup size of every pass.

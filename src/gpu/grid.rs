@@ -73,7 +73,7 @@ impl GpuGrid {
         let cell_start = gpu.zeroed("cell_start", 4 * (ncells as u64 + 1));
         let cursor = gpu.zeroed("cursor", 4 * (ncells as u64 + 1));
         let sorted = gpu.zeroed("sorted", 4 * n as u64);
-        let outside = gpu.zeroed("outside", 4);
+        let outside = gpu.storage("outside", &u32::MAX.to_le_bytes());
         let grid_source = format!(
             "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}",
             include_str!("shaders/grid.wgsl")
@@ -153,10 +153,10 @@ impl GpuGrid {
         (self.dims, self.ncells)
     }
 
-    /// Records a rebuild of the cell list on the current positions into `encoder`.
-    pub fn encode(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder) {
-        gpu.queue
-            .write_buffer(&self.outside, 0, &u32::MAX.to_le_bytes());
+    /// Records a rebuild of the cell list on the current positions into `encoder`. A particle
+    /// outside the grid lowers the index kept in the outside flag, which holds from the grid's
+    /// creation (or the last [`GpuGrid::build`]) on: such a particle is a failure of the run.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.clear_buffer(&self.cell_start, 0, None);
         Gpu::dispatch(encoder, &self.cells, &self.cells_bind, groups(self.n));
         for level in &self.levels {
@@ -189,8 +189,10 @@ impl GpuGrid {
 
     /// Rebuilds the cell list now; the error names the lowest-index particle outside the grid.
     pub fn build(&self, gpu: &Gpu) -> Result<Result<(), OutsideGrid>, GpuError> {
+        gpu.queue
+            .write_buffer(&self.outside, 0, &u32::MAX.to_le_bytes());
         let mut encoder = gpu.encoder();
-        self.encode(gpu, &mut encoder);
+        self.encode(&mut encoder);
         gpu.submit(encoder);
         let outside = u32::from_le_bytes(gpu.read(&self.outside, 4)?.try_into().expect("4 bytes"));
         Ok(if outside == u32::MAX {
@@ -205,25 +207,17 @@ impl GpuGrid {
     /// The lowest index of a particle found outside the grid by the builds since the last
     /// submission, read back.
     pub fn read_outside(&self, gpu: &Gpu) -> Result<Option<usize>, GpuError> {
-        let v = read_u32(gpu, &self.outside, 1)?[0];
+        let v = gpu.read_u32(&self.outside, 1)?[0];
         Ok((v != u32::MAX).then_some(v as usize))
     }
 
     /// The cell start offsets (`cells() + 1` entries), read back.
     pub fn read_cell_start(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
-        read_u32(gpu, &self.cell_start, self.ncells + 1)
+        gpu.read_u32(&self.cell_start, self.ncells + 1)
     }
 
     /// The particle indices in cell order, read back.
     pub fn read_sorted(&self, gpu: &Gpu) -> Result<Vec<u32>, GpuError> {
-        read_u32(gpu, &self.sorted, self.n)
+        gpu.read_u32(&self.sorted, self.n)
     }
-}
-
-fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<u32>, GpuError> {
-    Ok(gpu
-        .read(buffer, 4 * len as u64)?
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
-        .collect())
 }

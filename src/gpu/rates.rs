@@ -21,10 +21,19 @@ pub fn constants<const D: usize>(particles: &DeviceParticles) -> String {
     format!("const DIM: u32 = {D}u;\n{}", particles.layout.wgsl())
 }
 
-/// The source of a neighbour pass: the constants, the shared search functions and its own file.
-pub fn neighbour_pass_source<const D: usize>(particles: &DeviceParticles, pass: &str) -> String {
+/// The source of a neighbour pass: the constants, the kernel, the shared search functions and
+/// its own file.
+pub fn neighbour_pass_source<const D: usize>(
+    particles: &DeviceParticles,
+    kernel: KernelKind,
+    pass: &str,
+) -> String {
+    let kernel = match kernel {
+        KernelKind::WendlandC2 => 0,
+        KernelKind::CubicSpline => 1,
+    };
     format!(
-        "{}\n{}\n{pass}",
+        "{}\nconst KERNEL: u32 = {kernel}u;\n{}\n{pass}",
         constants::<D>(particles),
         include_str!("shaders/search.wgsl")
     )
@@ -83,10 +92,6 @@ impl SoilRatesPass {
         let (mut sizes, mut params) = search_parameters(particles, physics, grid, &lower);
         let av = physics.artificial_viscosity;
         sizes.extend([
-            match physics.kernel.kind() {
-                KernelKind::WendlandC2 => 0,
-                KernelKind::CubicSpline => 1,
-            },
             av.is_some() as u32,
             physics.xsph.is_some() as u32,
             physics.damping.is_some() as u32,
@@ -110,7 +115,11 @@ impl SoilRatesPass {
             }
         }
         let table = gpu.storage("soil materials", &p.encode(&table));
-        let source = neighbour_pass_source::<D>(particles, include_str!("shaders/soil_rates.wgsl"));
+        let source = neighbour_pass_source::<D>(
+            particles,
+            physics.kernel.kind(),
+            include_str!("shaders/soil_rates.wgsl"),
+        );
         let pipeline = gpu.pipeline("soil_rates", &source, "soil_rates");
         let bind = gpu.bind(
             &pipeline,

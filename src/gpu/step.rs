@@ -173,7 +173,11 @@ impl<const D: usize> GpuSimulation<D> {
         let walls = ComputePass::new(
             &gpu,
             "walls",
-            &neighbour_pass_source::<D>(&particles, include_str!("shaders/walls.wgsl")),
+            &neighbour_pass_source::<D>(
+                &particles,
+                physics.kernel.kind(),
+                include_str!("shaders/walls.wgsl"),
+            ),
             "walls",
             &[
                 &gpu.storage("wall sizes", &u32_bytes(&sizes)),
@@ -258,6 +262,7 @@ impl<const D: usize> GpuSimulation<D> {
             "shepard_stress",
             &neighbour_pass_source::<D>(
                 &particles,
+                physics.kernel.kind(),
                 &format!("{dp}\n{}", include_str!("shaders/regularise.wgsl")),
             ),
             "shepard_stress",
@@ -356,7 +361,7 @@ impl<const D: usize> GpuSimulation<D> {
             &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0]),
         );
         gpu.queue
-            .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX]));
+            .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX, 0]));
         Ok(GpuSimulation {
             gpu,
             particles,
@@ -405,7 +410,7 @@ impl<const D: usize> GpuSimulation<D> {
             && self.steps > 0
             && self.steps.is_multiple_of(every.max(1))
         {
-            self.grid.encode(&self.gpu, encoder);
+            self.grid.encode(encoder);
             self.shepard.encode(encoder);
             self.apply_filtered.encode(encoder);
         }
@@ -430,7 +435,7 @@ impl<const D: usize> GpuSimulation<D> {
             &gpu.read(&self.clock, 5 * gpu.precision.bytes() as u64)
                 .map_err(device)?,
         );
-        let flags = read_u32(gpu, &self.flags, 4).map_err(device)?;
+        let flags = gpu.read_u32(&self.flags, 4).map_err(device)?;
         sim.time = clock[1];
         sim.dt = clock[0];
         sim.steps = self.steps;
@@ -440,8 +445,9 @@ impl<const D: usize> GpuSimulation<D> {
         if removed == 0 {
             sim.particles.clone_from(&self.mirror);
         } else {
-            let kinds =
-                read_u32(gpu, &self.particles.kind_material, self.particles.n).map_err(device)?;
+            let kinds = gpu
+                .read_u32(&self.particles.kind_material, self.particles.n)
+                .map_err(device)?;
             let keep: Vec<bool> = kinds.iter().map(|k| k & 0xff != REMOVED).collect();
             let mut p = self.mirror.clone();
             p.retain(&keep);
@@ -473,14 +479,6 @@ impl<const D: usize> GpuSimulation<D> {
 /// The kind code of a particle removed on the device (signals.wgsl).
 const REMOVED: u32 = 255;
 
-fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer, len: usize) -> Result<Vec<u32>, GpuError> {
-    Ok(gpu
-        .read(buffer, 4 * len as u64)?
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
-        .collect())
-}
-
 /// The stage operations as compute passes recorded into one command encoder.
 struct DeviceStages<'a, const D: usize> {
     sim: &'a GpuSimulation<D>,
@@ -498,7 +496,7 @@ impl<const D: usize> StageOps for DeviceStages<'_, D> {
 
     fn rates(&mut self, terms: Terms) -> Result<(), GpuError> {
         debug_assert_eq!(terms, Terms::All);
-        self.sim.grid.encode(&self.sim.gpu, self.encoder);
+        self.sim.grid.encode(self.encoder);
         self.sim.walls.encode(self.encoder);
         self.sim.soil.encode(self.encoder);
         Ok(())

@@ -1,7 +1,7 @@
 // The neighbour search of the passes over the device cell list (grid.wgsl), shared by every
 // neighbour pass. A pass declares the bindings it reads: `sizes` (n, dims (3), cell count, cell
 // reach, then its own), `params` (origin (3), inverse cell size, h, support radius^2, kernel
-// normalisation, then its own) and `cell_start`. The cells within `reach` of a particle's cell
+// normalisation, then its own) and `cell_start`; the host sets KERNEL. The cells within `reach` of a particle's cell
 // form `search_rows()` rows along x, each a contiguous range of slots of `sorted`.
 
 fn cell_of_point(x: array<real, 3>) -> array<i32, 3> {
@@ -40,13 +40,20 @@ fn row_slots(cell: array<i32, 3>, row: i32) -> vec2<u32> {
     return vec2<u32>(cell_start[first], cell_start[last + 1u]);
 }
 
-// The Wendland C2 kernel W(r) (kernel/mod.rs, `Kernel::value`).
+// The kernel W(r) of `KERNEL` (0 Wendland C2, 1 cubic spline; kernel/mod.rs, `Kernel::value`).
 fn kernel_value(r: real) -> real {
     let q = r * (1.0 / params[4]);
     if (q >= 2.0) {
         return 0.0;
     }
-    let t = 1.0 - 0.5 * q;
-    let t2 = t * t;
-    return params[6] * t2 * t2 * (1.0 + 2.0 * q);
+    if (KERNEL == 0u) {
+        let t = 1.0 - 0.5 * q;
+        let t2 = t * t;
+        return params[6] * t2 * t2 * (1.0 + 2.0 * q);
+    }
+    if (q >= 1.0) {
+        let t = 2.0 - q;
+        return params[6] * 0.25 * t * t * t;
+    }
+    return params[6] * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
 }

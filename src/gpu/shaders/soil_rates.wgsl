@@ -13,8 +13,7 @@ const SOIL: u32 = 0u;
 const REMOVED: u32 = 255u;
 const SQRT3: real = 1.7320508075688772;
 
-// n, dims (3), cell count, cell reach, kernel (0 Wendland C2, 1 cubic spline),
-// artificial viscosity on, XSPH on, damping on
+// n, dims (3), cell count, cell reach, artificial viscosity on, XSPH on, damping on
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;
 // origin (3), inverse cell size, h, support radius^2, kernel norm, gravity (3), alpha, beta,
 // XSPH epsilon
@@ -35,7 +34,7 @@ fn kernel_value_and_factor(r: real) -> vec2<real> {
     let norm = params[6];
     let inv_h = 1.0 / h;
     let q = r * inv_h;
-    if (sizes[6] == 0u) {
+    if (KERNEL == 0u) {
         let t = max(1.0 - 0.5 * q, 0.0);
         let t3 = t * t * t;
         return vec2<real>(norm * t3 * t * (1.0 + 2.0 * q), -5.0 * norm * inv_h * inv_h * t3);
@@ -139,7 +138,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
                     grad_v[3u * b + a] += -(v_ij[a] * grad_w[b]) * vol_j;
                 }
             }
-            if (sizes[8] == 1u && (kind_material[j] & 0xffu) == SOIL) {
+            if (sizes[7] == 1u && (kind_material[j] & 0xffu) == SOIL) {
                 let weight = params[12] * m_j * inv_rho_ij * wf.x;
                 for (var a = 0u; a < DIM; a++) {
                     xsph_sum[a] += -v_ij[a] * weight;
@@ -149,7 +148,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
             let approach = h * v_dot_r * (1.0 / (r2 + 0.01 * h * h));
             max_approach = max(max_approach, abs(approach));
             var pi_ij: real = 0.0;
-            if (sizes[7] == 1u) {
+            if (sizes[6] == 1u) {
                 let mu = min(approach, 0.0);
                 pi_ij = (-params[10] * c * mu + params[11] * mu * mu) * inv_rho_ij;
             }
@@ -177,7 +176,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
             sum += stress(i, a, b) * inv_rho_i2 * mass_gradient[b];
         }
         var acc = sum + neighbour_terms[a] + params[7u + a];
-        if (sizes[9] == 1u) {
+        if (sizes[8] == 1u) {
             acc += -vi[a] * materials[m + 7u];
         }
         rates[o + V + a] = acc;
