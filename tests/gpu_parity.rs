@@ -195,7 +195,7 @@ fn constraint_parity(p: Precision) {
         );
         particles.state.eps_p[i] = round(p, 0.01 * rng.random::<f64>());
     }
-    let pass = ConstraintPass::new(&gpu, &particles, &materials, true);
+    let mut pass = ConstraintPass::new(&gpu, &particles, &materials, true);
     let out = pass.run(&gpu).unwrap();
     let (sigma, eps_p, rho) = (out.sigma, out.eps_p, out.rho);
     let tol = match p {

@@ -1,8 +1,11 @@
-//! The soil constraint pass on the device (`shaders/constitutive.wgsl`): the per-particle
-//! Drucker-Prager return mapping of [`DruckerPrager::return_mapping`] and, for the default
-//! soil density, [`DruckerPrager::density_at`].
+//! The soil constraint on the device (`shaders/drucker_prager.wgsl`, applied by the update
+//! kernel `shaders/advance.wgsl`): the per-particle Drucker-Prager return mapping of
+//! [`DruckerPrager::return_mapping`] and, for the default soil density,
+//! [`DruckerPrager::density_at`]; the material table the shaders read.
 
 use super::context::{Gpu, GpuError, groups};
+use super::device::DeviceParticles;
+use super::rates::constants;
 use crate::materials::{DruckerPrager, Material};
 use crate::particles::Particles;
 
@@ -48,84 +51,75 @@ pub struct ConstrainedFields {
     pub rho: Vec<f64>,
 }
 
-/// Device buffers of the fields the constraint reads and writes, for one set of particles.
-pub struct ConstraintPass {
-    n: usize,
+/// The constraint alone, for checking it against the CPU: the integrators' update kernel
+/// (`shaders/advance.wgsl`, the one the step runs) with a zero step, `phi <- base + 0 k`, so
+/// that what it changes is the constraint's doing.
+pub struct ConstraintPass<const D: usize> {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
-    /// Stress, 9 reals per particle, column-major.
-    pub sigma: wgpu::Buffer,
-    /// Equivalent plastic strain.
-    pub eps_p: wgpu::Buffer,
-    /// Density.
-    pub rho: wgpu::Buffer,
+    particles: DeviceParticles,
+    host: Particles<D>,
 }
 
-impl ConstraintPass {
-    /// Uploads the particles' kind, material, stress, plastic strain and density.
-    pub fn new<const D: usize>(
+impl<const D: usize> ConstraintPass<D> {
+    /// Uploads the particles.
+    pub fn new(
         gpu: &Gpu,
         particles: &Particles<D>,
         materials: &[Material],
         density_from_stress: bool,
-    ) -> ConstraintPass {
+    ) -> ConstraintPass<D> {
         let n = particles.len();
         let p = gpu.precision;
-        let u32s = |v: Vec<u32>| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-        let sizes = gpu.storage(
-            "constraint sizes",
-            &u32s(vec![n as u32, density_from_stress as u32]),
-        );
-        let kind = gpu.storage(
-            "kind",
-            &u32s(particles.kind.iter().map(|&k| k as u32).collect()),
-        );
-        let material = gpu.storage(
-            "material",
-            &u32s(particles.material.iter().map(|&m| m as u32).collect()),
-        );
-        let table = gpu.storage("materials", &p.encode(&material_table(materials)));
-        let s = &particles.state;
-        let flat: Vec<f64> = s.sigma.iter().flat_map(|t| t.iter().copied()).collect();
-        let sigma = gpu.storage("sigma", &p.encode(&flat));
-        let eps_p = gpu.storage("eps_p", &p.encode(&s.eps_p));
-        let rho = gpu.storage("rho", &p.encode(&s.rho));
+        let device = DeviceParticles::upload(gpu, particles, false);
+        let sizes: Vec<u8> = [n as u32, density_from_stress as u32]
+            .iter()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
         let source = format!(
-            "{}\n{}",
+            "{}\n{}\n{}",
+            constants::<D>(&device),
             include_str!("shaders/drucker_prager.wgsl"),
-            include_str!("shaders/constitutive.wgsl")
+            include_str!("shaders/advance.wgsl")
         );
-        let pipeline = gpu.pipeline("return_mapping", &source, "return_mapping_pass");
+        let pipeline = gpu.pipeline("constraint", &source, "advance");
         let bind = gpu.bind(
             &pipeline,
-            &[&sizes, &kind, &material, &table, &sigma, &eps_p, &rho],
+            &[
+                &gpu.storage("constraint sizes", &sizes),
+                &gpu.storage("zero step", &p.encode(&[0.0])),
+                &gpu.storage("clock", &p.encode(&[0.0; 5])),
+                &device.kind_material,
+                &gpu.storage("materials", &p.encode(&material_table(materials))),
+                &device.base,
+                &device.rates,
+                &device.state,
+            ],
         );
         ConstraintPass {
-            n,
             pipeline,
             bind,
-            sigma,
-            eps_p,
-            rho,
+            particles: device,
+            host: particles.clone(),
         }
     }
 
-    /// Records the pass into `encoder`.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
-        Gpu::dispatch(encoder, &self.pipeline, &self.bind, groups(self.n));
-    }
-
     /// Runs the pass and reads back the fields it writes.
-    pub fn run(&self, gpu: &Gpu) -> Result<ConstrainedFields, GpuError> {
+    pub fn run(&mut self, gpu: &Gpu) -> Result<ConstrainedFields, GpuError> {
         let mut encoder = gpu.encoder();
-        self.encode(&mut encoder);
+        Gpu::dispatch(
+            &mut encoder,
+            &self.pipeline,
+            &self.bind,
+            groups(self.particles.n),
+        );
         gpu.submit(encoder);
-        let p = gpu.precision;
-        let real = p.bytes() as u64;
+        self.particles.download(gpu, &mut self.host)?;
+        let s = &self.host.state;
         Ok(ConstrainedFields {
-            sigma: p.decode(&gpu.read(&self.sigma, 9 * real * self.n as u64)?),
-            eps_p: p.decode(&gpu.read(&self.eps_p, real * self.n as u64)?),
-            rho: p.decode(&gpu.read(&self.rho, real * self.n as u64)?),
+            sigma: s.sigma.iter().flat_map(|t| t.iter().copied()).collect(),
+            eps_p: s.eps_p.clone(),
+            rho: s.rho.clone(),
         })
     }
 }
