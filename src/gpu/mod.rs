@@ -6,8 +6,8 @@
 //!   with an atomic count, an exclusive prefix sum of the counts (a block scan of three levels or
 //!   more), an atomic scatter and a per-cell sort of the slots by particle index, so that the
 //!   result equals the CPU's stable counting sort ([`crate::neighbour::CellGrid`]) bit for bit;
-//! - [`constitutive`]: the material table and the constraint alone for its checks (the Drucker-Prager return mapping and
-//!   the soil density from the stress);
+//! - [`constitutive`]: the material table, and the constraint alone for its checks (the
+//!   Drucker-Prager return mapping and the soil density from the stress);
 //! - [`rates`]: the soil right-hand side (velocity gradient, momentum with artificial viscosity,
 //!   XSPH, damping, the Drucker-Prager stress rate) over the device cell list.
 //!

@@ -319,7 +319,11 @@ impl<const D: usize> GpuSimulation<D> {
         let signals = ComputePass::new(
             &gpu,
             "signals",
-            &with(include_str!("shaders/signals.wgsl")),
+            &with(&format!(
+                "{}\n{}",
+                include_str!("shaders/maxima.wgsl"),
+                include_str!("shaders/signals.wgsl")
+            )),
             "signals",
             &[
                 &gpu.storage("signal sizes", &u32_bytes(&[n as u32, faces])),
@@ -336,7 +340,11 @@ impl<const D: usize> GpuSimulation<D> {
         let finish = ComputePass::new(
             &gpu,
             "finish",
-            include_str!("shaders/finish.wgsl"),
+            &format!(
+                "{}\n{}",
+                include_str!("shaders/maxima.wgsl"),
+                include_str!("shaders/finish.wgsl")
+            ),
             "finish",
             &[
                 &gpu.storage(

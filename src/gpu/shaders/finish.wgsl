@@ -12,8 +12,6 @@
 // dt, time, compensation of the time sum, largest acceleration, largest approach rate
 @group(0) @binding(3) var<storage, read_write> clock: array<real>;
 
-var<workgroup> acceleration: array<real, 64>;
-var<workgroup> approach: array<real, 64>;
 
 @compute @workgroup_size(64)
 fn finish(@builtin(local_invocation_index) lid: u32) {
@@ -25,14 +23,7 @@ fn finish(@builtin(local_invocation_index) lid: u32) {
     }
     acceleration[lid] = a2;
     approach[lid] = mu;
-    workgroupBarrier();
-    for (var half = 32u; half > 0u; half /= 2u) {
-        if (lid < half) {
-            acceleration[lid] = max(acceleration[lid], acceleration[lid + half]);
-            approach[lid] = max(approach[lid], approach[lid + half]);
-        }
-        workgroupBarrier();
-    }
+    reduce_maxima(lid);
     if (lid != 0u) {
         return;
     }

@@ -23,8 +23,6 @@ const REMOVED: u32 = 255u;
 @group(0) @binding(5) var<storage, read_write> flags: array<atomic<u32>>;
 @group(0) @binding(6) var<storage, read_write> partials: array<real>;
 
-var<workgroup> acceleration: array<real, 64>;
-var<workgroup> approach: array<real, 64>;
 
 fn finite(v: real) -> bool {
     return abs(v) <= params[6];
@@ -87,14 +85,7 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
     }
     acceleration[lid] = a2;
     approach[lid] = mu;
-    workgroupBarrier();
-    for (var half = 32u; half > 0u; half /= 2u) {
-        if (lid < half) {
-            acceleration[lid] = max(acceleration[lid], acceleration[lid + half]);
-            approach[lid] = max(approach[lid], approach[lid + half]);
-        }
-        workgroupBarrier();
-    }
+    reduce_maxima(lid);
     if (lid == 0u) {
         let g = wid.y * nwg.x + wid.x;
         partials[2u * g] = acceleration[0];
