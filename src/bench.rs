@@ -148,11 +148,13 @@ fn time_device_steps<const D: usize>(
     let n = sim.particles.len();
     let gpu = crate::gpu::Gpu::new(precision).map_err(|e| e.to_string())?;
     let mut device = GpuSimulation::new(gpu, &sim).map_err(|e| e.to_string())?;
-    device.advance_steps(warm_up.max(3));
+    device
+        .advance_steps(warm_up.max(3))
+        .map_err(|e| e.to_string())?;
     device.download(&mut sim).map_err(|e| e.to_string())?;
     let t0 = sim.time;
     let t = Instant::now();
-    device.advance_steps(steps);
+    device.advance_steps(steps).map_err(|e| e.to_string())?;
     device.synchronise();
     let el = t.elapsed().as_secs_f64();
     device.download(&mut sim).map_err(|e| e.to_string())?;

@@ -333,8 +333,10 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
                 let batch = (((next_event - sim.time) / dt).ceil().max(1.0) as u64)
                     .min(DEVICE_BATCH)
                     .min(max_steps - sim.steps);
-                device.advance_steps(batch);
-                device.download(&mut sim)
+                device
+                    .advance_steps(batch)
+                    .map_err(|e| StepError::Device(e.to_string()))
+                    .and_then(|()| device.download(&mut sim))
             }
         };
         if let Err(error) = stepped {

@@ -149,8 +149,9 @@ fn grid_3d_f32() {
 }
 
 /// Soil particles with random stresses: elastic, beyond the cone, in tension beyond its apex;
-/// two materials (cohesionless and non-dilatant; cohesive and dilatant); a water particle among
-/// them that the pass must leave alone.
+/// two materials (cohesionless and non-dilatant; cohesive and dilatant); and water particles among
+/// them, half below the rest density, which take the stress of the equation of state (without
+/// tension: the density floored at rest).
 fn constraint_parity(p: Precision) {
     let Some(gpu) = gpu(p) else { return };
     let sand = DruckerPrager::new(&DruckerPragerParameters {
@@ -169,7 +170,18 @@ fn constraint_parity(p: Precision) {
         cohesion: 5.0e3,
         dilatancy_angle: 8.0,
     });
-    let materials = vec![Material::Soil(sand), Material::Soil(clay)];
+    let water = tisphi::materials::Water::new(&tisphi::materials::water::WaterParameters {
+        density: 1000.0,
+        sound_speed: 40.0,
+        exponent: 7.0,
+        viscosity: 1e-6,
+        tension: false,
+    });
+    let materials = vec![
+        Material::Soil(sand),
+        Material::Soil(clay),
+        Material::Water(water),
+    ];
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
     let mut particles = Particles::<2>::default();
     let n = 4000;
@@ -182,13 +194,22 @@ fn constraint_parity(p: Precision) {
             sigma[(a, a)] = round(p, sigma[(a, a)] - pressure);
         }
         let sigma = sigma.map(|v| round(p, v));
-        let kind = if i == 17 { Kind::Water } else { Kind::Soil };
+        // Every tenth particle is water, half of them below the rest density.
+        let (kind, material, rho) = if i % 10 == 7 {
+            (
+                Kind::Water,
+                2,
+                round(p, 1000.0 * (1.0 + 0.04 * (rng.random::<f64>() - 0.5))),
+            )
+        } else {
+            (Kind::Soil, (i % 2) as u16, 2000.0)
+        };
         particles.push(
             kind,
-            (i % 2) as u16,
+            material,
             Vector::<2>::zeros(),
             Vector::<2>::zeros(),
-            2000.0,
+            rho,
             1e-6,
             sigma,
             Vector::<2>::zeros(),
@@ -219,8 +240,15 @@ fn constraint_parity(p: Precision) {
             }
             e += de;
             r = m.density_at(&s, e);
+        } else {
+            s = water.constrain(&mut r);
         }
-        let scale = particles.state.sigma[i].norm().max(1.0);
+        // Water's pressure B ((rho/rho_0)^7 - 1) is a difference of numbers near B: its
+        // resolution is that of B (in f32 about 7 x 6e-8 B), whatever the pressure.
+        let scale = match particles.kind[i] {
+            Kind::Water => water.stiffness,
+            _ => particles.state.sigma[i].norm().max(1.0),
+        };
         for k in 0..9 {
             let d = (sigma[9 * i + k] - s.as_slice()[k]).abs();
             assert!(
@@ -267,7 +295,7 @@ fn constraint_f32() {
 /// moves and yields, the wall values extrapolated by the CPU) against the CPU's.
 fn soil_rates_parity(p: Precision) {
     use tisphi::gpu::device::DeviceParticles;
-    use tisphi::gpu::rates::{SoilRatesPass, cell_size};
+    use tisphi::gpu::rates::{RatesPass, cell_size};
     use tisphi::scenes::{build, parse_scene};
     let Some(gpu) = gpu(p) else { return };
     let scene = parse_scene(
@@ -307,12 +335,12 @@ fn soil_rates_parity(p: Precision) {
         x_offset,
     );
     grid.build(&gpu).unwrap().unwrap();
-    let pass = SoilRatesPass::new(&gpu, &dev, &sim.physics, &grid, lower);
+    let pass = RatesPass::new(&gpu, &dev, &sim.particles, &sim.physics, &grid, lower);
     let mut encoder = gpu.device().create_command_encoder(&Default::default());
-    pass.encode(&mut encoder);
+    pass.encode(&mut encoder, tisphi::dynamics::Terms::All);
     gpu.queue().submit([encoder.finish()]);
     let out = dev.read_rates(&gpu).unwrap();
-    let k = dev.layout.stride + 1;
+    let k = dev.layout.rate_stride();
     let soil: Vec<usize> = (0..sim.particles.len())
         .filter(|&i| sim.particles.kind[i] == Kind::Soil)
         .collect();
@@ -435,9 +463,7 @@ fn soil_rates_f32() {
 }
 
 /// Whole leap-frog steps of the coarse column collapse on the device against the CPU from the
-/// same start (particles compared by identity: the CPU reorders them by cell, the device does
-/// not). The two sum neighbours in different orders, so they part by roundings that the collapse
-/// amplifies; the positions must agree to `tol` of the spacing after `steps` steps.
+/// same start (see [`whole_scene_steps`]).
 fn whole_steps(
     p: Precision,
     integrator: &str,
@@ -446,26 +472,50 @@ fn whole_steps(
     tol: f64,
     min_moving: usize,
 ) {
-    use tisphi::gpu::step::GpuSimulation;
-    use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(p) else { return };
     let dx = 0.008;
-    let scene = parse_scene(
+    whole_scene_steps(
+        p,
         include_str!("../scenes/column_collapse.toml"),
         &[
             format!("simulation.spacing={dx}"),
             format!("simulation.integrator={integrator}"),
             format!("simulation.kernel={kernel}"),
         ],
-    )
-    .unwrap();
+        steps,
+        tol,
+        min_moving,
+    );
+}
+
+/// `steps` whole steps of a scene on the device against the CPU from the same start, the
+/// material particles compared by identity (the CPU reorders them by cell, the device does not),
+/// and the bodies' pose, velocity and force. The two sum neighbours in different orders, so they
+/// part by roundings that the flow amplifies; positions must agree to `tol` of the spacing,
+/// stresses to `10 tol` of the largest, body forces to `10 tol` of the largest over the run.
+fn whole_scene_steps(
+    p: Precision,
+    source: &str,
+    overrides: &[String],
+    steps: u64,
+    tol: f64,
+    min_moving: usize,
+) {
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(p) else { return };
+    let scene = parse_scene(source, overrides).unwrap();
+    let dx = scene.simulation.spacing;
     let mut cpu = build::<2>(&scene).simulation;
     let mut on_device = build::<2>(&scene).simulation;
     let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
+    let mut force_scale = vec![0.0f64; cpu.bodies.len()];
     for _ in 0..steps {
         cpu.step().unwrap();
+        for (scale, body) in force_scale.iter_mut().zip(&cpu.bodies) {
+            *scale = scale.max(body.state.force.norm());
+        }
     }
-    device.advance_steps(steps);
+    device.advance_steps(steps).unwrap();
     device.download(&mut on_device).unwrap();
     assert_eq!(on_device.steps, cpu.steps);
     let rel_time = (on_device.time - cpu.time).abs() / cpu.time;
@@ -478,7 +528,7 @@ fn whole_steps(
         .map(|s| s.norm())
         .fold(0.0, f64::max);
     for i in 0..cpu.particles.len() {
-        if cpu.particles.kind[i] != Kind::Soil {
+        if !cpu.particles.kind[i].is_material() {
             continue;
         }
         let j = on_device.particles.index_of(cpu.particles.id[i]).unwrap();
@@ -490,12 +540,28 @@ fn whole_steps(
             moving += 1;
         }
     }
+    let mut bodies = String::new();
+    let mut bodies_agree = true;
+    for ((c, d), scale) in cpu.bodies.iter().zip(&on_device.bodies).zip(&force_scale) {
+        let (c, d) = (&c.state, &d.state);
+        let dp = (c.position - d.position).norm() / dx;
+        let dv = (c.velocity - d.velocity).norm() / c.velocity.norm().max(1e-3);
+        let df = (c.force - d.force).norm() / scale;
+        let dm = (c.moment - d.moment).norm() / c.moment.norm().max(scale * dx);
+        bodies += &format!(
+            "; body at {:.5?}: position {dp:.1e} dx, velocity {dv:.1e}, force {:.4e} N/m ({df:.1e} of the largest), moment {dm:.1e}",
+            c.position.as_slice(),
+            c.force.norm()
+        );
+        bodies_agree &= dp <= tol && dv <= 10.0 * tol && df <= 10.0 * tol && dm <= 10.0 * tol;
+        assert!(*scale > 0.0, "the body feels the material");
+    }
     eprintln!(
-        "whole steps {p:?} {integrator} {kernel}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} soil particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest",
+        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
         cpu.time, on_device.time
     );
-    assert!(moving >= min_moving, "the column is collapsing");
-    assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol);
+    assert!(moving >= min_moving, "the material is moving");
+    assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol && bodies_agree);
 }
 
 #[test]
@@ -524,7 +590,7 @@ fn whole_steps_f32() {
     whole_steps(Precision::F32, "leap_frog", "wendland_c2", 1000, 1e-3, 50);
 }
 
-/// A scene the device passes do not cover yet is refused with a message naming what is missing.
+/// A scene the device passes do not cover is refused with a message naming what is missing.
 #[test]
 fn unsupported_scenes_are_refused_by_name() {
     use tisphi::gpu::step::GpuSimulation;
@@ -533,19 +599,20 @@ fn unsupported_scenes_are_refused_by_name() {
         return;
     };
     let scene = parse_scene(
-        include_str!("../scenes/dambreak.toml"),
-        &["simulation.spacing=0.05".into()],
+        include_str!("../scenes/column_collapse.toml"),
+        &[
+            "simulation.spacing=0.02".into(),
+            "stabilisation.soil_density.method=shepard".into(),
+            "stabilisation.soil_density.every=20".into(),
+        ],
     )
     .unwrap();
     let sim = build::<2>(&scene).simulation;
     let e = GpuSimulation::new(gpu, &sim)
         .err()
-        .expect("water is not on the device yet");
+        .expect("the Shepard soil density is not on the device");
     let message = e.to_string();
-    assert!(
-        message.contains("water") && message.contains("Verlet"),
-        "{message}"
-    );
+    assert!(message.contains("shepard"), "{message}");
 }
 
 /// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is
@@ -574,12 +641,12 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
     sim.particles.state.x[top][1] = upper[1] + 0.002;
     sim.particles.state.v[top][1] = 3.0;
     let mut device = GpuSimulation::new(gpu, &sim).unwrap();
-    device.advance_steps(1);
+    device.advance_steps(1).unwrap();
     device.download(&mut sim).unwrap();
     assert_eq!(sim.escaped, 1);
     assert_eq!(sim.particles.len(), n - 1);
     assert_eq!(sim.particles.index_of(id), None);
-    device.advance_steps(20);
+    device.advance_steps(20).unwrap();
     device.download(&mut sim).unwrap();
     assert_eq!(sim.escaped, 1, "nothing else leaves");
     assert_eq!(sim.particles.count(Kind::Soil), 200 - 1);
@@ -607,7 +674,7 @@ fn whole_steps_3d_f64() {
     for _ in 0..steps {
         cpu.step().unwrap();
     }
-    device.advance_steps(steps);
+    device.advance_steps(steps).unwrap();
     device.download(&mut on_device).unwrap();
     let mut worst = 0.0f64;
     let mut fastest = 0.0f64;
@@ -626,4 +693,274 @@ fn whole_steps_3d_f64() {
     );
     assert!(fastest > 0.05, "the column is collapsing");
     assert!(worst <= 1e-12 && (on_device.time - cpu.time).abs() <= 1e-12 * cpu.time);
+}
+
+/// Symplectic Euler (a momentum and a kinematic evaluation per step) on the device.
+#[test]
+fn whole_symplectic_euler_steps_f64() {
+    whole_steps(
+        Precision::F64,
+        "symplectic_euler",
+        "wendland_c2",
+        1000,
+        1e-12,
+        50,
+    );
+}
+
+/// The dam break (water: the WCSPH rates with density diffusion and its hydrostatic correction,
+/// artificial and laminar viscosity; free-slip walls with the water's pressure; the Verlet scheme
+/// with its Euler steps every 40) at a coarse spacing, as the surge starts.
+#[test]
+fn whole_dam_break_steps_f64() {
+    whole_scene_steps(
+        Precision::F64,
+        include_str!("../scenes/dambreak.toml"),
+        &["simulation.spacing=0.05".into()],
+        400,
+        1e-12,
+        50,
+    );
+}
+
+#[test]
+fn whole_dam_break_steps_f32() {
+    whole_scene_steps(
+        Precision::F32,
+        include_str!("../scenes/dambreak.toml"),
+        &["simulation.spacing=0.05".into()],
+        400,
+        1e-3,
+        50,
+    );
+}
+
+/// The plate drag (a rigid body with a prescribed velocity in sand: the boundary values at its
+/// particles, the body's force from its particles, its update on the host and its particles
+/// placed on the device) at a coarse spacing, the plate starting to move.
+#[test]
+fn whole_plate_drag_steps_f64() {
+    whole_scene_steps(
+        Precision::F64,
+        include_str!("../scenes/plate_drag.toml"),
+        &["simulation.spacing=0.002".into()],
+        300,
+        1e-12,
+        0,
+    );
+}
+
+/// A free body (the cylinder dropped onto sand: its weight, the ground's force and moment,
+/// Newton-Euler and shape matching) as it lands, released 1 mm above the sand.
+#[test]
+fn whole_cylinder_drop_steps_f64() {
+    let scene = include_str!("../scenes/cylinder_drop.toml");
+    assert!(scene.contains("centre = [0.15, 0.16]"));
+    whole_scene_steps(
+        Precision::F64,
+        &scene.replace("centre = [0.15, 0.16]", "centre = [0.15, 0.123]"),
+        &["simulation.spacing=0.004".into()],
+        1200,
+        1e-12,
+        0,
+    );
+}
+
+/// The right-hand side of the water and of a rigid body's particles, with the boundary values it
+/// starts from (walls among water, a body in sand), on the device against the CPU on the same
+/// state: a scene run on the CPU for `steps`, then evaluated by both. Each quantity is compared
+/// over the particles of `kinds` against the largest of its magnitude there (its scale), and the
+/// boundary values (velocity, stress, density, mass) over the boundary particles.
+fn rates_and_boundary_parity(
+    p: Precision,
+    source: &str,
+    spacing: f64,
+    steps: u64,
+    kinds: &[Kind],
+    tol: f64,
+) {
+    use tisphi::gpu::layout::StateLayout;
+    use tisphi::gpu::step::GpuSimulation;
+    use tisphi::scenes::{build, parse_scene};
+    let Some(gpu) = gpu(p) else { return };
+    let scene = parse_scene(source, &[format!("simulation.spacing={spacing}")]).unwrap();
+    let mut sim = build::<2>(&scene).simulation;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    if p == Precision::F32 {
+        let s = &mut sim.particles.state;
+        let r = |v: &mut f64| *v = *v as f32 as f64;
+        s.x.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        s.v.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        s.rho.iter_mut().for_each(r);
+        s.sigma.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+        sim.particles.mass.iter_mut().for_each(r);
+    }
+    let mut on_device = build::<2>(&scene).simulation;
+    on_device.restore(sim.checkpoint());
+    let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
+    let out = device.rates_now(&mut on_device).unwrap();
+    let cpu = sim.rates_now().unwrap();
+    let layout = StateLayout::new::<2>();
+    let k = layout.rate_stride();
+    let at = |name: &str| layout.offsets.iter().find(|(n, _)| *n == name).unwrap().1;
+    type Field<'a> = (&'static str, Box<dyn Fn(usize) -> Vec<f64> + 'a>, usize);
+    let fields: [Field; 8] = [
+        (
+            "x rate",
+            Box::new(|i| cpu.x[i].iter().copied().collect()),
+            at("x"),
+        ),
+        (
+            "acceleration",
+            Box::new(|i| cpu.v[i].iter().copied().collect()),
+            at("v"),
+        ),
+        ("density rate", Box::new(|i| vec![cpu.rho[i]]), at("rho")),
+        (
+            "stress rate",
+            Box::new(|i| cpu.sigma[i].iter().copied().collect()),
+            at("sigma"),
+        ),
+        (
+            "strain rates",
+            Box::new(|i| vec![cpu.eps_eq[i], cpu.eps_p[i]]),
+            at("eps_eq"),
+        ),
+        (
+            "approach rate",
+            Box::new(|i| vec![cpu.approach[i]]),
+            layout.stride,
+        ),
+        (
+            "density diffusion",
+            Box::new(|i| vec![cpu.rho_diffusion[i]]),
+            layout.stride + 1,
+        ),
+        ("(nothing)", Box::new(|_| vec![]), 0),
+    ];
+    // Particles by identity (the CPU has reordered them, the device holds them as uploaded).
+    let pairs: Vec<(usize, usize)> = (0..sim.particles.len())
+        .map(|i| {
+            (
+                i,
+                on_device.particles.index_of(sim.particles.id[i]).unwrap(),
+            )
+        })
+        .collect();
+    let compare = |name: &str,
+                   selected: &[(usize, usize)],
+                   value: &dyn Fn(usize) -> Vec<f64>,
+                   device: &dyn Fn(usize, usize) -> f64| {
+        let scale = selected
+            .iter()
+            .flat_map(|&(i, _)| value(i))
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut worst = 0.0f64;
+        for &(i, j) in selected {
+            for (c, reference) in value(i).into_iter().enumerate() {
+                let d = (device(j, c) - reference).abs() / scale.max(f64::MIN_POSITIVE);
+                worst = worst.max(d);
+                assert!(
+                    d <= tol,
+                    "{p:?} {name} of particle {i}: {} vs {reference} (scale {scale:e})",
+                    device(j, c)
+                );
+            }
+        }
+        eprintln!(
+            "{p:?} {name}: {} particles, largest difference {worst:.2e} of the scale {scale:.3e}",
+            selected.len()
+        );
+    };
+    let of_kinds: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|&(i, _)| kinds.contains(&sim.particles.kind[i]))
+        .collect();
+    assert!(!of_kinds.is_empty());
+    for (name, value, offset) in fields.iter().filter(|f| f.0 != "(nothing)") {
+        compare(name, &of_kinds, value.as_ref(), &|j, c| {
+            out[k * j + offset + c]
+        });
+    }
+    // The boundary values the evaluation started from, where the boundary sees material.
+    let nb = sim.neighbours();
+    let boundary: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|&(i, _)| !sim.particles.kind[i].is_material() && nb.has_neighbours(i))
+        .collect();
+    assert!(boundary.len() > 10);
+    let (c, d) = (&sim.particles, &on_device.particles);
+    compare(
+        "boundary velocity",
+        &boundary,
+        &|i| c.state.v[i].iter().copied().collect(),
+        &|j, a| d.state.v[j][a],
+    );
+    compare(
+        "boundary stress",
+        &boundary,
+        &|i| c.state.sigma[i].iter().copied().collect(),
+        &|j, a| d.state.sigma[j].as_slice()[a],
+    );
+    compare(
+        "boundary density",
+        &boundary,
+        &|i| vec![c.state.rho[i]],
+        &|j, _| d.state.rho[j],
+    );
+    compare("boundary mass", &boundary, &|i| vec![c.mass[i]], &|j, _| {
+        d.mass[j]
+    });
+}
+
+#[test]
+fn water_rates_f64() {
+    rates_and_boundary_parity(
+        Precision::F64,
+        include_str!("../scenes/dambreak.toml"),
+        0.05,
+        300,
+        &[Kind::Water],
+        1e-12,
+    );
+}
+
+#[test]
+fn water_rates_f32() {
+    rates_and_boundary_parity(
+        Precision::F32,
+        include_str!("../scenes/dambreak.toml"),
+        0.05,
+        300,
+        &[Kind::Water],
+        1e-5,
+    );
+}
+
+#[test]
+fn body_rates_f64() {
+    rates_and_boundary_parity(
+        Precision::F64,
+        include_str!("../scenes/plate_drag.toml"),
+        0.002,
+        300,
+        &[Kind::Rigid, Kind::Soil],
+        1e-12,
+    );
+}
+
+#[test]
+fn body_rates_f32() {
+    rates_and_boundary_parity(
+        Precision::F32,
+        include_str!("../scenes/plate_drag.toml"),
+        0.002,
+        300,
+        &[Kind::Rigid],
+        1e-5,
+    );
 }

@@ -1,19 +1,21 @@
-//! The soil constraint on the device (`shaders/drucker_prager.wgsl`, applied by the update
-//! kernel `shaders/advance.wgsl`): the per-particle Drucker-Prager return mapping of
+//! The constraint on the device, applied by the update kernel `shaders/update.wgsl`: for soil
+//! (`shaders/drucker_prager.wgsl`) the per-particle Drucker-Prager return mapping of
 //! [`DruckerPrager::return_mapping`] and, for the default soil density,
-//! [`DruckerPrager::density_at`]; the material table the shaders read.
+//! [`DruckerPrager::density_at`]; for water (`shaders/water.wgsl`) the equation of state of
+//! [`crate::materials::Water::constrain`]; the material table the shaders read.
 
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
-use super::rates::constants;
+use super::rates::{constants, u32_bytes};
 use crate::materials::{DruckerPrager, Material};
 use crate::particles::Particles;
 
 /// Reals per material in the device table.
-const MATERIAL_STRIDE: usize = 8;
+pub const MATERIAL_STRIDE: usize = 8;
 
-/// The material table of the constitutive shaders: per material `alpha_phi`, `alpha_psi`,
-/// `k_c`, `G`, `K`, `rho_0` (zeros for water, which the pass skips).
+/// The material table of the shaders: per soil `alpha_phi`, `alpha_psi`, `k_c`, `G`, `K`,
+/// `rho_0`, per water `rho_0`, `B`, `gamma`, 1 if tension is allowed, `nu`; two entries left for
+/// the rate passes (wave speed, damping rate).
 pub fn material_table(materials: &[Material]) -> Vec<f64> {
     materials
         .iter()
@@ -36,9 +38,29 @@ pub fn material_table(materials: &[Material]) -> Vec<f64> {
                 0.0,
                 0.0,
             ],
-            Material::Water(_) => [0.0; MATERIAL_STRIDE],
+            Material::Water(w) => [
+                w.density,
+                w.stiffness,
+                w.exponent,
+                f64::from(u8::from(w.tension)),
+                w.viscosity,
+                0.0,
+                0.0,
+                0.0,
+            ],
         })
         .collect()
+}
+
+/// The source of the update kernel (`shaders/update.wgsl`) with the constraints it applies.
+pub fn update_source<const D: usize>(particles: &DeviceParticles) -> String {
+    format!(
+        "{}\n{}\n{}\n{}",
+        constants::<D>(particles),
+        include_str!("shaders/drucker_prager.wgsl"),
+        include_str!("shaders/water.wgsl"),
+        include_str!("shaders/update.wgsl")
+    )
 }
 
 /// The fields the constraint pass writes, read back.
@@ -52,7 +74,7 @@ pub struct ConstrainedFields {
 }
 
 /// The constraint alone, for checking it against the CPU: the integrators' update kernel
-/// (`shaders/advance.wgsl`, the one the step runs) with a zero step, `phi <- base + 0 k`, so
+/// (`shaders/update.wgsl`, the one the step runs) with a zero step, `phi <- base + 0 k`, so
 /// that what it changes is the constraint's doing.
 pub struct ConstraintPass<const D: usize> {
     pipeline: wgpu::ComputePipeline,
@@ -72,17 +94,8 @@ impl<const D: usize> ConstraintPass<D> {
         let n = particles.len();
         let p = gpu.precision;
         let device = DeviceParticles::upload(gpu, particles, false);
-        let sizes: Vec<u8> = [n as u32, density_from_stress as u32]
-            .iter()
-            .flat_map(|x| x.to_le_bytes())
-            .collect();
-        let source = format!(
-            "{}\n{}\n{}",
-            constants::<D>(&device),
-            include_str!("shaders/drucker_prager.wgsl"),
-            include_str!("shaders/advance.wgsl")
-        );
-        let pipeline = gpu.pipeline("constraint", &source, "advance");
+        let sizes = u32_bytes(&[n as u32, density_from_stress as u32, 0]);
+        let pipeline = gpu.pipeline("constraint", &update_source::<D>(&device), "update");
         let bind = gpu.bind(
             &pipeline,
             &[

@@ -16,7 +16,7 @@ pub struct DeviceParticles {
     pub state: wgpu::Buffer,
     /// The state at the start of the step.
     pub base: wgpu::Buffer,
-    /// Rates of the latest evaluation (`layout.stride + 1` reals per particle).
+    /// Rates of the latest evaluation (`layout.rate_stride()` reals per particle).
     pub rates: wgpu::Buffer,
     /// Weighted sum of stage rates.
     pub sum: wgpu::Buffer,
@@ -40,7 +40,7 @@ impl DeviceParticles {
         let packed = layout.pack(&p.state);
         let state = gpu.storage("state", &enc(&packed));
         let base = gpu.storage("base", &enc(&packed));
-        let rate_bytes = ((layout.stride + 1) * n * gpu.precision.bytes()) as u64;
+        let rate_bytes = (layout.rate_stride() * n * gpu.precision.bytes()) as u64;
         let rates = gpu.zeroed("rates", rate_bytes);
         let sum = gpu.zeroed("sum of rates", if with_sum { rate_bytes } else { 4 });
         let mass = gpu.storage("mass", &enc(&p.mass));
@@ -93,19 +93,31 @@ impl DeviceParticles {
         p: &mut Particles<D>,
     ) -> Result<(), GpuError> {
         let real = gpu.precision.bytes() as u64;
-        let packed = gpu
-            .precision
-            .decode(&gpu.read(&self.state, real * (self.layout.stride * self.n) as u64)?);
-        self.layout.unpack(&packed, &mut p.state);
+        self.read_state(gpu, &self.state, &mut p.state)?;
         p.mass = gpu
             .precision
             .decode(&gpu.read(&self.mass, real * self.n as u64)?);
         Ok(())
     }
 
-    /// The latest rates, read back: `layout.stride + 1` reals per particle.
+    /// Reads a buffer of state records (`state` or `base`) into `into` (of the same length).
+    pub fn read_state<const D: usize>(
+        &self,
+        gpu: &Gpu,
+        buffer: &wgpu::Buffer,
+        into: &mut crate::particles::State<D>,
+    ) -> Result<(), GpuError> {
+        let real = gpu.precision.bytes() as u64;
+        let packed = gpu
+            .precision
+            .decode(&gpu.read(buffer, real * (self.layout.stride * self.n) as u64)?);
+        self.layout.unpack(&packed, into);
+        Ok(())
+    }
+
+    /// The latest rates, read back: `layout.rate_stride()` reals per particle.
     pub fn read_rates(&self, gpu: &Gpu) -> Result<Vec<f64>, GpuError> {
-        let bytes = ((self.layout.stride + 1) * self.n * gpu.precision.bytes()) as u64;
+        let bytes = (self.layout.rate_stride() * self.n * gpu.precision.bytes()) as u64;
         Ok(gpu.precision.decode(&gpu.read(&self.rates, bytes)?))
     }
 }

@@ -2,7 +2,9 @@
 //! ([`State::FIELDS`]): one buffer of `stride` reals per particle holding the fields in
 //! declaration order, each at its offset, which the shaders receive as constants
 //! (`X`, `V`, `RHO`, `SIGMA`, `EPS_EQ`, `EPS_P`, `STATE_STRIDE`). The rates of the fields follow the
-//! same layout, with the approach rate after them (`RATE_STRIDE = STATE_STRIDE + 1`).
+//! same layout, followed by the two quantities a rate evaluation produces besides the rates: the
+//! largest pair approach rate (`APPROACH`, for the time step) and the density-diffusion part of
+//! the density rate (`RHO_DIFFUSION`, which the Verlet scheme lags), `RATE_STRIDE` reals in all.
 
 use crate::particles::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, State};
 
@@ -37,11 +39,20 @@ impl StateLayout {
             s += &format!("const {}: u32 = {at}u;\n", name.to_uppercase());
         }
         s += &format!(
-            "const STATE_STRIDE: u32 = {}u;\nconst RATE_STRIDE: u32 = {}u;\n",
+            "const STATE_STRIDE: u32 = {}u;\nconst APPROACH: u32 = {}u;\n\
+             const RHO_DIFFUSION: u32 = {}u;\nconst RATE_STRIDE: u32 = {}u;\n",
             self.stride,
-            self.stride + 1
+            self.stride,
+            self.stride + 1,
+            self.rate_stride()
         );
         s
+    }
+
+    /// Reals per particle in a rate buffer: the fields' rates, the approach rate and the
+    /// density-diffusion rate.
+    pub fn rate_stride(&self) -> usize {
+        self.stride + 2
     }
 
     /// The fields of `state` as one array of records.

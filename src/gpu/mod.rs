@@ -19,6 +19,7 @@
 //! Each pass is checked against the CPU on the same input (`tests/gpu_parity.rs`), on Mesa's
 //! lavapipe where there is no GPU.
 
+pub mod bodies;
 pub mod constitutive;
 pub mod context;
 pub mod device;

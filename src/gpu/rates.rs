@@ -1,14 +1,19 @@
-//! The soil right-hand side on the device (`shaders/soil_rates.wgsl`): the same rates as
-//! [`crate::dynamics::granular::soil_rates`], its neighbours found in the device cell list
-//! ([`GpuGrid`]) instead of a Verlet list.
+//! The right-hand side on the device: one pass per kind of particle present, each the same
+//! rates as its CPU counterpart, the neighbours found in the device cell list ([`GpuGrid`])
+//! instead of a Verlet list: soil (`shaders/soil_rates.wgsl`,
+//! [`crate::dynamics::granular::soil_rates`]), water (`shaders/water_rates.wgsl`,
+//! [`crate::dynamics::water::water_rates`]) and the particles of rigid bodies
+//! (`shaders/boundary_rates.wgsl`, [`crate::dynamics::boundary::boundary_acceleration`]).
 
-use super::constitutive::material_table;
+use super::constitutive::{MATERIAL_STRIDE, material_table};
 use super::context::{Gpu, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
+use crate::dynamics::Terms;
 use crate::kernel::KernelKind;
 use crate::materials::Material;
 use crate::math::Vector;
+use crate::particles::{Kind, Particles};
 use crate::simulation::Physics;
 
 /// The cell edge of the device grid: that of the CPU list's grid (half its build radius).
@@ -71,79 +76,126 @@ pub fn search_parameters<const D: usize>(
     (sizes, params)
 }
 
-/// The soil rates of the device particles into their `rates` buffer.
-pub struct SoilRatesPass {
+/// The rates of the device particles into their `rates` buffer: a pass for each kind of particle
+/// present, in two variants (every rate; the kinematic rates only, for the second half of
+/// symplectic Euler, which leaves the acceleration and the approach rate as they are).
+pub struct RatesPass {
     n: usize,
-    pipeline: wgpu::ComputePipeline,
-    bind: wgpu::BindGroup,
+    pipelines: Vec<wgpu::ComputePipeline>,
+    /// Bind groups by pipeline: every rate, kinematics only.
+    binds: Vec<[wgpu::BindGroup; 2]>,
 }
 
-impl SoilRatesPass {
-    /// The pass over `particles`, their neighbours in `grid` (built on their state), the grid's
-    /// region starting at `lower`.
+impl RatesPass {
+    /// The passes over `particles` (`host` the same particles on the host, for their kinds),
+    /// their neighbours in `grid` (built on their state), the grid's region starting at `lower`.
     pub fn new<const D: usize>(
         gpu: &Gpu,
         particles: &DeviceParticles,
+        host: &Particles<D>,
         physics: &Physics<D>,
         grid: &GpuGrid,
         lower: Vector<D>,
-    ) -> SoilRatesPass {
+    ) -> RatesPass {
         let p = gpu.precision;
         let (mut sizes, mut params) = search_parameters(particles, physics, grid, &lower);
         let av = physics.artificial_viscosity;
+        let diffusion = physics.density_diffusion;
         sizes.extend([
             av.is_some() as u32,
             physics.xsph.is_some() as u32,
             physics.damping.is_some() as u32,
+            diffusion.is_some() as u32,
+            diffusion.is_some_and(|d| d.hydrostatic_correction) as u32,
+            0,
         ]);
-        let sizes: Vec<u8> = sizes.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let sizes = gpu.storage("soil sizes", &sizes);
-        params.resize(13, 0.0);
+        let all = gpu.storage("rate sizes", &u32_bytes(&sizes));
+        sizes[11] = 1;
+        let kinematics = gpu.storage("kinematic rate sizes", &u32_bytes(&sizes));
+        params.resize(14, 0.0);
         for a in 0..D {
             params[7 + a] = physics.gravity[a];
         }
         params[10] = av.map_or(0.0, |a| a.alpha);
         params[11] = av.map_or(0.0, |a| a.beta);
         params[12] = physics.xsph.unwrap_or(0.0);
-        let params = gpu.storage("soil params", &p.encode(&params));
+        params[13] = diffusion.map_or(0.0, |d| d.delta);
+        let params = gpu.storage("rate params", &p.encode(&params));
         let mut table = material_table(&physics.materials);
         let hh = physics.kernel.smoothing_length().powi(2);
         for (k, m) in physics.materials.iter().enumerate() {
-            table[8 * k + 6] = m.wave_speed();
+            table[MATERIAL_STRIDE * k + 6] = m.wave_speed();
             if let (Material::Soil(m), Some(xi)) = (m, physics.damping) {
-                table[8 * k + 7] = xi * (m.youngs_modulus / (m.density * hh)).sqrt();
+                table[MATERIAL_STRIDE * k + 7] = xi * (m.youngs_modulus / (m.density * hh)).sqrt();
             }
         }
-        let table = gpu.storage("soil materials", &p.encode(&table));
-        let source = neighbour_pass_source::<D>(
-            particles,
-            physics.kernel.kind(),
-            include_str!("shaders/soil_rates.wgsl"),
-        );
-        let pipeline = gpu.pipeline("soil_rates", &source, "soil_rates");
-        let bind = gpu.bind(
-            &pipeline,
-            &[
-                &sizes,
-                &params,
-                &table,
-                &particles.kind_material,
-                &particles.state,
-                &particles.mass,
-                &grid.cell_start,
-                &grid.sorted,
-                &particles.rates,
-            ],
-        );
-        SoilRatesPass {
+        let table = gpu.storage("rate materials", &p.encode(&table));
+        let shared = include_str!("shaders/material_rates.wgsl");
+        let mut pipelines = Vec::new();
+        let mut binds = Vec::new();
+        for (kind, entry, file) in [
+            (
+                Kind::Soil,
+                "soil_rates",
+                include_str!("shaders/soil_rates.wgsl"),
+            ),
+            (
+                Kind::Water,
+                "water_rates",
+                include_str!("shaders/water_rates.wgsl"),
+            ),
+            (
+                Kind::Rigid,
+                "boundary_rates",
+                include_str!("shaders/boundary_rates.wgsl"),
+            ),
+        ] {
+            if !host.kind.contains(&kind) {
+                continue;
+            }
+            let source = neighbour_pass_source::<D>(
+                particles,
+                physics.kernel.kind(),
+                &format!("{shared}\n{file}"),
+            );
+            let pipeline = gpu.pipeline(entry, &source, entry);
+            let bind = |sizes: &wgpu::Buffer| {
+                gpu.bind(
+                    &pipeline,
+                    &[
+                        sizes,
+                        &params,
+                        &table,
+                        &particles.kind_material,
+                        &particles.state,
+                        &particles.mass,
+                        &grid.cell_start,
+                        &grid.sorted,
+                        &particles.rates,
+                    ],
+                )
+            };
+            binds.push([bind(&all), bind(&kinematics)]);
+            pipelines.push(pipeline);
+        }
+        RatesPass {
             n: particles.n,
-            pipeline,
-            bind,
+            pipelines,
+            binds,
         }
     }
 
-    /// Records the pass into `encoder`.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
-        Gpu::dispatch(encoder, &self.pipeline, &self.bind, groups(self.n));
+    /// Records the passes of `terms` into `encoder` (every rate is written for
+    /// [`Terms::Momentum`]: the kinematic ones are written again before they are used).
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, terms: Terms) {
+        let variant = usize::from(terms == Terms::Kinematics);
+        for (pipeline, binds) in self.pipelines.iter().zip(&self.binds) {
+            Gpu::dispatch(encoder, pipeline, &binds[variant], groups(self.n));
+        }
     }
+}
+
+/// Little-endian bytes of `v`.
+pub(crate) fn u32_bytes(v: &[u32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }

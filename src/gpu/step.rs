@@ -3,64 +3,102 @@
 //! step computed there, and the host reading back only when it asks ([`GpuSimulation::download`]).
 //!
 //! Each rate evaluation rebuilds the cell list (counting sort, [`GpuGrid`]), extrapolates the
-//! wall values and evaluates the soil equations; each update is followed by the return mapping;
-//! every `regularisation_every` steps the stress is Shepard-filtered; each step ends with the
-//! wall backstop, the finiteness check, the reduction of the step signals and the next `dt`.
+//! boundary values (walls and rigid bodies) and evaluates the equations of each material; each
+//! update is followed by the constraint (return mapping, equation of state); every
+//! `regularisation_every` steps the stress is Shepard-filtered; each step ends with the rigid
+//! bodies' update ([`DeviceBodies`]), the wall backstop, the finiteness check, the reduction of
+//! the step signals and the next `dt`.
 //!
-//! What runs here so far: soil (Drucker-Prager) between fixed dummy walls, with artificial
-//! viscosity, XSPH, damping, stress regularisation and the default soil density, integrated by
-//! leap-frog or RK4. A scene with water, rigid bodies, another integrator or soil density is
-//! refused with a message naming what is missing ([`GpuSimulation::new`]). A material particle
-//! beyond a face without a wall is removed, as on the CPU (it stays on the device, marked, and
-//! is left out of what is read back).
+//! Everything the CPU runs, runs here (soil, water, walls, rigid bodies, the four integrators),
+//! except the periodic Shepard re-initialisation of the soil density, which is refused with a
+//! message ([`GpuSimulation::new`]). A material particle beyond a face without a wall is removed,
+//! as on the CPU (it stays on the device, marked, and is left out of what is read back); the
+//! Verlet scheme carries on across such a removal with its two-step rule, where the CPU, its
+//! arrays rebuilt, takes an Euler step.
+//!
+//! With rigid bodies each step is two submissions: the host reads the bodies' force sums and the
+//! step's `dt` between them (a few numbers per body) to advance the bodies, as the CPU does.
 
+use super::bodies::DeviceBodies;
 use super::constitutive::material_table;
+use super::constitutive::update_source;
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
-use super::rates::{SoilRatesPass, cell_size, constants, neighbour_pass_source, search_parameters};
+use super::rates::{
+    RatesPass, cell_size, constants, neighbour_pass_source, search_parameters, u32_bytes,
+};
 use crate::boundaries::WallCondition;
+use crate::boundaries::collision::WallBox;
 use crate::dynamics::Terms;
 use crate::integrators::time_step::TimeStepKind;
-use crate::integrators::{IntegratorKind, RateSlot, StageOps, run_stages};
+use crate::integrators::verlet::EULER_EVERY;
+use crate::integrators::{IntegratorKind, RateSlot, Stage, StageOps, VerletMemory, run_stages};
 use crate::materials::Material;
+use crate::math::Vector;
 use crate::particles::Particles;
 use crate::simulation::{Simulation, StepError};
 use crate::stabilisation::SoilDensity;
 
-fn u32_bytes(v: &[u32]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
-}
-
 /// What keeps a simulation off the device, if anything.
 pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
-    let physics = &sim.physics;
-    let mut missing = Vec::new();
-    if physics
-        .materials
-        .iter()
-        .any(|m| matches!(m, Material::Water(_)))
-    {
-        missing.push("water".to_string());
+    match sim.physics.soil_density {
+        SoilDensity::Shepard { .. } => Some(
+            "the GPU backend does not run soil_density \"shepard\" (the periodic Shepard \
+             re-initialisation of the soil density) yet; \"elastic_strain\" (the default) and \
+             \"continuity\" run"
+                .to_string(),
+        ),
+        SoilDensity::Continuity | SoilDensity::ElasticStrain => None,
     }
-    if !sim.bodies.is_empty() {
-        missing.push("rigid bodies".to_string());
+}
+
+/// An update of the stage tables, one compute pipeline each (`shaders/update.wgsl`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Update {
+    /// `phi <- base + c dt rates(from)`.
+    Advance(f64, RateSlot),
+    Kick,
+    Drift,
+    /// The Verlet rule, or its Euler step.
+    Verlet {
+        euler: bool,
+    },
+}
+
+impl Update {
+    /// The operation code of `shaders/update.wgsl` and the stage coefficient.
+    fn code(self) -> (u32, f64) {
+        match self {
+            Update::Advance(c, _) => (0, c),
+            Update::Kick => (1, 0.0),
+            Update::Drift => (2, 0.0),
+            Update::Verlet { euler } => (3 + euler as u32, 0.0),
+        }
     }
-    if !matches!(
-        physics.integrator,
-        IntegratorKind::LeapFrog | IntegratorKind::Rk4
-    ) {
-        missing.push(format!("the {:?} integrator", physics.integrator));
+
+    /// The updates a stage table uses.
+    fn of(stages: &[Stage]) -> Vec<Update> {
+        let mut out = Vec::new();
+        for stage in stages {
+            let updates: &[Update] = match *stage {
+                Stage::Advance { c, from } => &[Update::Advance(c, from)],
+                Stage::Kick => &[Update::Kick],
+                Stage::Drift => &[Update::Drift],
+                Stage::VerletUpdate => &[
+                    Update::Verlet { euler: false },
+                    Update::Verlet { euler: true },
+                ],
+                _ => &[],
+            };
+            for u in updates {
+                if !out.contains(u) {
+                    out.push(*u);
+                }
+            }
+        }
+        out
     }
-    if physics.soil_density != SoilDensity::ElasticStrain {
-        missing.push(format!("soil_density {:?}", physics.soil_density));
-    }
-    (!missing.is_empty()).then(|| {
-        format!(
-            "the GPU backend does not run {} yet (it runs soil between fixed walls, leap-frog or RK4)",
-            missing.join(", ")
-        )
-    })
 }
 
 /// One compute pass with its bindings, dispatched over `items` invocations.
@@ -105,9 +143,9 @@ pub struct GpuSimulation<const D: usize> {
     particles: DeviceParticles,
     grid: GpuGrid,
     walls: ComputePass,
-    soil: SoilRatesPass,
-    /// Advance kernels by stage coefficient and rate slot.
-    advances: Vec<(f64, RateSlot, ComputePass)>,
+    rates: RatesPass,
+    /// The update kernels of the stage table.
+    updates: Vec<(Update, ComputePass)>,
     /// Accumulate kernels by weight and whether first.
     accumulates: Vec<(f64, bool, ComputePass)>,
     shepard: ComputePass,
@@ -116,7 +154,12 @@ pub struct GpuSimulation<const D: usize> {
     finish: ComputePass,
     flags: wgpu::Buffer,
     clock: wgpu::Buffer,
+    bodies: Option<DeviceBodies<D>>,
+    gravity: Vector<D>,
+    walls_box: WallBox<D>,
     integrator: IntegratorKind,
+    /// Steps of the Verlet scheme (its Euler cadence), as on the CPU.
+    verlet_steps: u64,
     regularisation_every: Option<u64>,
     filtered_bytes: u64,
     /// The particles in device order, all of them (those removed on the device too).
@@ -128,7 +171,8 @@ pub struct GpuSimulation<const D: usize> {
 }
 
 impl<const D: usize> GpuSimulation<D> {
-    /// Uploads `sim` (its particles, clock and next time step) to the device.
+    /// Uploads `sim` (its particles, bodies, clock, next time step and the Verlet scheme's
+    /// memory) to the device.
     pub fn new(gpu: Gpu, sim: &Simulation<D>) -> Result<GpuSimulation<D>, GpuError> {
         if let Some(why) = unsupported(sim) {
             return Err(GpuError::Unsupported(why));
@@ -136,12 +180,21 @@ impl<const D: usize> GpuSimulation<D> {
         let physics = &sim.physics;
         let p = gpu.precision;
         let n = sim.particles.len();
-        let with_sum = physics
-            .integrator
-            .stages()
-            .iter()
-            .any(|s| matches!(s, crate::integrators::Stage::Accumulate { .. }));
+        let stages = physics.integrator.stages();
+        let with_sum = stages.iter().any(|s| matches!(s, Stage::Accumulate { .. }));
         let particles = DeviceParticles::upload(&gpu, &sim.particles, with_sum);
+        let verlet = sim.verlet_memory();
+        if let Some(memory) = &verlet {
+            let mut previous = sim.particles.state.clone();
+            previous.v.clone_from(&memory.v);
+            previous.rho.clone_from(&memory.rho);
+            previous.sigma.clone_from(&memory.sigma);
+            gpu.queue.write_buffer(
+                &particles.base,
+                0,
+                &p.encode(&particles.layout.pack(&previous)),
+            );
+        }
         let (lower, upper) = sim.region;
         let x_offset = 0;
         let grid = GpuGrid::new(
@@ -160,99 +213,78 @@ impl<const D: usize> GpuSimulation<D> {
         let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
         let from_stress = physics.soil_density.from_stress() as u32;
         let table = gpu.storage("materials", &p.encode(&material_table(&physics.materials)));
-
-        // Walls.
-        let mut sizes = search_sizes.clone();
-        sizes.push((physics.wall_condition == WallCondition::FreeSlip) as u32);
-        let mut params = search_params.clone();
-        params.resize(11, 0.0);
-        for a in 0..D {
-            params[7 + a] = physics.gravity[a];
-        }
-        params[10] = physics.materials.first().map_or(1000.0, |m| m.density());
-        let walls = ComputePass::new(
+        let clock = gpu.zeroed("clock", 5 * p.bytes() as u64);
+        let bodies = (!sim.bodies.is_empty()).then(|| {
+            let rates = match physics.integrator.body_rates() {
+                RateSlot::Latest => &particles.rates,
+                RateSlot::Sum => &particles.sum,
+            };
+            DeviceBodies::new(&gpu, &sim.bodies, &sim.particles, &particles, rates, &clock)
+        });
+        let walls = Self::walls_pass(
             &gpu,
-            "walls",
-            &neighbour_pass_source::<D>(
-                &particles,
-                physics.kernel.kind(),
-                include_str!("shaders/walls.wgsl"),
-            ),
-            "walls",
-            &[
-                &gpu.storage("wall sizes", &u32_bytes(&sizes)),
-                &gpu.storage("wall params", &p.encode(&params)),
-                &particles.kind_material,
-                &particles.state,
-                &particles.mass,
-                &particles.volume,
-                &particles.wall_normal,
-                &grid.cell_start,
-                &grid.sorted,
-            ],
-            n,
+            sim,
+            &particles,
+            &grid,
+            &search_sizes,
+            &search_params,
+            &bodies,
         );
-        let soil = SoilRatesPass::new(&gpu, &particles, physics, &grid, lower);
+        let rates = RatesPass::new(&gpu, &particles, &sim.particles, physics, &grid, lower);
 
         // The updates of the stage table.
-        let clock = gpu.zeroed("clock", 5 * p.bytes() as u64);
-        let advance_source = format!("{header}\n{dp}\n{}", include_str!("shaders/advance.wgsl"));
-        let advance_sizes = gpu.storage("advance sizes", &u32_bytes(&[n as u32, from_stress]));
-        let mut advances = Vec::new();
+        let update = update_source::<D>(&particles);
+        let updates = Update::of(stages)
+            .into_iter()
+            .map(|u| {
+                let (code, c) = u.code();
+                let rates = match u {
+                    Update::Advance(_, RateSlot::Sum) => &particles.sum,
+                    _ => &particles.rates,
+                };
+                let kernel = ComputePass::new(
+                    &gpu,
+                    "update",
+                    &update,
+                    "update",
+                    &[
+                        &gpu.storage("update sizes", &u32_bytes(&[n as u32, from_stress, code])),
+                        &gpu.storage("coefficient", &p.encode(&[c])),
+                        &clock,
+                        &particles.kind_material,
+                        &table,
+                        &particles.base,
+                        rates,
+                        &particles.state,
+                    ],
+                    n,
+                );
+                (u, kernel)
+            })
+            .collect();
         let mut accumulates = Vec::new();
         let accumulate_sizes = gpu.storage(
             "accumulate sizes",
-            &u32_bytes(&[(n * (particles.layout.stride + 1)) as u32]),
+            &u32_bytes(&[(n * particles.layout.rate_stride()) as u32]),
         );
-        for stage in physics.integrator.stages() {
-            match *stage {
-                crate::integrators::Stage::Advance { c, from } => {
-                    if advances.iter().any(|(c2, f2, _)| *c2 == c && *f2 == from) {
-                        continue;
-                    }
-                    let rates = match from {
-                        RateSlot::Latest => &particles.rates,
-                        RateSlot::Sum => &particles.sum,
-                    };
-                    let kernel = ComputePass::new(
-                        &gpu,
-                        "advance",
-                        &advance_source,
-                        "advance",
-                        &[
-                            &advance_sizes,
-                            &gpu.storage("coefficient", &p.encode(&[c])),
-                            &clock,
-                            &particles.kind_material,
-                            &table,
-                            &particles.base,
-                            rates,
-                            &particles.state,
-                        ],
-                        n,
-                    );
-                    advances.push((c, from, kernel));
-                }
-                crate::integrators::Stage::Accumulate { w, first } => {
-                    let kernel = ComputePass::new(
-                        &gpu,
-                        "accumulate",
-                        &with(include_str!("shaders/accumulate.wgsl")),
-                        "accumulate",
-                        &[
-                            &accumulate_sizes,
-                            &gpu.storage("weight", &p.encode(&[w, first as u32 as f64])),
-                            &particles.rates,
-                            &particles.sum,
-                        ],
-                        n * (particles.layout.stride + 1),
-                    );
-                    accumulates.push((w, first, kernel));
-                }
-                _ => {}
+        for stage in stages {
+            if let Stage::Accumulate { w, first } = *stage {
+                let kernel = ComputePass::new(
+                    &gpu,
+                    "accumulate",
+                    &with(include_str!("shaders/accumulate.wgsl")),
+                    "accumulate",
+                    &[
+                        &accumulate_sizes,
+                        &gpu.storage("weight", &p.encode(&[w, first as u32 as f64])),
+                        &particles.rates,
+                        &particles.sum,
+                    ],
+                    n * particles.layout.rate_stride(),
+                );
+                accumulates.push((w, first, kernel));
             }
         }
-
         // Stress regularisation.
         let mut sizes = search_sizes.clone();
         sizes.push(from_stress);
@@ -337,6 +369,14 @@ impl<const D: usize> GpuSimulation<D> {
             n,
         );
         let wave_speed = sim.wave_speed();
+        let viscosity = physics
+            .materials
+            .iter()
+            .map(|m| match m {
+                Material::Water(w) => w.viscosity,
+                Material::Soil(_) => 0.0,
+            })
+            .fold(0.0, f64::max);
         let finish = ComputePass::new(
             &gpu,
             "finish",
@@ -356,7 +396,12 @@ impl<const D: usize> GpuSimulation<D> {
                 ),
                 &gpu.storage(
                     "finish params",
-                    &p.encode(&[physics.cfl, physics.kernel.smoothing_length(), wave_speed]),
+                    &p.encode(&[
+                        physics.cfl,
+                        physics.kernel.smoothing_length(),
+                        wave_speed,
+                        viscosity,
+                    ]),
                 ),
                 &partials,
                 &clock,
@@ -375,8 +420,8 @@ impl<const D: usize> GpuSimulation<D> {
             particles,
             grid,
             walls,
-            soil,
-            advances,
+            rates,
+            updates,
             accumulates,
             shepard,
             apply_filtered,
@@ -384,7 +429,11 @@ impl<const D: usize> GpuSimulation<D> {
             finish,
             flags,
             clock,
+            bodies,
+            gravity: physics.gravity,
+            walls_box: physics.walls.clone(),
             integrator: physics.integrator,
+            verlet_steps: verlet.map_or(0, |m| m.steps),
             regularisation_every: physics.regularisation_every,
             filtered_bytes: filtered.size() + partials_bytes,
             mirror: sim.particles.clone(),
@@ -392,6 +441,75 @@ impl<const D: usize> GpuSimulation<D> {
             wall_collisions_at_upload: sim.wall_collisions,
             steps: sim.steps,
         })
+    }
+
+    /// The boundary pass (`shaders/walls.wgsl`).
+    fn walls_pass(
+        gpu: &Gpu,
+        sim: &Simulation<D>,
+        particles: &DeviceParticles,
+        grid: &GpuGrid,
+        search_sizes: &[u32],
+        search_params: &[f64],
+        bodies: &Option<DeviceBodies<D>>,
+    ) -> ComputePass {
+        let physics = &sim.physics;
+        let water = physics.materials.iter().find_map(|m| match m {
+            Material::Water(w) => Some(*w),
+            Material::Soil(_) => None,
+        });
+        let mut sizes = search_sizes.to_vec();
+        sizes.push((physics.wall_condition == WallCondition::FreeSlip) as u32);
+        sizes.push(water.is_some() as u32);
+        let mut params = search_params.to_vec();
+        params.resize(14, 0.0);
+        for a in 0..D {
+            params[7 + a] = physics.gravity[a];
+        }
+        params[10] = physics.materials.first().map_or(1000.0, |m| m.density());
+        if let Some(w) = water {
+            params[11] = w.density;
+            params[12] = w.stiffness;
+            params[13] = w.exponent;
+        }
+        let no_bodies;
+        let table = match bodies {
+            Some(b) => &b.table,
+            None => {
+                no_bodies = gpu.zeroed(
+                    "no bodies",
+                    (super::bodies::BODY_STRIDE * gpu.precision.bytes()) as u64,
+                );
+                &no_bodies
+            }
+        };
+        ComputePass::new(
+            gpu,
+            "walls",
+            &neighbour_pass_source::<D>(
+                particles,
+                physics.kernel.kind(),
+                &format!(
+                    "{}\n{}",
+                    include_str!("shaders/water.wgsl"),
+                    include_str!("shaders/walls.wgsl")
+                ),
+            ),
+            "walls",
+            &[
+                &gpu.storage("wall sizes", &u32_bytes(&sizes)),
+                &gpu.storage("wall params", &gpu.precision.encode(&params)),
+                &particles.kind_material,
+                &particles.state,
+                &particles.mass,
+                &particles.volume,
+                &particles.wall_normal,
+                &grid.cell_start,
+                &grid.sorted,
+                table,
+            ],
+            particles.n,
+        )
     }
 
     /// Waits until the submitted work has run.
@@ -404,16 +522,51 @@ impl<const D: usize> GpuSimulation<D> {
         self.particles.bytes() + self.grid.bytes() + self.filtered_bytes
     }
 
-    /// Records and submits `count` steps; nothing is read back.
-    pub fn advance_steps(&mut self, count: u64) {
+    /// Records and submits `count` steps. Without rigid bodies nothing is read back; with them
+    /// each step reads the bodies' force sums and the step's `dt` (a few numbers per body).
+    pub fn advance_steps(&mut self, count: u64) -> Result<(), GpuError> {
+        let real = self.gpu.precision.bytes() as u64;
         let mut encoder = self.gpu.encoder();
         for _ in 0..count {
-            self.encode_step(&mut encoder);
+            self.encode_integration(&mut encoder);
+            if let Some(bodies) = &mut self.bodies {
+                bodies.encode_sums(&mut encoder, real);
+                self.gpu.submit(encoder);
+                bodies.advance(&self.gpu, &mut self.mirror, &self.gravity, &self.walls_box)?;
+                encoder = self.gpu.encoder();
+                bodies.encode_place(&mut encoder);
+            }
+            self.signals.encode(&mut encoder);
+            self.finish.encode_one(&mut encoder);
+            self.steps += 1;
         }
         self.gpu.submit(encoder);
+        Ok(())
     }
 
-    fn encode_step(&mut self, encoder: &mut wgpu::CommandEncoder) {
+    /// One evaluation of the right-hand side of the current device state, as the first stage of
+    /// a step makes it (cell list, boundary values, the rates of every kind of particle): the
+    /// device counterpart of [`Simulation::rates_now`]. The state, with the boundary values, is
+    /// read back into `sim`; the rates are returned, [`StateLayout::rate_stride`] reals per
+    /// particle in device order.
+    ///
+    /// [`StateLayout::rate_stride`]: super::layout::StateLayout::rate_stride
+    pub fn rates_now(&mut self, sim: &mut Simulation<D>) -> Result<Vec<f64>, StepError> {
+        let mut encoder = self.gpu.encoder();
+        self.grid.encode(&mut encoder);
+        self.walls.encode(&mut encoder);
+        self.rates.encode(&mut encoder, Terms::All);
+        self.gpu.submit(encoder);
+        let rates = self
+            .particles
+            .read_rates(&self.gpu)
+            .map_err(|e| StepError::Device(e.to_string()))?;
+        self.download(sim)?;
+        Ok(rates)
+    }
+
+    /// Records the stress regularisation (when due) and the integrator's stage table.
+    fn encode_integration(&mut self, encoder: &mut wgpu::CommandEncoder) {
         if let Some(every) = self.regularisation_every
             && self.steps > 0
             && self.steps.is_multiple_of(every.max(1))
@@ -422,12 +575,17 @@ impl<const D: usize> GpuSimulation<D> {
             self.shepard.encode(encoder);
             self.apply_filtered.encode(encoder);
         }
-        let mut stages = DeviceStages { sim: self, encoder };
-        let stages_table = stages.sim.integrator.stages();
-        run_stages(stages_table, &mut stages).expect("device stages do not fail when recorded");
-        self.signals.encode(encoder);
-        self.finish.encode_one(encoder);
-        self.steps += 1;
+        let euler = self.verlet_steps.is_multiple_of(EULER_EVERY);
+        let stages = self.integrator.stages();
+        if stages.contains(&Stage::VerletUpdate) {
+            self.verlet_steps += 1;
+        }
+        let mut ops = DeviceStages {
+            sim: self,
+            encoder,
+            euler,
+        };
+        run_stages(stages, &mut ops).expect("device stages do not fail when recorded");
     }
 
     /// Reads the state back into `sim` (particles, clock, step count, next time step, wall
@@ -462,6 +620,29 @@ impl<const D: usize> GpuSimulation<D> {
             sim.particles = p;
         }
         sim.escaped = self.escaped_at_upload + removed;
+        if let Some(bodies) = &self.bodies {
+            sim.set_bodies(bodies.bodies.clone());
+        }
+        if self.integrator == IntegratorKind::Verlet {
+            let mut previous = self.mirror.state.clone();
+            self.particles
+                .read_state(gpu, &self.particles.base, &mut previous)
+                .map_err(device)?;
+            let keep: Vec<bool> = if removed == 0 {
+                vec![true; previous.len()]
+            } else {
+                let kinds = gpu
+                    .read_u32(&self.particles.kind_material, self.particles.n)
+                    .map_err(device)?;
+                kinds.iter().map(|k| k & 0xff != REMOVED).collect()
+            };
+            sim.set_verlet_memory(VerletMemory {
+                steps: self.verlet_steps,
+                v: keep_where(&previous.v, &keep),
+                rho: keep_where(&previous.rho, &keep),
+                sigma: keep_where(&previous.sigma, &keep),
+            });
+        }
         for bad in [flags[0], flags[2]] {
             if bad != u32::MAX {
                 let rates = crate::particles::Rates::zeros(0);
@@ -484,6 +665,15 @@ impl<const D: usize> GpuSimulation<D> {
     }
 }
 
+/// The entries of `values` whose `keep` is true.
+fn keep_where<T: Copy>(values: &[T], keep: &[bool]) -> Vec<T> {
+    values
+        .iter()
+        .zip(keep)
+        .filter_map(|(v, k)| k.then_some(*v))
+        .collect()
+}
+
 /// The kind code of a particle removed on the device (signals.wgsl).
 const REMOVED: u32 = 255;
 
@@ -491,6 +681,20 @@ const REMOVED: u32 = 255;
 struct DeviceStages<'a, const D: usize> {
     sim: &'a GpuSimulation<D>,
     encoder: &'a mut wgpu::CommandEncoder,
+    /// Whether a Verlet update of this step is its Euler step.
+    euler: bool,
+}
+
+impl<const D: usize> DeviceStages<'_, D> {
+    fn update(&mut self, which: Update) {
+        let (_, pass) = self
+            .sim
+            .updates
+            .iter()
+            .find(|(u, _)| *u == which)
+            .expect("every update of the stage table has its kernel");
+        pass.encode(self.encoder);
+    }
 }
 
 impl<const D: usize> StageOps for DeviceStages<'_, D> {
@@ -503,22 +707,14 @@ impl<const D: usize> StageOps for DeviceStages<'_, D> {
     }
 
     fn rates(&mut self, terms: Terms) -> Result<(), GpuError> {
-        debug_assert_eq!(terms, Terms::All);
         self.sim.grid.encode(self.encoder);
         self.sim.walls.encode(self.encoder);
-        self.sim.soil.encode(self.encoder);
+        self.sim.rates.encode(self.encoder, terms);
         Ok(())
     }
 
     fn advance(&mut self, c: f64, from: RateSlot) {
-        if let Some((_, _, k)) = self
-            .sim
-            .advances
-            .iter()
-            .find(|(c2, f2, _)| *c2 == c && *f2 == from)
-        {
-            k.encode(self.encoder);
-        }
+        self.update(Update::Advance(c, from));
     }
 
     fn accumulate(&mut self, w: f64, first: bool) {
@@ -533,14 +729,15 @@ impl<const D: usize> StageOps for DeviceStages<'_, D> {
     }
 
     fn kick(&mut self) {
-        unreachable!("refused by GpuSimulation::new")
+        self.update(Update::Kick);
     }
 
     fn drift(&mut self) {
-        unreachable!("refused by GpuSimulation::new")
+        self.update(Update::Drift);
     }
 
     fn verlet_update(&mut self) {
-        unreachable!("refused by GpuSimulation::new")
+        let euler = self.euler;
+        self.update(Update::Verlet { euler });
     }
 }

@@ -127,6 +127,16 @@ impl<const D: usize> RigidBody<D> {
         self.members[(id - self.first_id) as usize] = index as u32;
     }
 
+    /// Current indices of the body's particles in the particle arrays, by `id - first_id`.
+    pub fn members(&self) -> &[u32] {
+        &self.members
+    }
+
+    /// Rest offsets of the body's particles from its rest centre of mass, by `id - first_id`.
+    pub fn rest_offsets(&self) -> &[Vector<D>] {
+        &self.rest
+    }
+
     /// Rigid velocity of the body at point `x`.
     #[inline(always)]
     pub fn velocity_at(&self, x: &Vector<D>) -> Vector<D> {

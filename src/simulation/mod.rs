@@ -176,12 +176,7 @@ impl<const D: usize> Simulation<D> {
     /// previous state and the positions the neighbour list was built on, so that a run resumed
     /// from it rebuilds the same list and continues bit-identically.
     pub fn checkpoint(&self) -> Checkpoint<D> {
-        let verlet = (self.physics.integrator == IntegratorKind::Verlet).then(|| VerletMemory {
-            steps: self.buffers.verlet_steps,
-            v: self.buffers.base.v.clone(),
-            rho: self.buffers.base.rho.clone(),
-            sigma: self.buffers.base.sigma.clone(),
-        });
+        let verlet = self.verlet_memory();
         Checkpoint {
             time: self.time,
             steps: self.steps,
@@ -209,16 +204,10 @@ impl<const D: usize> Simulation<D> {
         } = checkpoint;
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
-        if let Some(memory) = verlet
-            && self.physics.integrator == IntegratorKind::Verlet
-            && memory.v.len() == particles.len()
-        {
-            self.buffers.verlet_steps = memory.steps;
-            self.buffers.base.v = memory.v;
-            self.buffers.base.rho = memory.rho;
-            self.buffers.base.sigma = memory.sigma;
-        }
         self.particles = particles;
+        if let Some(memory) = verlet {
+            self.set_verlet_memory(memory);
+        }
         self.neighbours.invalidate();
         // The list of the checkpointed run, rebuilt on the positions it was built on (a list
         // that cannot be, which a valid checkpoint never asks, is rebuilt at the next step).
@@ -236,6 +225,36 @@ impl<const D: usize> Simulation<D> {
             body.state = state;
         }
         self.index_boundaries();
+    }
+
+    /// What the Verlet scheme remembers of the previous step (`None` for another integrator).
+    pub fn verlet_memory(&self) -> Option<VerletMemory<D>> {
+        (self.physics.integrator == IntegratorKind::Verlet).then(|| VerletMemory {
+            steps: self.buffers.verlet_steps,
+            v: self.buffers.base.v.clone(),
+            rho: self.buffers.base.rho.clone(),
+            sigma: self.buffers.base.sigma.clone(),
+        })
+    }
+
+    /// Sets what the Verlet scheme remembers (ignored for another integrator, or for memory of
+    /// another number of particles, after which the scheme starts with an Euler step).
+    pub fn set_verlet_memory(&mut self, memory: VerletMemory<D>) {
+        if self.physics.integrator == IntegratorKind::Verlet
+            && memory.v.len() == self.particles.len()
+        {
+            if self.buffers.base.len() != self.particles.len() {
+                self.buffers = IntegratorBuffers::new(
+                    self.particles.len(),
+                    &self.particles.state,
+                    self.physics.integrator,
+                );
+            }
+            self.buffers.verlet_steps = memory.steps;
+            self.buffers.base.v = memory.v;
+            self.buffers.base.rho = memory.rho;
+            self.buffers.base.sigma = memory.sigma;
+        }
     }
 
     /// Adds rigid bodies whose particles are already among the particles (kind `Rigid`,

@@ -8,3 +8,7 @@ const YIELD_TOLERANCE: real = 1e-6;
 fn exp_real(x: real) -> real {
     return exp(x);
 }
+
+fn pow_real(x: real, y: real) -> real {
+    return pow(x, y);
+}

@@ -57,3 +57,32 @@ fn kernel_value(r: real) -> real {
     }
     return params[6] * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
 }
+
+// The kernel and its gradient factor (W, F), grad_i W = r_ij F, zero beyond the support
+// (`Kernel::value_and_gradient_factor`).
+fn kernel_value_and_factor(r: real) -> vec2<real> {
+    let h = params[4];
+    let norm = params[6];
+    let inv_h = 1.0 / h;
+    let q = r * inv_h;
+    if (KERNEL == 0u) {
+        let t = max(1.0 - 0.5 * q, 0.0);
+        let t3 = t * t * t;
+        return vec2<real>(norm * t3 * t * (1.0 + 2.0 * q), -5.0 * norm * inv_h * inv_h * t3);
+    }
+    var w: real = 0.0;
+    var dw: real = 0.0;
+    if (q < 1.0) {
+        w = norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        dw = norm * inv_h * (-3.0 * q + 2.25 * q * q);
+    } else if (q < 2.0) {
+        let t = 2.0 - q;
+        w = norm * 0.25 * t * t * t;
+        dw = -0.75 * norm * inv_h * t * t;
+    }
+    var f: real = 0.0;
+    if (r > 0.0) {
+        f = dw / r;
+    }
+    return vec2<real>(w, f);
+}

@@ -80,7 +80,7 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
             for (var a = 0u; a < DIM; a++) {
                 a2 += rates[r + V + a] * rates[r + V + a];
             }
-            mu = rates[r + STATE_STRIDE];
+            mu = rates[r + APPROACH];
         }
     }
     acceleration[lid] = a2;

@@ -2,76 +2,10 @@
 // invocation per particle sums over its neighbours, found in the cells of the counting-sort
 // grid, the velocity gradient, the momentum terms with Monaghan's artificial viscosity, the
 // XSPH correction and the largest pair approach rate; the Drucker-Prager model of Bui et al.
-// (2008) then turns the strain rate and spin into the stress rate. DIM and the state layout
-// (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, RATE_STRIDE) are set by the host.
-//
-// Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, then the
-// largest pair approach rate.
+// (2008) then turns the strain rate and spin into the stress rate. The bindings and accessors
+// are those of material_rates.wgsl.
 
-const MATERIAL_STRIDE: u32 = 8u;
-const SOIL: u32 = 0u;
-const REMOVED: u32 = 255u;
 const SQRT3: real = 1.7320508075688772;
-
-// n, dims (3), cell count, cell reach, artificial viscosity on, XSPH on, damping on
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// origin (3), inverse cell size, h, support radius^2, kernel norm, gravity (3), alpha, beta,
-// XSPH epsilon
-@group(0) @binding(1) var<storage, read> params: array<real>;
-// per material: alpha_phi, alpha_psi, k_c, G, K, rho_0, wave speed, damping rate
-@group(0) @binding(2) var<storage, read> materials: array<real>;
-// kind | material << 8
-@group(0) @binding(3) var<storage, read> kind_material: array<u32>;
-@group(0) @binding(4) var<storage, read> state: array<real>;
-@group(0) @binding(5) var<storage, read> mass: array<real>;
-@group(0) @binding(6) var<storage, read> cell_start: array<u32>;
-@group(0) @binding(7) var<storage, read> sorted: array<u32>;
-@group(0) @binding(8) var<storage, read_write> rates: array<real>;
-
-// (W, F) with grad W = r_ij F.
-fn kernel_value_and_factor(r: real) -> vec2<real> {
-    let h = params[4];
-    let norm = params[6];
-    let inv_h = 1.0 / h;
-    let q = r * inv_h;
-    if (KERNEL == 0u) {
-        let t = max(1.0 - 0.5 * q, 0.0);
-        let t3 = t * t * t;
-        return vec2<real>(norm * t3 * t * (1.0 + 2.0 * q), -5.0 * norm * inv_h * inv_h * t3);
-    }
-    var w: real = 0.0;
-    var dw: real = 0.0;
-    if (q < 1.0) {
-        w = norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-        dw = norm * inv_h * (-3.0 * q + 2.25 * q * q);
-    } else if (q < 2.0) {
-        let t = 2.0 - q;
-        w = norm * 0.25 * t * t * t;
-        dw = -0.75 * norm * inv_h * t * t;
-    }
-    var f: real = 0.0;
-    if (r > 0.0) {
-        f = dw / r;
-    }
-    return vec2<real>(w, f);
-}
-
-fn coord(i: u32, a: u32) -> real {
-    return state[i * STATE_STRIDE + X + a];
-}
-
-fn vel(i: u32, a: u32) -> real {
-    return state[i * STATE_STRIDE + V + a];
-}
-
-fn density(i: u32) -> real {
-    return state[i * STATE_STRIDE + RHO];
-}
-
-// Stress entry (a, b) (column-major).
-fn stress(j: u32, a: u32, b: u32) -> real {
-    return state[j * STATE_STRIDE + SIGMA + 3u * b + a];
-}
 
 @compute @workgroup_size(64)
 fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -179,7 +113,9 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         if (sizes[8] == 1u) {
             acc += -vi[a] * materials[m + 7u];
         }
-        rates[o + V + a] = acc;
+        if (momentum_written()) {
+            rates[o + V + a] = acc;
+        }
         rates[o + X + a] = vi[a] + xsph_sum[a];
     }
     // Continuity.
@@ -272,5 +208,8 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     }
     rates[o + EPS_EQ] = sqrt(2.0 / 3.0 * e2);
     rates[o + EPS_P] = lambda / SQRT3;
-    rates[o + STATE_STRIDE] = max_approach;
+    if (momentum_written()) {
+        rates[o + APPROACH] = max_approach;
+    }
+    rates[o + RHO_DIFFUSION] = 0.0;
 }

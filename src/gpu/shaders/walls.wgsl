@@ -1,17 +1,23 @@
-// Dummy-wall values by extrapolation from the material (Adami et al. 2012; see
-// boundaries/extrapolation.rs), for fixed walls: each wall particle takes the kernel-weighted
-// average of its material neighbours' velocity (mirrored: no-slip 2 v_wall - v, free-slip the
-// normal components reversed), stress (plus the body-force term rho g . r) and density, and its
-// mass follows its density. Soil only (water walls take the water pressure; not yet on the
-// device). DIM and the state layout are set by the host.
+// Boundary values by extrapolation from the material (Adami et al. 2012; see
+// boundaries/extrapolation.rs), for the dummy-wall particles and the particles of rigid bodies:
+// each takes the kernel-weighted average of its material neighbours' velocity (mirrored: no-slip
+// 2 v_wall - v, free-slip the normal components reversed; a body's particle is always no-slip,
+// with the body's velocity at the particle), stress (plus the body-force term
+// rho (g - a_wall) . r; water's pressure summed as a scalar) and density (for a boundary among
+// mostly water, the density of the extrapolated pressure by the equation of state, the
+// pressure not below zero), and its mass follows its density. DIM and the state layout are set
+// by the host.
 
-const WALL: u32 = 2u;
 const SOIL: u32 = 0u;
+const WATER: u32 = 1u;
+const WALL: u32 = 2u;
+const RIGID: u32 = 3u;
+const BODY_STRIDE: u32 = 21u;
 
-// n, dims (3), cell count, cell reach, condition (0 no-slip, 1 free-slip)
+// n, dims (3), cell count, cell reach, condition (0 no-slip, 1 free-slip), 1 if there is water
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;
 // origin (3), inverse cell size, h, support radius^2, kernel normalisation, gravity (3),
-// rest density
+// rest density, water: rho_0, B, gamma
 @group(0) @binding(1) var<storage, read> params: array<real>;
 @group(0) @binding(2) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
@@ -20,23 +26,61 @@ const SOIL: u32 = 0u;
 @group(0) @binding(6) var<storage, read> wall_normal: array<real>;
 @group(0) @binding(7) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(8) var<storage, read> sorted: array<u32>;
+// per body (rigid.wgsl): centre (3), rotation (9), velocity (3), angular velocity (3),
+// acceleration (3)
+@group(0) @binding(9) var<storage, read> bodies: array<real>;
 
 @compute @workgroup_size(64)
 fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
          @builtin(local_invocation_index) lid: u32) {
     let w = linear_index(wid, nwg, lid);
-    if (w >= sizes[0] || (kind_material[w] & 0xffu) != WALL) {
+    if (w >= sizes[0]) {
+        return;
+    }
+    let kind = kind_material[w] & 0xffu;
+    if (kind != WALL && kind != RIGID) {
         return;
     }
     let support2 = params[5];
     var xw: array<real, 3>;
+    for (var a = 0u; a < 3u; a++) {
+        xw[a] = 0.0;
+    }
     for (var a = 0u; a < DIM; a++) {
         xw[a] = state[w * STATE_STRIDE + X + a];
+    }
+    // The boundary's own velocity and acceleration (zero for a wall).
+    var v_wall: array<real, 3>;
+    var a_wall: array<real, 3>;
+    for (var a = 0u; a < 3u; a++) {
+        v_wall[a] = 0.0;
+        a_wall[a] = 0.0;
+    }
+    var free_slip = sizes[6] == 1u;
+    if (kind == RIGID) {
+        free_slip = false;
+        let body = (kind_material[w] >> 8u) * BODY_STRIDE;
+        var r: array<real, 3>;
+        for (var a = 0u; a < 3u; a++) {
+            r[a] = 0.0;
+        }
+        for (var a = 0u; a < DIM; a++) {
+            r[a] = xw[a] - bodies[body + a];
+        }
+        let omega = array<real, 3>(bodies[body + 15u], bodies[body + 16u], bodies[body + 17u]);
+        let spin = array<real, 3>(omega[1] * r[2] - omega[2] * r[1], omega[2] * r[0] - omega[0] * r[2],
+                                  omega[0] * r[1] - omega[1] * r[0]);
+        for (var a = 0u; a < DIM; a++) {
+            v_wall[a] = bodies[body + 12u + a] + spin[a];
+            a_wall[a] = bodies[body + 18u + a];
+        }
     }
     let cell = cell_of_point(xw);
     var sum_w: real = 0.0;
     var sum_v: array<real, 3>;
     var sum_sigma: array<real, 9>;
+    var sum_water_pressure: real = 0.0;
+    var sum_w_water: real = 0.0;
     var sum_rho: real = 0.0;
     var sum_rho_r: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
@@ -50,7 +94,8 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         let slots = row_slots(cell, row);
         for (var s = slots.x; s < slots.y; s++) {
             let f = sorted[s];
-            if ((kind_material[f] & 0xffu) != SOIL) {
+            let fk = kind_material[f] & 0xffu;
+            if (fk != SOIL && fk != WATER) {
                 continue;
             }
             var r_wf: array<real, 3>;
@@ -68,8 +113,13 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
             for (var a = 0u; a < DIM; a++) {
                 sum_v[a] += state[o + V + a] * wk;
             }
-            for (var k = 0u; k < 9u; k++) {
-                sum_sigma[k] += state[o + SIGMA + k] * wk;
+            if (fk == WATER) {
+                sum_water_pressure -= state[o + SIGMA] * wk;
+                sum_w_water += wk;
+            } else {
+                for (var k = 0u; k < 9u; k++) {
+                    sum_sigma[k] += state[o + SIGMA + k] * wk;
+                }
             }
             let rho_f = state[o + RHO];
             sum_rho += rho_f * wk;
@@ -81,7 +131,7 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
     let o = w * STATE_STRIDE;
     if (sum_w <= 0.0) {
         for (var a = 0u; a < DIM; a++) {
-            state[o + V + a] = 0.0;
+            state[o + V + a] = v_wall[a];
         }
         for (var k = 0u; k < 9u; k++) {
             state[o + SIGMA + k] = 0.0;
@@ -91,35 +141,48 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         return;
     }
     let inv = 1.0 / sum_w;
-    var body: real = 0.0;
+    var body_force: real = 0.0;
     for (var a = 0u; a < DIM; a++) {
-        body += params[7u + a] * sum_rho_r[a];
+        body_force += (params[7u + a] - a_wall[a]) * sum_rho_r[a];
     }
     var sign: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
         sign[a] = 1.0;
-        if (sizes[6] == 1u && a < DIM && wall_normal[w * DIM + a] != 0.0) {
+        if (free_slip && a < DIM && wall_normal[w * DIM + a] != 0.0) {
             sign[a] = -1.0;
         }
     }
+    var sigma: array<real, 9>;
     for (var b = 0u; b < 3u; b++) {
         for (var a = 0u; a < 3u; a++) {
             var value = sum_sigma[3u * b + a];
             if (a == b) {
-                value -= body;
+                value -= body_force + sum_water_pressure;
             }
-            state[o + SIGMA + 3u * b + a] = value * inv * (sign[a] * sign[b]);
+            sigma[3u * b + a] = value * inv * (sign[a] * sign[b]);
         }
     }
     for (var a = 0u; a < DIM; a++) {
         let v_smooth = sum_v[a] * inv;
-        if (sizes[6] == 1u) {
+        if (free_slip) {
             state[o + V + a] = v_smooth * sign[a];
         } else {
-            state[o + V + a] = -v_smooth;
+            state[o + V + a] = v_wall[a] * 2.0 - v_smooth;
         }
     }
-    let rho = sum_rho * inv;
+    var rho = sum_rho * inv;
+    if (sizes[7] == 1u && sum_w_water > 0.5 * sum_w) {
+        let p = -(sigma[0] + sigma[4] + sigma[8]) / 3.0;
+        if (p < 0.0) {
+            for (var a = 0u; a < 3u; a++) {
+                sigma[4u * a] += p;
+            }
+        }
+        rho = tait_density(max(p, 0.0), params[11], params[12], params[13]);
+    }
+    for (var k = 0u; k < 9u; k++) {
+        state[o + SIGMA + k] = sigma[k];
+    }
     state[o + RHO] = rho;
     mass[w] = rho * volume[w];
 }

@@ -1,0 +1,114 @@
+// The acceleration of a rigid-body particle from its material neighbours (dynamics/boundary.rs):
+// the momentum equation at the boundary particle, each pair written as the material particle's
+// own equation writes it (stress form with the soil's wave speed for soil; pressure form with
+// c_0 and the laminar viscosity for water), so that m_b a_b is the exact reaction of what the
+// body does to the material. No body force. The bindings and accessors are those of
+// material_rates.wgsl.
+
+@compute @workgroup_size(64)
+fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+                  @builtin(local_invocation_index) lid: u32) {
+    let b = linear_index(wid, nwg, lid);
+    if (b >= sizes[0] || kind(b) != RIGID) {
+        return;
+    }
+    let h = params[4];
+    let support2 = params[5];
+    let rho_b = density(b);
+    let inv_rho_b = 1.0 / rho_b;
+    var xb: array<real, 3>;
+    var vb: array<real, 3>;
+    for (var a = 0u; a < 3u; a++) {
+        xb[a] = 0.0;
+        vb[a] = 0.0;
+    }
+    for (var a = 0u; a < DIM; a++) {
+        xb[a] = coord(b, a);
+        vb[a] = vel(b, a);
+    }
+    let cell = cell_of_point(xb);
+    var soil_mass_gradient: array<real, 3>;
+    var soil_terms: array<real, 3>;
+    var water_mass_gradient: array<real, 3>;
+    var water_terms: array<real, 3>;
+    for (var a = 0u; a < 3u; a++) {
+        soil_mass_gradient[a] = 0.0;
+        soil_terms[a] = 0.0;
+        water_mass_gradient[a] = 0.0;
+        water_terms[a] = 0.0;
+    }
+    for (var row = 0; row < search_rows(); row++) {
+        let slots = row_slots(cell, row);
+        for (var s = slots.x; s < slots.y; s++) {
+            let f = sorted[s];
+            let k = kind(f);
+            if (k != SOIL && k != WATER) {
+                continue;
+            }
+            var r_bf: array<real, 3>;
+            var r2: real = 0.0;
+            for (var a = 0u; a < DIM; a++) {
+                r_bf[a] = xb[a] - coord(f, a);
+                r2 += r_bf[a] * r_bf[a];
+            }
+            if (!(r2 < support2)) {
+                continue;
+            }
+            let wf = kernel_value_and_factor(sqrt(r2));
+            let m_f = mass[f];
+            let rho_f = density(f);
+            var grad_w: array<real, 3>;
+            var v_bf: array<real, 3>;
+            var v_dot_r: real = 0.0;
+            for (var a = 0u; a < DIM; a++) {
+                grad_w[a] = r_bf[a] * wf.y;
+                v_bf[a] = vb[a] - vel(f, a);
+                v_dot_r += v_bf[a] * r_bf[a];
+            }
+            let inv_r2 = 1.0 / (r2 + 0.01 * h * h);
+            let approach = h * v_dot_r * inv_r2;
+            let m = material_entry(f);
+            var pi: real = 0.0;
+            if (sizes[6] == 1u) {
+                let mu = min(approach, 0.0);
+                pi = (-params[10] * materials[m + 6u] * mu + params[11] * mu * mu)
+                    * (2.0 / (rho_b + rho_f));
+            }
+            if (k == SOIL) {
+                let inv_rho_f2 = (1.0 / rho_f) * (1.0 / rho_f);
+                for (var a = 0u; a < DIM; a++) {
+                    var sum: real = 0.0;
+                    for (var c = 0u; c < DIM; c++) {
+                        sum += stress(f, a, c) * inv_rho_f2 * (grad_w[c] * m_f);
+                    }
+                    soil_mass_gradient[a] += grad_w[a] * m_f;
+                    soil_terms[a] += sum - (grad_w[a] * m_f) * pi;
+                }
+            } else {
+                let p_f = pressure_over_rho2(f);
+                let nu = materials[m + 4u];
+                let laminar = (m_f * inv_rho_b + m_f * (1.0 / rho_f)) * wf.y * r2 * inv_r2;
+                for (var a = 0u; a < DIM; a++) {
+                    let mg = grad_w[a] * m_f;
+                    water_mass_gradient[a] += mg;
+                    water_terms[a] += -mg * (p_f + pi);
+                    if (nu > 0.0) {
+                        water_terms[a] += v_bf[a] * laminar * nu;
+                    }
+                }
+            }
+        }
+    }
+    let o = b * RATE_STRIDE;
+    let inv_rho_b2 = inv_rho_b * inv_rho_b;
+    let p_b = pressure_over_rho2(b);
+    for (var a = 0u; a < DIM; a++) {
+        var sum: real = 0.0;
+        for (var c = 0u; c < DIM; c++) {
+            sum += stress(b, a, c) * inv_rho_b2 * soil_mass_gradient[c];
+        }
+        if (momentum_written()) {
+            rates[o + V + a] = sum + soil_terms[a] + water_terms[a] - water_mass_gradient[a] * p_b;
+        }
+    }
+}

@@ -1,0 +1,67 @@
+// What the rate passes of the materials share (soil_rates.wgsl, water_rates.wgsl,
+// boundary_rates.wgsl): their bindings and the accessors of the state. DIM and the state layout
+// (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, APPROACH, RHO_DIFFUSION, RATE_STRIDE) are set
+// by the host.
+//
+// Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, the
+// largest pair approach rate and the density-diffusion part of the density rate. With
+// sizes[11] = 1 (the kinematic half of symplectic Euler) the acceleration and the approach rate
+// are left as they are.
+
+const MATERIAL_STRIDE: u32 = 8u;
+const SOIL: u32 = 0u;
+const WATER: u32 = 1u;
+const RIGID: u32 = 3u;
+const REMOVED: u32 = 255u;
+
+// n, dims (3), cell count, cell reach, artificial viscosity on, XSPH on, damping on, density
+// diffusion on, its hydrostatic correction on, kinematics only
+@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// origin (3), inverse cell size, h, support radius^2, kernel norm, gravity (3), alpha, beta,
+// XSPH epsilon, delta
+@group(0) @binding(1) var<storage, read> params: array<real>;
+// per material, soil: alpha_phi, alpha_psi, k_c, G, K, rho_0, wave speed, damping rate;
+// water: rho_0, B, gamma, tension, nu, 0, c_0, 0
+@group(0) @binding(2) var<storage, read> materials: array<real>;
+// kind | material << 8
+@group(0) @binding(3) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(4) var<storage, read> state: array<real>;
+@group(0) @binding(5) var<storage, read> mass: array<real>;
+@group(0) @binding(6) var<storage, read> cell_start: array<u32>;
+@group(0) @binding(7) var<storage, read> sorted: array<u32>;
+@group(0) @binding(8) var<storage, read_write> rates: array<real>;
+
+fn kind(i: u32) -> u32 {
+    return kind_material[i] & 0xffu;
+}
+
+fn material_entry(i: u32) -> u32 {
+    return (kind_material[i] >> 8u) * MATERIAL_STRIDE;
+}
+
+fn momentum_written() -> bool {
+    return sizes[11] == 0u;
+}
+
+fn coord(i: u32, a: u32) -> real {
+    return state[i * STATE_STRIDE + X + a];
+}
+
+fn vel(i: u32, a: u32) -> real {
+    return state[i * STATE_STRIDE + V + a];
+}
+
+fn density(i: u32) -> real {
+    return state[i * STATE_STRIDE + RHO];
+}
+
+// Stress entry (a, b) (column-major).
+fn stress(j: u32, a: u32, b: u32) -> real {
+    return state[j * STATE_STRIDE + SIGMA + 3u * b + a];
+}
+
+// p / rho^2 with p = -tr(sigma) / 3.
+fn pressure_over_rho2(j: u32) -> real {
+    let inv_rho = 1.0 / density(j);
+    return -(stress(j, 0u, 0u) + stress(j, 1u, 1u) + stress(j, 2u, 2u)) / 3.0 * (inv_rho * inv_rho);
+}
