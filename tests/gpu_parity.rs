@@ -774,7 +774,7 @@ fn whole_cylinder_drop_steps_f64() {
 fn rates_and_boundary_parity(
     p: Precision,
     source: &str,
-    spacing: f64,
+    overrides: &[String],
     steps: u64,
     kinds: &[Kind],
     tol: f64,
@@ -783,7 +783,7 @@ fn rates_and_boundary_parity(
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
     let Some(gpu) = gpu(p) else { return };
-    let scene = parse_scene(source, &[format!("simulation.spacing={spacing}")]).unwrap();
+    let scene = parse_scene(source, overrides).unwrap();
     let mut sim = build::<2>(&scene).simulation;
     for _ in 0..steps {
         sim.step().unwrap();
@@ -922,8 +922,25 @@ fn water_rates_f64() {
     rates_and_boundary_parity(
         Precision::F64,
         include_str!("../scenes/dambreak.toml"),
-        0.05,
+        &["simulation.spacing=0.05".into()],
         300,
+        &[Kind::Water],
+        1e-12,
+    );
+}
+
+/// With a viscosity large enough that the laminar term matters.
+#[test]
+fn viscous_water_rates_f64() {
+    rates_and_boundary_parity(
+        Precision::F64,
+        include_str!("../scenes/dambreak.toml"),
+        &[
+            "simulation.spacing=0.05".into(),
+            "materials.water.viscosity=5.0".into(),
+            "simulation.integrator=leap_frog".into(),
+        ],
+        20,
         &[Kind::Water],
         1e-12,
     );
@@ -934,7 +951,7 @@ fn water_rates_f32() {
     rates_and_boundary_parity(
         Precision::F32,
         include_str!("../scenes/dambreak.toml"),
-        0.05,
+        &["simulation.spacing=0.05".into()],
         300,
         &[Kind::Water],
         1e-5,
@@ -946,7 +963,7 @@ fn body_rates_f64() {
     rates_and_boundary_parity(
         Precision::F64,
         include_str!("../scenes/plate_drag.toml"),
-        0.002,
+        &["simulation.spacing=0.002".into()],
         300,
         &[Kind::Rigid, Kind::Soil],
         1e-12,
@@ -958,9 +975,28 @@ fn body_rates_f32() {
     rates_and_boundary_parity(
         Precision::F32,
         include_str!("../scenes/plate_drag.toml"),
-        0.002,
+        &["simulation.spacing=0.002".into()],
         300,
         &[Kind::Rigid],
         1e-5,
+    );
+}
+
+/// A viscous dam break, where the viscous limit 0.125 h^2 / nu (1.4e-4 s) sets the time step
+/// rather than the CFL condition (2.4e-4 s): the device's next dt is the CPU's. Leap-frog, as
+/// the Verlet scheme's two-step rule amplifies so strong a diffusion (integrators/verlet.rs).
+#[test]
+fn viscous_time_step_f64() {
+    whole_scene_steps(
+        Precision::F64,
+        include_str!("../scenes/dambreak.toml"),
+        &[
+            "simulation.spacing=0.05".into(),
+            "materials.water.viscosity=5.0".into(),
+            "simulation.integrator=leap_frog".into(),
+        ],
+        100,
+        1e-12,
+        0,
     );
 }

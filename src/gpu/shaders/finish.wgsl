@@ -1,12 +1,12 @@
 // The clock at the end of a step, on the device so that no step waits for the host: the time
 // advances by the step's dt (compensated summation, so that f32 keeps the time to its
 // resolution), and the next dt is the adaptive one of integrators/time_step.rs from the maxima
-// in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max)), or stays for a
-// fixed step. One workgroup.
+// in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max), 0.125 h^2 / nu),
+// or stays for a fixed step. One workgroup.
 
 // partial count, 1 if the step is fixed
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// cfl, h, wave speed
+// cfl, h, wave speed, largest kinematic viscosity (0 if none)
 @group(0) @binding(1) var<storage, read> params: array<real>;
 @group(0) @binding(2) var<storage, read> partials: array<real>;
 // dt, time, compensation of the time sum, largest acceleration, largest approach rate
@@ -42,6 +42,9 @@ fn finish(@builtin(local_invocation_index) lid: u32) {
     var next = params[0] * h / (params[2] + approach[0]);
     if (acc > 0.0) {
         next = min(next, 0.25 * sqrt(h / acc));
+    }
+    if (params[3] > 0.0) {
+        next = min(next, 0.125 * h * h / params[3]);
     }
     clock[0] = next;
 }
