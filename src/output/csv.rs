@@ -1,47 +1,30 @@
 //! CSV output: one row per particle (`final.csv`) and probe time series (`probes.csv`).
 
+use super::columns::{field_columns, particle_values};
 use super::write_atomic;
-use crate::materials::invariants::mean_pressure;
-use crate::math::to_xyz;
 use crate::particles::Particles;
 use std::path::Path;
 
-/// Header of the particle table.
-pub const PARTICLE_HEADER: &str =
-    "id,kind,x,y,z,vx,vy,vz,rho,p,sxx,syy,szz,sxy,sxz,syz,eps_eq,eps_p,mass";
+/// Header of the particle table: identity and kind, the columns of the integrated fields
+/// ([`field_columns`]), the mass.
+pub fn particle_header<const D: usize>() -> String {
+    let fields: Vec<&str> = field_columns::<D>().collect();
+    format!("id,kind,{},mass", fields.join(","))
+}
 
 /// Writes every particle as one row (`kind` is soil, water, wall or rigid; z parts 0 in 2D).
 pub fn write_particles<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Result<()> {
     write_atomic(path, |w| {
-        writeln!(w, "{PARTICLE_HEADER}")?;
-        let s = &p.state;
+        writeln!(w, "{}", particle_header::<D>())?;
+        let mut values = Vec::new();
         for i in 0..p.len() {
-            let x = to_xyz(&s.x[i]);
-            let v = to_xyz(&s.v[i]);
-            let t = &s.sigma[i];
-            writeln!(
-                w,
-                "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
-                p.id[i],
-                p.kind[i].name(),
-                x[0],
-                x[1],
-                x[2],
-                v[0],
-                v[1],
-                v[2],
-                s.rho[i],
-                mean_pressure(t),
-                t[(0, 0)],
-                t[(1, 1)],
-                t[(2, 2)],
-                t[(0, 1)],
-                t[(0, 2)],
-                t[(1, 2)],
-                s.eps_eq[i],
-                s.eps_p[i],
-                p.mass[i],
-            )?;
+            values.clear();
+            particle_values(&p.state, i, &mut values);
+            write!(w, "{},{}", p.id[i], p.kind[i].name())?;
+            for v in &values {
+                write!(w, ",{v:e}")?;
+            }
+            writeln!(w, ",{:e}", p.mass[i])?;
         }
         Ok(())
     })
@@ -98,4 +81,15 @@ pub fn write_probes(
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    /// The particle table keeps the columns that scripts read by name, in their order.
+    #[test]
+    fn the_particle_header_is_unchanged() {
+        let header = "id,kind,x,y,z,vx,vy,vz,rho,p,sxx,syy,szz,sxy,sxz,syz,eps_eq,eps_p,mass";
+        assert_eq!(super::particle_header::<2>(), header);
+        assert_eq!(super::particle_header::<3>(), header);
+    }
 }

@@ -4,6 +4,7 @@
 
 pub mod atomic;
 pub mod checkpoint;
+pub mod columns;
 pub mod csv;
 pub mod picture;
 pub mod vtk;

@@ -1,36 +1,33 @@
 //! ParaView output: one VTK XML unstructured-grid file (`.vtu`, raw appended binary) per frame,
-//! each particle a vertex cell, and a `.pvd` collection indexing the frames by time.
+//! each particle a vertex cell, and a `.pvd` collection indexing the frames by time. The arrays
+//! of the integrated fields follow their declaration ([`super::columns`]).
 
+use super::columns::{FieldArray, field_arrays};
 use super::write_atomic;
-use crate::materials::invariants::mean_pressure;
-use crate::math::to_xyz;
 use crate::particles::Particles;
 use std::path::Path;
 
 /// Writes the particles to a `.vtu` file.
 pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time: f64) -> std::io::Result<()> {
     let n = p.len();
-    let s = &p.state;
-    let mut scalars: Vec<(&str, Vec<f64>)> = Vec::new();
-    let sig = |a: usize, b: usize| s.sigma.iter().map(|t| t[(a, b)]).collect::<Vec<f64>>();
-    scalars.push(("rho", s.rho.clone()));
-    scalars.push(("p", s.sigma.iter().map(mean_pressure).collect()));
-    scalars.push(("sxx", sig(0, 0)));
-    scalars.push(("syy", sig(1, 1)));
-    scalars.push(("szz", sig(2, 2)));
-    scalars.push(("sxy", sig(0, 1)));
-    scalars.push(("sxz", sig(0, 2)));
-    scalars.push(("syz", sig(1, 2)));
-    scalars.push(("eps_eq", s.eps_eq.clone()));
-    scalars.push(("eps_p", s.eps_p.clone()));
-    scalars.push(("mass", p.mass.clone()));
-    let points: Vec<f64> = s.x.iter().flat_map(to_xyz).collect();
-    let velocity: Vec<f64> = s.v.iter().flat_map(to_xyz).collect();
     let kind: Vec<i32> = p.kind.iter().map(|k| *k as i32).collect();
     let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
     let connectivity: Vec<i64> = (0..n as i64).collect();
     let offsets: Vec<i64> = (1..=n as i64).collect();
     let types: Vec<u8> = vec![1; n];
+
+    // The arrays of the integrated fields (from their declaration), the points among them.
+    let mut points = Vec::new();
+    let mut vectors = Vec::new();
+    let mut scalars = Vec::new();
+    for array in field_arrays(&p.state) {
+        match array {
+            FieldArray::Points(xyz) => points = xyz,
+            FieldArray::Vector(name, values) => vectors.push((name, values)),
+            FieldArray::Scalar(name, values) => scalars.push((name, values)),
+        }
+    }
+    scalars.push(("mass", p.mass.clone()));
 
     // Collect arrays as (xml header, bytes) in appended order.
     let mut blocks: Vec<Vec<u8>> = Vec::new();
@@ -63,12 +60,14 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time: f64) -> st
         id.iter().flat_map(|x| x.to_le_bytes()).collect(),
         &mut blocks,
     );
-    add(
-        &mut point_data,
-        "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"velocity\"".into(),
-        bytes_f64(&velocity),
-        &mut blocks,
-    );
+    for (name, values) in &vectors {
+        add(
+            &mut point_data,
+            format!("        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"{name}\""),
+            bytes_f64(values),
+            &mut blocks,
+        );
+    }
     for (name, values) in &scalars {
         add(
             &mut point_data,

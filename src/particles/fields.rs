@@ -5,19 +5,22 @@
 //! arrays ([`State`](super::State)), their rates ([`Rates`](super::Rates)), the parallel copy and
 //! the reordering by cell, a visitor over the fields in declaration order (which the checkpoint
 //! writes and reads, and which gives a GPU backend its buffer layout), and the table
-//! [`State::FIELDS`](super::State::FIELDS) of names, shapes and units. Adding a field is one line
-//! of the declaration in `particles/mod.rs` plus the physics that sets it.
+//! [`State::FIELDS`](super::State::FIELDS) of names, shapes, units and output columns (which
+//! `final.csv` and the ParaView frames write). Adding a field is one line of the declaration in
+//! `particles/mod.rs` plus the physics that sets it.
 
 use crate::math::{Tensor, Vector};
 
-/// The shape of a field's value per particle.
+/// The shape of a field's value per particle, and how it is written to the output files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Shape {
-    /// One number.
+    /// One number; one column.
     Scalar,
-    /// One component per dimension.
+    /// One component per dimension; three columns (x, y, z; z zero in 2D).
     Vector,
-    /// A 3x3 tensor (also in 2D, for the out-of-plane stress of plane strain).
+    /// A 3x3 tensor (also in 2D, for the out-of-plane stress of plane strain); seven columns:
+    /// the mean pressure `-tr/3`, then the independent components of the symmetric tensor
+    /// `xx, yy, zz, xy, xz, yz`.
     Tensor,
 }
 
@@ -29,6 +32,35 @@ impl Shape {
             Shape::Vector => d,
             Shape::Tensor => 9,
         }
+    }
+
+    /// Columns in the output files.
+    pub fn output_columns(self) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vector => 3,
+            Shape::Tensor => 7,
+        }
+    }
+
+    /// The values of the output columns of one value given by its `components` (column-major
+    /// for a tensor), into `out`; returns how many.
+    pub fn output_values(self, components: &[f64], out: &mut [f64; 7]) -> usize {
+        match self {
+            Shape::Scalar => out[0] = components[0],
+            Shape::Vector => {
+                *out = [0.0; 7];
+                out[..components.len()].copy_from_slice(components);
+            }
+            Shape::Tensor => {
+                let c = components;
+                // The trace summed from zero, as `Tensor::trace` and so `mean_pressure` sum it
+                // (a zero stress keeps the sign of its zero).
+                let trace = 0.0 + c[0] + c[4] + c[8];
+                *out = [-trace / 3.0, c[0], c[4], c[8], c[3], c[6], c[7]];
+            }
+        }
+        self.output_columns()
     }
 }
 
@@ -43,6 +75,12 @@ pub struct FieldInfo {
     pub unit: &'static str,
     /// Meaning.
     pub doc: &'static str,
+    /// Names of its columns in `final.csv` and of its arrays in ParaView files
+    /// ([`Shape::output_columns`] of them).
+    pub columns: &'static [&'static str],
+    /// For a vector field, the name of its three-component ParaView array (`Points`: the
+    /// points themselves); else `None`, the columns being written as scalar arrays.
+    pub array: Option<&'static str>,
 }
 
 /// A value a field holds per particle: its numbers are contiguous `f64`s (column-major for a
@@ -139,8 +177,10 @@ macro_rules! join_all {
 /// Declares the integrated fields: `State`, `Rates` (the same fields plus `rho_diffusion` and
 /// `approach`), `StateScratch` (a reordering buffer per field) and their methods.
 macro_rules! integrated_fields {
-    ($first:ident : $first_ty:ty [$first_unit:literal] $first_doc:literal,
-     $($name:ident : $ty:ty [$unit:literal] $doc:literal),* $(,)?) => {
+    ($first:ident : $first_ty:ty [$first_unit:literal] $first_doc:literal
+        columns($($first_col:literal),+) $(array($first_array:literal))?,
+     $($name:ident : $ty:ty [$unit:literal] $doc:literal
+        columns($($col:literal),+) $(array($array:literal))?),* $(,)?) => {
         /// The fields a time integrator advances (declared in `particles/mod.rs`).
         #[derive(Clone, Debug, Default)]
         pub struct State<const D: usize> {
@@ -177,12 +217,16 @@ macro_rules! integrated_fields {
                     shape: <$first_ty as FieldValue>::SHAPE,
                     unit: $first_unit,
                     doc: $first_doc,
+                    columns: &[$($first_col),+],
+                    array: optional!($($first_array)?),
                 },
                 $(FieldInfo {
                     name: stringify!($name),
                     shape: <$ty as FieldValue>::SHAPE,
                     unit: $unit,
                     doc: $doc,
+                    columns: &[$($col),+],
+                    array: optional!($($array)?),
                 },)*
             ];
 
@@ -255,4 +299,14 @@ macro_rules! integrated_fields {
     };
 }
 
-pub(crate) use {integrated_fields, join_all};
+/// `Some(value)`, or `None` without one.
+macro_rules! optional {
+    () => {
+        None
+    };
+    ($value:literal) => {
+        Some($value)
+    };
+}
+
+pub(crate) use {integrated_fields, join_all, optional};

@@ -43,15 +43,16 @@ impl Kind {
 mod fields;
 
 pub use fields::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Shape};
-use fields::{gather, integrated_fields, join_all, retain};
+use fields::{gather, integrated_fields, join_all, optional, retain};
 
 integrated_fields! {
-    x: Vector<D> ["m"] "Position",
-    v: Vector<D> ["m/s"] "Velocity",
-    rho: f64 ["kg/m^3"] "Density",
-    sigma: Tensor ["Pa"] "Cauchy stress, negative in compression",
-    eps_eq: f64 ["1"] "Accumulated equivalent total (deviatoric) strain",
-    eps_p: f64 ["1"] "Accumulated equivalent plastic strain",
+    x: Vector<D> ["m"] "Position" columns("x", "y", "z") array("Points"),
+    v: Vector<D> ["m/s"] "Velocity" columns("vx", "vy", "vz") array("velocity"),
+    rho: f64 ["kg/m^3"] "Density" columns("rho"),
+    sigma: Tensor ["Pa"] "Cauchy stress, negative in compression"
+        columns("p", "sxx", "syy", "szz", "sxy", "sxz", "syz"),
+    eps_eq: f64 ["1"] "Accumulated equivalent total (deviatoric) strain" columns("eps_eq"),
+    eps_p: f64 ["1"] "Accumulated equivalent plastic strain" columns("eps_p"),
 }
 
 /// All particles of a simulation.
