@@ -8,7 +8,8 @@
 #                                  # tests and the benchmarks, write OUT/gpu-check.md
 #
 # With the `device` tool: run "scripts/gpu-check.sh run $OUT" with carry [".gl", "dist/gpu"].
-# Budget: under 8 minutes on one H100 (parity about 1 minute, benchmarks about 5).
+# Budget: under 8 minutes on one H100 (parity about 1 minute, benchmarks about 4, the 400k plate
+# drag to 0.1 s at most 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
@@ -54,9 +55,18 @@ run)
     echo "## Benchmarks (ms per step; bytes per particle of device memory)"
     echo '```'
     for p in f32 f64; do
-      timeout 150 dist/gpu/tisphi bench --backend gpu --precision $p --filter "column 2D" --large --steps 200 --warm-up 20 2>&1 | grep -v XDG_RUNTIME_DIR || true
-      timeout 90 dist/gpu/tisphi bench --backend gpu --precision $p --filter "column 3D" --steps 100 --warm-up 10 2>&1 | grep -v XDG_RUNTIME_DIR || true
+      timeout 100 dist/gpu/tisphi bench --backend gpu --precision $p --filter "column 2D" --large --steps 200 --warm-up 20 2>&1 | grep -v XDG_RUNTIME_DIR || true
+      timeout 60 dist/gpu/tisphi bench --backend gpu --precision $p --filter "column 3D" --large --steps 100 --warm-up 10 2>&1 | grep -v XDG_RUNTIME_DIR || true
+      timeout 40 dist/gpu/tisphi bench --backend gpu --precision $p --filter "plate drag" --steps 200 --warm-up 20 2>&1 | grep -v XDG_RUNTIME_DIR || true
+      timeout 30 dist/gpu/tisphi bench --backend gpu --precision $p --filter "dambreak" --steps 200 --warm-up 20 2>&1 | grep -v XDG_RUNTIME_DIR || true
     done
+    echo '```'
+    echo
+    echo "## The 400k-particle plate drag to 0.1 s (paper: 3.6 h on a laptop GPU)"
+    echo '```'
+    timeout 180 dist/gpu/tisphi run scenes/plate_drag.toml --backend gpu \
+      --set simulation.spacing=0.00022 --set simulation.precision=f32 --quiet \
+      --out "$out/plate_drag_400k" 2>&1 | grep -v XDG_RUNTIME_DIR || true
     echo '```'
   } 2>&1 | tee "$report"
   ;;

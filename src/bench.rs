@@ -13,7 +13,7 @@ pub struct BenchOptions {
     pub threads: Vec<usize>,
     /// Timed steps per case.
     pub steps: u64,
-    /// Include the million-particle 2D case.
+    /// Include the large cases (2D column at 1M and 10M particles, 3D column at 1M).
     pub large: bool,
     /// Integrator name as in scene files (default: each scene's own).
     pub integrator: Option<String>,
@@ -216,12 +216,14 @@ pub fn run_benchmarks(options: &BenchOptions) -> Result<(), String> {
         ));
     }
     if options.large {
-        cases.push((
-            "column 2D dx=0.00014 (1M)".into(),
-            COLUMN_2D,
-            with_spacing(0.00014),
-            3,
-        ));
+        let steps = (options.steps / 20).max(3);
+        for (label, text, dx) in [
+            ("column 2D dx=0.00014 (1M)", COLUMN_2D, 0.00014),
+            ("column 2D dx=0.0000443 (10M)", COLUMN_2D, 0.0000443),
+            ("column 3D dx=0.001 (1M)", COLUMN_3D, 0.001),
+        ] {
+            cases.push((label.into(), text, with_spacing(dx), steps));
+        }
     }
     println!(
         "{:<28} {:>10} {:>7} {:>11} {:>16} {:>12} {:>12}",

@@ -80,7 +80,7 @@ enum Command {
         /// Steps to time per case (after warm-up).
         #[arg(long, default_value_t = 50)]
         steps: u64,
-        /// Also run the million-particle 2D case.
+        /// Also run the large cases: the 2D column at 1M and 10M particles, the 3D one at 1M.
         #[arg(long)]
         large: bool,
         /// Integrator of the benchmark (default: each scene's own: leap-frog for the soil

@@ -207,9 +207,6 @@ impl<const D: usize> GpuSimulation<D> {
             particles.layout.stride,
             x_offset,
         );
-        let header = constants::<D>(&particles);
-        let with = |file: &str| format!("{header}\n{file}");
-        let dp = include_str!("shaders/drucker_prager.wgsl");
         let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
         let from_stress = physics.soil_density.from_stress() as u32;
         let table = gpu.storage("materials", &p.encode(&material_table(&physics.materials)));
@@ -232,189 +229,22 @@ impl<const D: usize> GpuSimulation<D> {
         );
         let rates = RatesPass::new(&gpu, &particles, &sim.particles, physics, &grid, lower);
 
-        // The updates of the stage table.
-        let update = update_source::<D>(&particles);
-        let updates = Update::of(stages)
-            .into_iter()
-            .map(|u| {
-                let (code, c) = u.code();
-                let rates = match u {
-                    Update::Advance(_, RateSlot::Sum) => &particles.sum,
-                    _ => &particles.rates,
-                };
-                let kernel = ComputePass::new(
-                    &gpu,
-                    "update",
-                    &update,
-                    "update",
-                    &[
-                        &gpu.storage("update sizes", &u32_bytes(&[n as u32, from_stress, code])),
-                        &gpu.storage("coefficient", &p.encode(&[c])),
-                        &clock,
-                        &particles.kind_material,
-                        &table,
-                        &particles.base,
-                        rates,
-                        &particles.state,
-                    ],
-                    n,
-                );
-                (u, kernel)
-            })
-            .collect();
-        let mut accumulates = Vec::new();
-        let accumulate_sizes = gpu.storage(
-            "accumulate sizes",
-            &u32_bytes(&[(n * particles.layout.rate_stride()) as u32]),
-        );
-        for stage in stages {
-            if let Stage::Accumulate { w, first } = *stage {
-                let kernel = ComputePass::new(
-                    &gpu,
-                    "accumulate",
-                    &with(include_str!("shaders/accumulate.wgsl")),
-                    "accumulate",
-                    &[
-                        &accumulate_sizes,
-                        &gpu.storage("weight", &p.encode(&[w, first as u32 as f64])),
-                        &particles.rates,
-                        &particles.sum,
-                    ],
-                    n * particles.layout.rate_stride(),
-                );
-                accumulates.push((w, first, kernel));
-            }
-        }
-        // Stress regularisation.
-        let mut sizes = search_sizes.clone();
-        sizes.push(from_stress);
-        let filtered = gpu.zeroed("filtered", (10 * n * p.bytes()) as u64);
-        let shepard = ComputePass::new(
+        let updates = update_passes::<D>(&gpu, &particles, stages, &table, &clock, from_stress);
+        let accumulates = accumulate_passes::<D>(&gpu, &particles, stages);
+        let (shepard, apply_filtered, filtered_bytes) = regularisation_passes(
             &gpu,
-            "shepard_stress",
-            &neighbour_pass_source::<D>(
-                &particles,
-                physics.kernel.kind(),
-                &format!("{dp}\n{}", include_str!("shaders/regularise.wgsl")),
-            ),
-            "shepard_stress",
-            &[
-                &gpu.storage("regularise sizes", &u32_bytes(&sizes)),
-                &gpu.storage("regularise params", &p.encode(&search_params)),
-                &table,
-                &particles.kind_material,
-                &particles.state,
-                &particles.mass,
-                &grid.cell_start,
-                &grid.sorted,
-                &filtered,
-            ],
-            n,
+            sim,
+            &particles,
+            &grid,
+            (&search_sizes, &search_params),
+            &table,
         );
-        let apply_filtered = ComputePass::new(
-            &gpu,
-            "apply_filtered",
-            &with(include_str!("shaders/apply_filtered.wgsl")),
-            "apply",
-            &[
-                &gpu.storage("apply sizes", &u32_bytes(&[n as u32])),
-                &particles.kind_material,
-                &filtered,
-                &particles.state,
-            ],
-            n,
-        );
-
-        // End of step.
-        let walls_box = &physics.walls;
-        let mut faces = 0u32;
-        for a in 0..D {
-            for (side, walled) in walls_box.faces[a].iter().enumerate() {
-                if *walled {
-                    faces |= 1 << (2 * a + side);
-                }
-            }
-        }
-        let mut box_params = vec![0.0; 7];
-        for a in 0..D {
-            box_params[a] = walls_box.lower[a];
-            box_params[3 + a] = walls_box.upper[a];
-        }
-        box_params[6] = match p {
-            super::Precision::F32 => f32::MAX as f64,
-            super::Precision::F64 => f64::MAX,
-        };
-        let flags = gpu.zeroed("flags", 16);
-        let workgroups = groups(n) as usize;
-        let partials_bytes = (2 * workgroups.max(1) * p.bytes()) as u64;
-        let partials = gpu.zeroed("partials", partials_bytes);
-        let signals = ComputePass::new(
-            &gpu,
-            "signals",
-            &with(&format!(
-                "{}\n{}",
-                include_str!("shaders/maxima.wgsl"),
-                include_str!("shaders/signals.wgsl")
-            )),
-            "signals",
-            &[
-                &gpu.storage("signal sizes", &u32_bytes(&[n as u32, faces])),
-                &gpu.storage("signal params", &p.encode(&box_params)),
-                &particles.kind_material,
-                &particles.state,
-                &particles.rates,
-                &flags,
-                &partials,
-            ],
-            n,
-        );
-        let wave_speed = sim.wave_speed();
-        let viscosity = physics
-            .materials
-            .iter()
-            .map(|m| match m {
-                Material::Water(w) => w.viscosity,
-                Material::Soil(_) => 0.0,
-            })
-            .fold(0.0, f64::max);
-        let finish = ComputePass::new(
-            &gpu,
-            "finish",
-            &format!(
-                "{}\n{}",
-                include_str!("shaders/maxima.wgsl"),
-                include_str!("shaders/finish.wgsl")
-            ),
-            "finish",
-            &[
-                &gpu.storage(
-                    "finish sizes",
-                    &u32_bytes(&[
-                        workgroups as u32,
-                        (physics.time_step == TimeStepKind::Fixed) as u32,
-                    ]),
-                ),
-                &gpu.storage(
-                    "finish params",
-                    &p.encode(&[
-                        physics.cfl,
-                        physics.kernel.smoothing_length(),
-                        wave_speed,
-                        viscosity,
-                    ]),
-                ),
-                &partials,
-                &clock,
-            ],
-            1,
-        );
+        let (signals, finish, flags) = end_of_step_passes(&gpu, sim, &particles, &clock);
         gpu.queue.write_buffer(
             &clock,
             0,
             &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0]),
         );
-        gpu.queue
-            .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX, 0]));
         Ok(GpuSimulation {
             gpu,
             particles,
@@ -435,7 +265,7 @@ impl<const D: usize> GpuSimulation<D> {
             integrator: physics.integrator,
             verlet_steps: verlet.map_or(0, |m| m.steps),
             regularisation_every: physics.regularisation_every,
-            filtered_bytes: filtered.size() + partials_bytes,
+            filtered_bytes,
             mirror: sim.particles.clone(),
             escaped_at_upload: sim.escaped,
             wall_collisions_at_upload: sim.wall_collisions,
@@ -663,6 +493,231 @@ impl<const D: usize> GpuSimulation<D> {
         }
         Ok(())
     }
+}
+
+/// The update kernels of a stage table (`shaders/update.wgsl`), one per operation it uses.
+fn update_passes<const D: usize>(
+    gpu: &Gpu,
+    particles: &DeviceParticles,
+    stages: &[Stage],
+    table: &wgpu::Buffer,
+    clock: &wgpu::Buffer,
+    from_stress: u32,
+) -> Vec<(Update, ComputePass)> {
+    let p = gpu.precision;
+    let n = particles.n;
+    let source = update_source::<D>(particles);
+    Update::of(stages)
+        .into_iter()
+        .map(|u| {
+            let (code, c) = u.code();
+            let rates = match u {
+                Update::Advance(_, RateSlot::Sum) => &particles.sum,
+                _ => &particles.rates,
+            };
+            let kernel = ComputePass::new(
+                gpu,
+                "update",
+                &source,
+                "update",
+                &[
+                    &gpu.storage("update sizes", &u32_bytes(&[n as u32, from_stress, code])),
+                    &gpu.storage("coefficient", &p.encode(&[c])),
+                    clock,
+                    &particles.kind_material,
+                    table,
+                    &particles.base,
+                    rates,
+                    &particles.state,
+                ],
+                n,
+            );
+            (u, kernel)
+        })
+        .collect()
+}
+
+/// The accumulation kernels of a stage table (`shaders/accumulate.wgsl`), by weight and whether
+/// first.
+fn accumulate_passes<const D: usize>(
+    gpu: &Gpu,
+    particles: &DeviceParticles,
+    stages: &[Stage],
+) -> Vec<(f64, bool, ComputePass)> {
+    let reals = particles.n * particles.layout.rate_stride();
+    let sizes = gpu.storage("accumulate sizes", &u32_bytes(&[reals as u32]));
+    let source = format!(
+        "{}\n{}",
+        constants::<D>(particles),
+        include_str!("shaders/accumulate.wgsl")
+    );
+    stages
+        .iter()
+        .filter_map(|stage| match *stage {
+            Stage::Accumulate { w, first } => Some((w, first)),
+            _ => None,
+        })
+        .map(|(w, first)| {
+            let kernel = ComputePass::new(
+                gpu,
+                "accumulate",
+                &source,
+                "accumulate",
+                &[
+                    &sizes,
+                    &gpu.storage("weight", &gpu.precision.encode(&[w, first as u32 as f64])),
+                    &particles.rates,
+                    &particles.sum,
+                ],
+                reals,
+            );
+            (w, first, kernel)
+        })
+        .collect()
+}
+
+/// The Shepard stress filter (`shaders/regularise.wgsl`) and its application
+/// (`shaders/apply_filtered.wgsl`), and the bytes of their work buffer.
+fn regularisation_passes<const D: usize>(
+    gpu: &Gpu,
+    sim: &Simulation<D>,
+    particles: &DeviceParticles,
+    grid: &GpuGrid,
+    (search_sizes, search_params): (&[u32], &[f64]),
+    table: &wgpu::Buffer,
+) -> (ComputePass, ComputePass, u64) {
+    let p = gpu.precision;
+    let n = particles.n;
+    let mut sizes = search_sizes.to_vec();
+    sizes.push(sim.physics.soil_density.from_stress() as u32);
+    let filtered = gpu.zeroed("filtered", (10 * n * p.bytes()) as u64);
+    let shepard = ComputePass::new(
+        gpu,
+        "shepard_stress",
+        &neighbour_pass_source::<D>(
+            particles,
+            sim.physics.kernel.kind(),
+            &format!(
+                "{}\n{}",
+                include_str!("shaders/drucker_prager.wgsl"),
+                include_str!("shaders/regularise.wgsl")
+            ),
+        ),
+        "shepard_stress",
+        &[
+            &gpu.storage("regularise sizes", &u32_bytes(&sizes)),
+            &gpu.storage("regularise params", &p.encode(search_params)),
+            table,
+            &particles.kind_material,
+            &particles.state,
+            &particles.mass,
+            &grid.cell_start,
+            &grid.sorted,
+            &filtered,
+        ],
+        n,
+    );
+    let apply = ComputePass::new(
+        gpu,
+        "apply_filtered",
+        &format!(
+            "{}\n{}",
+            constants::<D>(particles),
+            include_str!("shaders/apply_filtered.wgsl")
+        ),
+        "apply",
+        &[
+            &gpu.storage("apply sizes", &u32_bytes(&[n as u32])),
+            &particles.kind_material,
+            &filtered,
+            &particles.state,
+        ],
+        n,
+    );
+    (shepard, apply, filtered.size())
+}
+
+/// The end of a step: the backstop, removal, check and signal reduction
+/// (`shaders/signals.wgsl`) and the clock (`shaders/finish.wgsl`), with the flags they report.
+fn end_of_step_passes<const D: usize>(
+    gpu: &Gpu,
+    sim: &Simulation<D>,
+    particles: &DeviceParticles,
+    clock: &wgpu::Buffer,
+) -> (ComputePass, ComputePass, wgpu::Buffer) {
+    let p = gpu.precision;
+    let n = particles.n;
+    let physics = &sim.physics;
+    let walls_box = &physics.walls;
+    let mut faces = 0u32;
+    for a in 0..D {
+        for (side, walled) in walls_box.faces[a].iter().enumerate() {
+            if *walled {
+                faces |= 1 << (2 * a + side);
+            }
+        }
+    }
+    let mut box_params = vec![0.0; 7];
+    for a in 0..D {
+        box_params[a] = walls_box.lower[a];
+        box_params[3 + a] = walls_box.upper[a];
+    }
+    box_params[6] = match p {
+        super::Precision::F32 => f32::MAX as f64,
+        super::Precision::F64 => f64::MAX,
+    };
+    let flags = gpu.zeroed("flags", 16);
+    gpu.queue
+        .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX, 0]));
+    let workgroups = groups(n) as usize;
+    let partials = gpu.zeroed("partials", (2 * workgroups.max(1) * p.bytes()) as u64);
+    let maxima = include_str!("shaders/maxima.wgsl");
+    let signals = ComputePass::new(
+        gpu,
+        "signals",
+        &format!(
+            "{}\n{maxima}\n{}",
+            constants::<D>(particles),
+            include_str!("shaders/signals.wgsl")
+        ),
+        "signals",
+        &[
+            &gpu.storage("signal sizes", &u32_bytes(&[n as u32, faces])),
+            &gpu.storage("signal params", &p.encode(&box_params)),
+            &particles.kind_material,
+            &particles.state,
+            &particles.rates,
+            &flags,
+            &partials,
+        ],
+        n,
+    );
+    let fixed = physics.time_step == TimeStepKind::Fixed;
+    let finish = ComputePass::new(
+        gpu,
+        "finish",
+        &format!("{maxima}\n{}", include_str!("shaders/finish.wgsl")),
+        "finish",
+        &[
+            &gpu.storage(
+                "finish sizes",
+                &u32_bytes(&[workgroups as u32, fixed as u32]),
+            ),
+            &gpu.storage(
+                "finish params",
+                &p.encode(&[
+                    physics.cfl,
+                    physics.kernel.smoothing_length(),
+                    sim.wave_speed(),
+                    sim.viscosity(),
+                ]),
+            ),
+            &partials,
+            clock,
+        ],
+        1,
+    );
+    (signals, finish, flags)
 }
 
 /// The entries of `values` whose `keep` is true.

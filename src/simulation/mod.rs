@@ -291,6 +291,12 @@ impl<const D: usize> Simulation<D> {
         self.wave_speed
     }
 
+    /// The largest kinematic viscosity of the materials (0 if none), m^2/s, which limits the
+    /// time step.
+    pub fn viscosity(&self) -> f64 {
+        self.viscosity
+    }
+
     /// The time step of the next step: adaptive on the state of the last step, or fixed.
     pub fn stable_time_step(&self) -> f64 {
         let h = self.physics.kernel.smoothing_length();
