@@ -51,7 +51,8 @@ pub struct DeviceBodies<const D: usize> {
     place_pipeline: wgpu::ComputePipeline,
     place_bind: wgpu::BindGroup,
     sums: wgpu::Buffer,
-    /// Force and moment of each body, then the clock, copied here to be read in one transfer.
+    /// Force and moment of each body, then the clock, copied here to be read in one transfer
+    /// (a staging buffer, reused every step).
     exchange: wgpu::Buffer,
     clock: wgpu::Buffer,
     n: usize,
@@ -90,7 +91,7 @@ impl<const D: usize> DeviceBodies<D> {
         );
         let table = gpu.storage("bodies", &p.encode(&body_table(bodies)));
         let sums = gpu.zeroed("body sums", (6 * bodies.len() * p.bytes()) as u64);
-        let exchange = gpu.zeroed("body exchange", ((6 * bodies.len() + 5) * p.bytes()) as u64);
+        let exchange = gpu.staging("body exchange", ((6 * bodies.len() + 5) * p.bytes()) as u64);
         let header = constants::<D>(particles);
         let sums_pipeline = gpu.pipeline(
             "body_sums",
@@ -159,7 +160,7 @@ impl<const D: usize> DeviceBodies<D> {
         walls: &WallBox<D>,
     ) -> Result<(), GpuError> {
         let p = gpu.precision;
-        let values = p.decode(&gpu.read(&self.exchange, self.exchange.size())?);
+        let values = p.decode(&gpu.read_staging(&self.exchange)?);
         let clock = &values[6 * self.bodies.len()..];
         let (dt, time) = (clock[0], clock[1]);
         let s = &mut mirror.state;

@@ -305,15 +305,26 @@ impl Gpu {
     /// The first `bytes` bytes of `buffer`, after all submitted work (blocking).
     pub(crate) fn read(&self, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
         let size = bytes.max(4).next_multiple_of(4);
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("read-back"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let staging = self.staging("read-back", size);
         let mut encoder = self.encoder();
         encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
         self.submit(encoder);
+        Ok(self.read_staging(&staging)?[..bytes as usize].to_vec())
+    }
+
+    /// A buffer to copy into and map for reading on the host.
+    pub(crate) fn staging(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.max(4).next_multiple_of(4),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// The contents of a [`Gpu::staging`] buffer, after all submitted work (blocking); the
+    /// buffer is unmapped again, to be reused.
+    pub(crate) fn read_staging(&self, staging: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
         let slice = staging.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -330,7 +341,7 @@ impl Gpu {
             .map_err(|e| GpuError::ReadBack(e.to_string()))?
             .to_vec();
         staging.unmap();
-        Ok(data[..bytes as usize].to_vec())
+        Ok(data)
     }
 
     /// The first `len` `u32`s of `buffer`, after all submitted work (blocking).

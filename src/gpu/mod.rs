@@ -6,10 +6,16 @@
 //!   with an atomic count, an exclusive prefix sum of the counts (a block scan of three levels or
 //!   more), an atomic scatter and a per-cell sort of the slots by particle index, so that the
 //!   result equals the CPU's stable counting sort ([`crate::neighbour::CellGrid`]) bit for bit;
-//! - [`constitutive`]: the material table, and the constraint alone for its checks (the
-//!   Drucker-Prager return mapping and the soil density from the stress);
-//! - [`rates`]: the soil right-hand side (velocity gradient, momentum with artificial viscosity,
-//!   XSPH, damping, the Drucker-Prager stress rate) over the device cell list.
+//! - [`constitutive`]: the material table, the source of the integrators' update kernel, and the
+//!   constraint alone for its checks (the Drucker-Prager return mapping and the soil density
+//!   from the stress; water's equation of state);
+//! - [`rates`]: the right-hand side over the device cell list, a pass per kind of particle: soil
+//!   (velocity gradient, momentum with artificial viscosity, XSPH, damping, the Drucker-Prager
+//!   stress rate), water (continuity with delta-SPH diffusion, momentum with artificial and
+//!   laminar viscosity, XSPH) and the particles of rigid bodies (the material's force on them);
+//! - [`bodies`]: the rigid bodies' force and moment reduced on the device, their update on the
+//!   host, their particles placed on the device;
+//! - [`step`]: the whole step, the integrator's stage table run by compute passes.
 //!
 //! Shaders are written once against a scalar type `real`, which the host sets to `f32` on every
 //! adapter or to `f64` where the adapter has `SHADER_F64` ([`Precision`]). Vulkan's extended
