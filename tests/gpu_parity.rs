@@ -291,6 +291,17 @@ fn constraint_f32() {
     constraint_parity(Precision::F32);
 }
 
+/// Rounds the state and the masses to f32, as an upload in f32 does.
+fn round_to_f32<const D: usize>(particles: &mut Particles<D>) {
+    let s = &mut particles.state;
+    let r = |v: &mut f64| *v = *v as f32 as f64;
+    s.x.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+    s.v.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+    s.rho.iter_mut().for_each(r);
+    s.sigma.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
+    particles.mass.iter_mut().for_each(r);
+}
+
 /// The soil right-hand side of a collapsing column (coarse, after enough steps that the sand
 /// moves and yields, the wall values extrapolated by the CPU) against the CPU's.
 fn soil_rates_parity(p: Precision) {
@@ -311,13 +322,7 @@ fn soil_rates_parity(p: Precision) {
     // In f32 the device starts from the rounded state, and the CPU reference is evaluated on the
     // same rounded state (its wall values, extrapolated in f64, reach the device rounded).
     if p == Precision::F32 {
-        let s = &mut sim.particles.state;
-        let r = |v: &mut f64| *v = *v as f32 as f64;
-        s.x.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        s.v.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        s.rho.iter_mut().for_each(r);
-        s.sigma.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        sim.particles.mass.iter_mut().for_each(r);
+        round_to_f32(&mut sim.particles);
     }
     let cpu = sim.rates_now().unwrap();
     let (lower, upper) = sim.region;
@@ -789,13 +794,7 @@ fn rates_and_boundary_parity(
         sim.step().unwrap();
     }
     if p == Precision::F32 {
-        let s = &mut sim.particles.state;
-        let r = |v: &mut f64| *v = *v as f32 as f64;
-        s.x.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        s.v.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        s.rho.iter_mut().for_each(r);
-        s.sigma.iter_mut().flat_map(|v| v.iter_mut()).for_each(r);
-        sim.particles.mass.iter_mut().for_each(r);
+        round_to_f32(&mut sim.particles);
     }
     let mut on_device = build::<2>(&scene).simulation;
     on_device.restore(sim.checkpoint());

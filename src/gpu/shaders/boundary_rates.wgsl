@@ -46,11 +46,7 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
                 continue;
             }
             var r_bf: array<real, 3>;
-            var r2: real = 0.0;
-            for (var a = 0u; a < DIM; a++) {
-                r_bf[a] = xb[a] - coord(f, a);
-                r2 += r_bf[a] * r_bf[a];
-            }
+            let r2 = separation(xb, f, &r_bf);
             if (!(r2 < support2)) {
                 continue;
             }

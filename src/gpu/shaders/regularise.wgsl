@@ -47,11 +47,8 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
                 continue;
             }
             let oj = j * STATE_STRIDE;
-            var r2: real = 0.0;
-            for (var a = 0u; a < DIM; a++) {
-                let d = xi[a] - state[oj + X + a];
-                r2 += d * d;
-            }
+            var r_ij: array<real, 3>;
+            let r2 = separation(xi, j, &r_ij);
             if (!(r2 < params[5])) {
                 continue;
             }

@@ -2,7 +2,8 @@
 // neighbour pass. A pass declares the bindings it reads: `sizes` (n, dims (3), cell count, cell
 // reach, then its own), `params` (origin (3), inverse cell size, h, support radius^2, kernel
 // normalisation, then its own) and `cell_start`; the host sets KERNEL. The cells within `reach` of a particle's cell
-// form `search_rows()` rows along x, each a contiguous range of slots of `sorted`.
+// form `search_rows()` rows along x, each a contiguous range of slots of `sorted`. Every pass
+// binds the particles' `state` records.
 
 fn cell_of_point(x: array<real, 3>) -> array<i32, 3> {
     var cell: array<i32, 3>;
@@ -85,4 +86,15 @@ fn kernel_value_and_factor(r: real) -> vec2<real> {
         f = dw / r;
     }
     return vec2<real>(w, f);
+}
+
+// The separation r_ij = x_i - x_j of a neighbour j (DIM components, the others zero) into r_ij,
+// and its squared length.
+fn separation(xi: array<real, 3>, j: u32, r_ij: ptr<function, array<real, 3>>) -> real {
+    var r2: real = 0.0;
+    for (var a = 0u; a < DIM; a++) {
+        (*r_ij)[a] = xi[a] - state[j * STATE_STRIDE + X + a];
+        r2 += (*r_ij)[a] * (*r_ij)[a];
+    }
+    return r2;
 }

@@ -44,11 +44,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         for (var s = slots.x; s < slots.y; s++) {
             let j = sorted[s];
             var r_ij: array<real, 3>;
-            var r2: real = 0.0;
-            for (var a = 0u; a < DIM; a++) {
-                r_ij[a] = xi[a] - coord(j, a);
-                r2 += r_ij[a] * r_ij[a];
-            }
+            let r2 = separation(xi, j, &r_ij);
             if (j == i || !(r2 < support2) || (kind_material[j] & 0xffu) == REMOVED) {
                 continue;
             }

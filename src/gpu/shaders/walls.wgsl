@@ -99,11 +99,7 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
                 continue;
             }
             var r_wf: array<real, 3>;
-            var r2: real = 0.0;
-            for (var a = 0u; a < DIM; a++) {
-                r_wf[a] = xw[a] - state[f * STATE_STRIDE + X + a];
-                r2 += r_wf[a] * r_wf[a];
-            }
+            let r2 = separation(xw, f, &r_wf);
             if (!(r2 < support2)) {
                 continue;
             }
