@@ -319,24 +319,16 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         let stepped = match &mut device {
             None => sim.step(),
             Some(device) => {
-                // The device runs until about the next probe, frame or the end, then the state
-                // comes back once.
+                // The device runs to the step at which the CPU would take the next probe, frame
+                // or stop, then the state comes back once.
                 let mut next_event = next_probe.min(end_time);
                 if frame_interval > 0.0 {
                     next_event = next_event.min(next_frame);
                 }
-                let dt = if sim.dt > 0.0 {
-                    sim.dt
-                } else {
-                    sim.stable_time_step()
-                };
-                let batch = (((next_event - sim.time) / dt).ceil().max(1.0) as u64)
-                    .min(DEVICE_BATCH)
-                    .min(max_steps - sim.steps);
                 device
-                    .advance_steps(batch)
+                    .advance_until(next_event - eps, max_steps - sim.steps, DEVICE_BATCH)
                     .map_err(|e| StepError::Device(e.to_string()))
-                    .and_then(|()| device.download(&mut sim))
+                    .and_then(|_| device.download(&mut sim))
             }
         };
         if let Err(error) = stepped {

@@ -999,3 +999,85 @@ fn viscous_time_step_f64() {
         0,
     );
 }
+
+/// A run of the cylinder drop (released 1 mm above the sand) through the command line's time
+/// loop on the device: its bodies are sampled at the same steps as on the CPU (the device stops
+/// at the step at which the CPU takes each sample, reading only its clock in between), with the
+/// same values to rounding.
+#[test]
+fn a_device_run_samples_at_the_cpu_steps() {
+    use tisphi::runner::{Backend, RunOptions, run_scene};
+    use tisphi::scenes::parse_scene;
+    if gpu(Precision::F64).is_none() {
+        return;
+    }
+    let text = include_str!("../scenes/cylinder_drop.toml");
+    let scene = parse_scene(
+        &text.replace("centre = [0.15, 0.16]", "centre = [0.15, 0.123]"),
+        &[
+            "simulation.spacing=0.004".into(),
+            "simulation.end_time=0.03".into(),
+            "output.interval=0.015".into(),
+            "output.probe_interval=0.001".into(),
+        ],
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("tisphi-device-run-{}", std::process::id()));
+    let read = |backend: Backend, name: &str| {
+        let out = dir.join(name);
+        let options = RunOptions {
+            out_dir: out.clone(),
+            progress: false,
+            resume: false,
+            stop: None,
+            spin: false,
+            backend,
+        };
+        run_scene(&scene, &options).unwrap();
+        let text = std::fs::read_to_string(out.join("bodies.csv")).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(k, _)| *k != 1)
+                    .map(|(_, v)| v.parse::<f64>().unwrap())
+                    .collect::<Vec<f64>>()
+            })
+            .collect::<Vec<_>>()
+    };
+    let cpu = read(Backend::Cpu, "cpu");
+    let device = read(Backend::Gpu, "gpu");
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(cpu.len(), device.len());
+    assert!(cpu.len() > 20);
+    assert_eq!(
+        cpu.iter().filter(|r| r[0] > 0.0).count(),
+        cpu.len() - 1,
+        "one body"
+    );
+    let force_scale = cpu.iter().map(|r| r[8].abs()).fold(0.0, f64::max);
+    for (c, d) in cpu.iter().zip(&device) {
+        assert!(
+            (c[0] - d[0]).abs() <= 1e-12 * c[0].max(1e-3),
+            "sampled at t = {} and {}",
+            c[0],
+            d[0]
+        );
+        assert!(
+            (c[2] - d[2]).abs() <= 1e-12,
+            "height {} vs {} at t = {}",
+            c[2],
+            d[2],
+            c[0]
+        );
+        assert!(
+            (c[8] - d[8]).abs() <= 1e-9 * force_scale,
+            "force {} vs {} at t = {}",
+            c[8],
+            d[8],
+            c[0]
+        );
+    }
+    assert!(force_scale > 10.0, "the cylinder has landed");
+}

@@ -374,6 +374,39 @@ impl<const D: usize> GpuSimulation<D> {
         Ok(())
     }
 
+    /// The device's time and next time step (a read of two numbers).
+    pub fn clock(&self) -> Result<(f64, f64), GpuError> {
+        let p = self.gpu.precision;
+        let clock = p.decode(&self.gpu.read(&self.clock, 2 * p.bytes() as u64)?);
+        Ok((clock[1], clock[0]))
+    }
+
+    /// Steps until the device's time reaches `until`, stopping at the first step that ends at or
+    /// after it (where a loop of single steps would stop), or after `max_steps` steps; returns
+    /// the steps taken. The steps go in batches of at most `batch`, each covering at most half
+    /// the time left at the current `dt`, so that a growing `dt` cannot carry a batch past
+    /// `until`; between batches only the clock is read.
+    pub fn advance_until(
+        &mut self,
+        until: f64,
+        max_steps: u64,
+        batch: u64,
+    ) -> Result<u64, GpuError> {
+        let mut taken = 0;
+        while taken < max_steps {
+            let (time, dt) = self.clock()?;
+            if time >= until {
+                break;
+            }
+            let steps = ((0.5 * (until - time) / dt).floor() as u64)
+                .clamp(1, batch.max(1))
+                .min(max_steps - taken);
+            self.advance_steps(steps)?;
+            taken += steps;
+        }
+        Ok(taken)
+    }
+
     /// One evaluation of the right-hand side of the current device state, as the first stage of
     /// a step makes it (cell list, boundary values, the rates of every kind of particle): the
     /// device counterpart of [`Simulation::rates_now`]. The state, with the boundary values, is
