@@ -23,7 +23,6 @@
 //!
 //! Units are SI; stress is negative in compression.
 
-pub mod bench;
 pub mod boundaries;
 pub mod dynamics;
 pub mod gpu;

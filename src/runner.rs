@@ -4,25 +4,23 @@ use crate::gpu::step::GpuSimulation;
 use crate::math::to_xyz;
 use crate::output::checkpoint::{read_checkpoint, write_checkpoint};
 use crate::output::csv::{BODY_COLUMNS, write_bodies, write_particles, write_probes};
-use crate::output::picture::{Scale, write_png};
 use crate::output::vtk::{write_pvd, write_vtu};
 use crate::output::write_atomic;
 use crate::particles::Kind;
 use crate::probes::{Probe, ProbeGeometry};
 use crate::scenes::{Scene, build};
 use crate::simulation::StepError;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// How to run.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct RunOptions {
     /// Output folder.
     pub out_dir: PathBuf,
-    /// Show a progress bar.
-    pub progress: bool,
+    /// Told of the run's progress and notes (default: notes on stderr, no progress).
+    pub observer: Option<std::sync::Arc<dyn RunObserver>>,
     /// Continue from `checkpoint.bin` in the output folder.
     pub resume: bool,
     /// Set from outside (e.g. on Ctrl-C) to stop the run cleanly after the current step.
@@ -33,6 +31,25 @@ pub struct RunOptions {
     /// Where the time steps run.
     pub backend: Backend,
 }
+
+/// What a caller of [`run_scene`] is told while the run goes on (a command line shows a progress
+/// bar, a library caller may log).
+pub trait RunObserver: Send + Sync {
+    /// About twice a second: simulated time, end time, steps per wall second, last time step.
+    fn progress(&self, time: f64, end_time: f64, steps_per_second: f64, dt: f64) {
+        let _ = (time, end_time, steps_per_second, dt);
+    }
+
+    /// Something the user should know (particles removed, the backend chosen).
+    fn note(&self, message: &str) {
+        eprintln!("{message}");
+    }
+}
+
+/// The observer of a run without one: notes on stderr.
+struct Stderr;
+
+impl RunObserver for Stderr {}
 
 /// Where the time steps run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -47,12 +64,13 @@ pub enum Backend {
     Auto,
 }
 
-/// The device simulation for `options.backend`, or `None` for the CPU; for `Auto`, why not the
-/// GPU is told on stderr.
+/// The device simulation for `options.backend`, or `None` for the CPU; which is told to the
+/// observer (for `Auto`, why not the GPU).
 fn start_device<const D: usize>(
     sim: &crate::simulation::Simulation<D>,
     precision: crate::gpu::Precision,
     backend: Backend,
+    observer: &dyn RunObserver,
 ) -> Result<Option<GpuSimulation<D>>, RunError> {
     if backend == Backend::Cpu {
         return Ok(None);
@@ -60,11 +78,14 @@ fn start_device<const D: usize>(
     let started = crate::gpu::Gpu::new(precision).and_then(|gpu| GpuSimulation::new(gpu, sim));
     match (started, backend) {
         (Ok(device), _) => {
-            eprintln!("backend: GPU, {precision:?}, on {}", device.gpu.adapter);
+            observer.note(&format!(
+                "backend: GPU, {precision:?}, on {}",
+                device.gpu.adapter
+            ));
             Ok(Some(device))
         }
         (Err(e), Backend::Auto) => {
-            eprintln!("backend: CPU (no GPU for this scene: {e})");
+            observer.note(&format!("backend: CPU (no GPU for this scene: {e})"));
             Ok(None)
         }
         (Err(e), _) => Err(RunError::Gpu(e.to_string())),
@@ -272,18 +293,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         sample_bodies(&sim, &mut body_rows);
     }
 
-    let bar = if options.progress {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:30} t = {msg} ETA {eta}",
-            )
-            .expect("valid template"),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let observer: &dyn RunObserver = options.observer.as_deref().unwrap_or(&Stderr);
     let next_after = |t: f64, interval: f64| {
         if interval > 0.0 {
             ((t / interval + 1e-9).floor() + 1.0) * interval
@@ -298,10 +308,10 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let mut steps_at_report = 0u64;
     let mut steps_per_second;
     let eps = 1e-12 * end_time;
-    let mut device = start_device(&sim, scene.simulation.precision, options.backend)?;
+    let mut device = start_device(&sim, scene.simulation.precision, options.backend, observer)?;
     if device.is_none() && scene.simulation.precision == crate::gpu::Precision::F32 {
-        eprintln!(
-            "note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU"
+        observer.note(
+            "note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU",
         );
     }
     let mut escaped_reported = sim.escaped;
@@ -340,14 +350,12 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         }
         dt_range = (dt_range.0.min(sim.dt), dt_range.1.max(sim.dt));
         if sim.escaped > escaped_reported {
-            bar.suspend(|| {
-                eprintln!(
-                    "note: {} material particle(s) left the domain through a face without a wall by t = {:.6} s and were removed ({} in all)",
-                    sim.escaped - escaped_reported,
-                    sim.time,
-                    sim.escaped
-                )
-            });
+            observer.note(&format!(
+                "note: {} material particle(s) left the domain through a face without a wall by t = {:.6} s and were removed ({} in all)",
+                sim.escaped - escaped_reported,
+                sim.time,
+                sim.escaped
+            ));
             escaped_reported = sim.escaped;
         }
         if sim.time >= next_probe - eps {
@@ -368,14 +376,9 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             steps_per_second = (sim.steps - steps_at_report) as f64 / since;
             steps_at_report = sim.steps;
             last_report = Instant::now();
-            bar.set_position((1000.0 * sim.time / end_time) as u64);
-            bar.set_message(format!(
-                "{:.4} / {end_time} s, {:.0} steps/s, dt = {:.2e} s",
-                sim.time, steps_per_second, sim.dt
-            ));
+            observer.progress(sim.time, end_time, steps_per_second, sim.dt);
         }
     };
-    bar.finish_and_clear();
     let backend_gpu = device.is_some();
     // After a failed step the state is not worth a frame or a checkpoint; after an interruption
     // it is, so that the run can be resumed from where it stopped.
@@ -409,38 +412,6 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         Some(_) => "failed_state.csv",
     };
     write_particles(&out.join(final_name), &sim.particles)?;
-    let mut colour_max = None;
-    if failure.is_none() && scene.output.png {
-        let p = &sim.particles;
-        // Soil is coloured by its equivalent strain, a scene of water alone by its pressure.
-        let soil = p.count(Kind::Soil) > 0;
-        let max = if soil {
-            write_png(
-                &out.join("final.png"),
-                p,
-                sim.physics.spacing,
-                1200,
-                |i| p.state.eps_eq[i],
-                None,
-                Scale::Log,
-            )?
-        } else {
-            write_png(
-                &out.join("final.png"),
-                p,
-                sim.physics.spacing,
-                1200,
-                |i| crate::materials::invariants::mean_pressure(&p.state.sigma[i]),
-                None,
-                Scale::Linear,
-            )?
-        };
-        colour_max = Some(if soil {
-            ("final_png_eps_eq_log_range", [max / 1000.0, max])
-        } else {
-            ("final_png_pressure_range_pa", [0.0, max])
-        });
-    }
     let report = json!({
         "version": env!("CARGO_PKG_VERSION"),
         "scene": scene,
@@ -459,7 +430,6 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         "wave_speed": sim.wave_speed(),
         "threads": rayon::current_num_threads(),
         "wall_seconds": wall_seconds,
-        "final_png_colour_range": colour_max.map(|(name, range)| json!({ name: range })),
         "final_probes": final_probes.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
     });
     write_json(&out.join("run.json"), &report)?;

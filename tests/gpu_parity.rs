@@ -1027,7 +1027,7 @@ fn a_device_run_samples_at_the_cpu_steps() {
         let out = dir.join(name);
         let options = RunOptions {
             out_dir: out.clone(),
-            progress: false,
+            observer: None,
             resume: false,
             stop: None,
             spin: false,

@@ -6,7 +6,6 @@ pub mod atomic;
 pub mod checkpoint;
 pub mod columns;
 pub mod csv;
-pub mod picture;
 pub mod vtk;
 
 pub use atomic::write_atomic;

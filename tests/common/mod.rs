@@ -1,5 +1,4 @@
-//! Helpers shared by the physics tests: run a bundled scene with overrides in memory, or through
-//! the `tisphi` binary.
+//! Helpers shared by the physics tests: run a bundled scene with overrides in memory.
 
 #![allow(dead_code)]
 
@@ -63,18 +62,4 @@ pub fn run_until<const D: usize>(sim: &mut Simulation<D>, end: f64) {
         sim.step()
             .unwrap_or_else(|e| panic!("t = {}: {e}", sim.time));
     }
-}
-
-/// Runs `tisphi run scenes/SCENE --out OUT --quiet` with `--set KEY=VALUE` for each of `sets`
-/// and the further arguments `extra`, and asserts that it succeeds.
-pub fn run_binary(scene: &str, sets: &[String], extra: &[&str], out: &std::path::Path) {
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tisphi"));
-    cmd.arg("run")
-        .arg(format!("{}/scenes/{scene}", env!("CARGO_MANIFEST_DIR")));
-    for set in sets {
-        cmd.args(["--set", set]);
-    }
-    cmd.args(extra).arg("--out").arg(out).arg("--quiet");
-    let o = cmd.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

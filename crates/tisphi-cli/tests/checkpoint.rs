@@ -58,7 +58,10 @@ fn resumed_run_matches_an_uninterrupted_one() {
     let o = Command::new(env!("CARGO_BIN_EXE_tisphi"))
         .args([
             "run",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/column_collapse.toml"),
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../scenes/column_collapse.toml"
+            ),
             "--out",
             base.join("nothing-here").to_str().unwrap(),
             "--resume",

@@ -1,13 +1,16 @@
 //! The `tisphi` command line.
 
+mod bench;
+mod picture;
+
+use bench::{BenchOptions, run_benchmarks};
 use clap::{Parser, Subcommand};
+use picture::{Scale, picture_from_csv};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use tisphi::bench::{BenchOptions, run_benchmarks};
-use tisphi::output::picture::{Scale, picture_from_csv};
-use tisphi::runner::{Backend, RunError, RunOptions, run_scene};
+use tisphi::runner::{Backend, RunError, RunObserver, RunOptions, run_scene};
 use tisphi::scenes::load_scene;
 
 #[derive(Parser)]
@@ -159,6 +162,69 @@ impl From<BackendArg> for Backend {
     }
 }
 
+/// The progress of a run, as a bar on stderr (hidden with `--quiet`).
+#[derive(Clone)]
+struct Progress(indicatif::ProgressBar);
+
+impl RunObserver for Progress {
+    fn progress(&self, time: f64, end_time: f64, steps_per_second: f64, dt: f64) {
+        self.0.set_position((1000.0 * time / end_time) as u64);
+        self.0.set_message(format!(
+            "{time:.4} / {end_time} s, {steps_per_second:.0} steps/s, dt = {dt:.2e} s"
+        ));
+    }
+
+    fn note(&self, message: &str) {
+        self.0.suspend(|| eprintln!("{message}"));
+    }
+}
+
+fn progress_bar(quiet: bool) -> Arc<Progress> {
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} t = {msg} ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    };
+    Arc::new(Progress(bar))
+}
+
+/// Draws `final.png` of a finished run from its `final.csv` (soil coloured by its equivalent
+/// strain on a logarithmic scale, a scene of water alone by its pressure) and records the colour
+/// range in `run.json`.
+fn final_picture(out: &std::path::Path) -> Result<(), String> {
+    let table = out.join("final.csv");
+    let text = std::fs::read_to_string(&table).map_err(|e| e.to_string())?;
+    let soil = text
+        .lines()
+        .skip(1)
+        .any(|l| l.split(',').nth(1) == Some("soil"));
+    let png = out.join("final.png");
+    let (name, range) = if soil {
+        let max = picture_from_csv(&table, &png, "eps_eq", Scale::Log, None)?;
+        ("final_png_eps_eq_log_range", [max / 1000.0, max])
+    } else {
+        let max = picture_from_csv(&table, &png, "p", Scale::Linear, None)?;
+        ("final_png_pressure_range_pa", [0.0, max])
+    };
+    let report = out.join("run.json");
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())?;
+    json["final_png_colour_range"] = serde_json::json!({ name: range });
+    tisphi::output::write_atomic(&report, |w| {
+        serde_json::to_writer_pretty(&mut *w, &json).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+    .map_err(|e| e.to_string())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -181,15 +247,28 @@ fn main() -> ExitCode {
             };
             let name = scene_data.simulation.name.clone().unwrap_or_default();
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+            let bar = progress_bar(quiet);
             let options = RunOptions {
                 out_dir: out_dir.clone(),
-                progress: !quiet,
+                observer: Some(bar.clone()),
                 resume,
                 stop: Some(stop_on_interrupt()),
                 spin: !no_spin,
                 backend: backend.into(),
             };
-            match in_pool(threads, || run_scene(&scene_data, &options)) {
+            let result = in_pool(threads, || run_scene(&scene_data, &options));
+            bar.0.finish_and_clear();
+            if result.is_ok()
+                && scene_data.output.png
+                && let Err(e) = final_picture(&out_dir)
+            {
+                eprintln!(
+                    "error: cannot draw {}: {e}",
+                    out_dir.join("final.png").display()
+                );
+                return ExitCode::from(1);
+            }
+            match result {
                 Ok(s) => {
                     let counts: Vec<String> =
                         s.counts.iter().map(|(k, n)| format!("{n} {k}")).collect();

@@ -2,8 +2,8 @@
 //! map, linear from 0 or logarithmic over three decades below the maximum), walls in grey, the
 //! colour bar along the bottom. In 3D the slab `|z - z_mid| < dx` is drawn.
 
-use crate::particles::{Kind, Particles};
 use std::path::Path;
+use tisphi::particles::{Kind, Particles};
 
 /// Viridis colour map sampled at nine points, interpolated linearly.
 const VIRIDIS: [[f64; 3]; 9] = [
@@ -128,7 +128,7 @@ pub fn write_png<const D: usize>(
             img[k..k + 3].copy_from_slice(&c);
         }
     }
-    super::write_atomic(path, |w| {
+    tisphi::output::write_atomic(path, |w| {
         let mut enc = png::Encoder::new(w, width, total_h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
@@ -141,7 +141,7 @@ pub fn write_png<const D: usize>(
     Ok(vmax)
 }
 
-/// Renders a particle table written by [`crate::output::csv::write_particles`] (e.g.
+/// Renders a particle table written by [`tisphi::output::csv::write_particles`] (e.g.
 /// `final.csv`) coloured by the column `field`; returns the colour maximum used.
 pub fn picture_from_csv(
     csv: &Path,
@@ -195,7 +195,7 @@ fn particles_of<const D: usize>(rows: &[(Kind, [f64; 3], f64)]) -> Particles<D> 
         p.kind.push(*kind);
         p.state
             .x
-            .push(crate::math::Vector::<D>::from_fn(|a, _| x[a]));
+            .push(tisphi::math::Vector::<D>::from_fn(|a, _| x[a]));
     }
     p
 }

@@ -3,8 +3,8 @@
 //! threads, ms per step, particle-steps per second, simulated seconds per wall-clock second and
 //! resident memory per particle.
 
-use crate::scenes::{build, parse_scene};
 use std::time::Instant;
+use tisphi::scenes::{build, parse_scene};
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -26,13 +26,13 @@ pub struct BenchOptions {
     /// `KEY=VALUE` overrides applied to every case's scene.
     pub overrides: Vec<String>,
     /// Time the GPU backend in this precision instead of the CPU.
-    pub gpu: Option<crate::gpu::Precision>,
+    pub gpu: Option<tisphi::gpu::Precision>,
 }
 
-const COLUMN_2D: &str = include_str!("../scenes/column_collapse.toml");
-const COLUMN_3D: &str = include_str!("../scenes/column_collapse_3d.toml");
-const DAMBREAK: &str = include_str!("../scenes/dambreak.toml");
-const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
+const COLUMN_2D: &str = include_str!("../../../scenes/column_collapse.toml");
+const COLUMN_3D: &str = include_str!("../../../scenes/column_collapse_3d.toml");
+const DAMBREAK: &str = include_str!("../../../scenes/dambreak.toml");
+const PLATE_DRAG: &str = include_str!("../../../scenes/plate_drag.toml");
 
 /// Resident set size of this process in bytes (Linux), if known.
 fn resident_bytes() -> Option<f64> {
@@ -68,7 +68,7 @@ fn measure(
     threads: usize,
     steps: u64,
     warm_up: u64,
-    gpu: Option<crate::gpu::Precision>,
+    gpu: Option<tisphi::gpu::Precision>,
 ) -> Result<BenchResult, String> {
     let scene = parse_scene(text, overrides).map_err(|e| e.to_string())?;
     if let Some(precision) = gpu {
@@ -93,7 +93,7 @@ fn measure(
     pool.install(|| {
         let before = resident_bytes();
         let (particles, seconds, simulated, after) =
-            crate::parallel::with_active_workers(|| match scene.simulation.dimension {
+            tisphi::parallel::with_active_workers(|| match scene.simulation.dimension {
                 2 => time_steps::<2>(&scene, steps, warm_up),
                 _ => time_steps::<3>(&scene, steps, warm_up),
             })?;
@@ -115,7 +115,7 @@ fn measure(
 }
 
 fn time_steps<const D: usize>(
-    scene: &crate::scenes::Scene,
+    scene: &tisphi::scenes::Scene,
     steps: u64,
     warm_up: u64,
 ) -> Result<(usize, f64, f64, Option<f64>), String> {
@@ -138,15 +138,15 @@ fn time_steps<const D: usize>(
 /// As [`time_steps`] on the device: the steps are submitted in one batch and timed to the end of
 /// their execution; the memory is that of the device buffers per particle.
 fn time_device_steps<const D: usize>(
-    scene: &crate::scenes::Scene,
-    precision: crate::gpu::Precision,
+    scene: &tisphi::scenes::Scene,
+    precision: tisphi::gpu::Precision,
     steps: u64,
     warm_up: u64,
 ) -> Result<(usize, f64, f64, f64), String> {
-    use crate::gpu::step::GpuSimulation;
+    use tisphi::gpu::step::GpuSimulation;
     let mut sim = build::<D>(scene).simulation;
     let n = sim.particles.len();
-    let gpu = crate::gpu::Gpu::new(precision).map_err(|e| e.to_string())?;
+    let gpu = tisphi::gpu::Gpu::new(precision).map_err(|e| e.to_string())?;
     let mut device = GpuSimulation::new(gpu, &sim).map_err(|e| e.to_string())?;
     device
         .advance_steps(warm_up.max(3))
