@@ -19,7 +19,9 @@
 //! - [`simulation`]: the time step as a list of named passes, composing all of the above;
 //! - [`gpu`]: the wgpu backend (WGSL compute shaders, f32 or f64);
 //! - [`scenes`]: TOML scene files, validation and particle generation;
-//! - [`probes`], [`output`]: what a run records and writes.
+//! - [`probes`], [`output`]: what a run records and writes;
+//! - [`world`]: the facade a caller drives (`advance(dt)`, body commands, the ground's force on
+//!   each body, the particle arrays), on which [`runner`] runs a scene to files.
 //!
 //! Units are SI; stress is negative in compression.
 
@@ -40,3 +42,6 @@ pub mod runner;
 pub mod scenes;
 pub mod simulation;
 pub mod stabilisation;
+pub mod world;
+
+pub use world::{BodyReading, World, WorldError, WorldOf};

@@ -1,6 +1,5 @@
 //! Running a scene end to end: build, time loop with progress, probes and output files.
 
-use crate::gpu::step::GpuSimulation;
 use crate::math::to_xyz;
 use crate::output::checkpoint::{read_checkpoint, write_checkpoint};
 use crate::output::csv::{BODY_COLUMNS, write_bodies, write_particles, write_probes};
@@ -10,6 +9,7 @@ use crate::particles::Kind;
 use crate::probes::{Probe, ProbeGeometry};
 use crate::scenes::{Scene, build};
 use crate::simulation::StepError;
+use crate::world::{DEVICE_BATCH, WorldError, WorldOf};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -64,29 +64,26 @@ pub enum Backend {
     Auto,
 }
 
-/// The device simulation for `options.backend`, or `None` for the CPU; which is told to the
-/// observer (for `Auto`, why not the GPU).
-fn start_device<const D: usize>(
-    sim: &crate::simulation::Simulation<D>,
+/// Moves `world`'s steps onto the GPU if `backend` asks for it; which backend runs is told to
+/// the observer (for `Auto`, why not the GPU).
+fn start_backend<const D: usize>(
+    world: &mut WorldOf<D>,
     precision: crate::gpu::Precision,
     backend: Backend,
     observer: &dyn RunObserver,
-) -> Result<Option<GpuSimulation<D>>, RunError> {
+) -> Result<(), RunError> {
     if backend == Backend::Cpu {
-        return Ok(None);
+        return Ok(());
     }
-    let started = crate::gpu::Gpu::new(precision).and_then(|gpu| GpuSimulation::new(gpu, sim));
-    match (started, backend) {
-        (Ok(device), _) => {
-            observer.note(&format!(
-                "backend: GPU, {precision:?}, on {}",
-                device.gpu.adapter
-            ));
-            Ok(Some(device))
+    match (world.use_gpu(precision), backend) {
+        (Ok(()), _) => {
+            let adapter = &world.device().expect("just started").gpu.adapter;
+            observer.note(&format!("backend: GPU, {precision:?}, on {adapter}"));
+            Ok(())
         }
         (Err(e), Backend::Auto) => {
             observer.note(&format!("backend: CPU (no GPU for this scene: {e})"));
-            Ok(None)
+            Ok(())
         }
         (Err(e), _) => Err(RunError::Gpu(e.to_string())),
     }
@@ -179,9 +176,6 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunE
         run()
     }
 }
-
-/// Most steps the device takes between two read-backs.
-const DEVICE_BATCH: u64 = 2000;
 
 fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
@@ -308,15 +302,24 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let mut steps_at_report = 0u64;
     let mut steps_per_second;
     let eps = 1e-12 * end_time;
-    let mut device = start_device(&sim, scene.simulation.precision, options.backend, observer)?;
-    if device.is_none() && scene.simulation.precision == crate::gpu::Precision::F32 {
+    let mut world = WorldOf::new(sim);
+    start_backend(
+        &mut world,
+        scene.simulation.precision,
+        options.backend,
+        observer,
+    )?;
+    let on_device = world.device().is_some();
+    if !on_device && scene.simulation.precision == crate::gpu::Precision::F32 {
         observer.note(
             "note: the CPU computes in f64; simulation.precision = \"f32\" applies to the GPU",
         );
     }
-    let mut escaped_reported = sim.escaped;
+    let mut escaped_reported = world.simulation().escaped;
+    let mut finished = false;
     let failure = loop {
-        if sim.time >= end_time - eps || sim.steps >= max_steps {
+        let sim = world.simulation();
+        if finished || sim.time >= end_time - eps || sim.steps >= max_steps {
             break None;
         }
         if options
@@ -326,28 +329,30 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         {
             break Some(RunError::Interrupted { time: sim.time });
         }
-        let stepped = match &mut device {
-            None => sim.step(),
-            Some(device) => {
-                // The device runs to the step at which the CPU would take the next probe, frame
-                // or stop, then the state comes back once.
-                let mut next_event = next_probe.min(end_time);
-                if frame_interval > 0.0 {
-                    next_event = next_event.min(next_frame);
-                }
-                device
-                    .advance_until(next_event - eps, max_steps - sim.steps, DEVICE_BATCH)
-                    .map_err(|e| StepError::Device(e.to_string()))
-                    .and_then(|_| device.download(&mut sim))
+        // Towards the next probe, frame or the end, landing on it: on the CPU one step at a
+        // time, on the device in batches, the state read back once.
+        let mut next_event = next_probe.min(end_time);
+        if frame_interval > 0.0 {
+            next_event = next_event.min(next_frame);
+        }
+        let chunk = if on_device { DEVICE_BATCH } else { 1 };
+        let steps_left = (max_steps - sim.steps).min(chunk);
+        let reached = match world.advance_to(next_event, steps_left) {
+            Ok(reached) => reached,
+            Err(e) => {
+                let sim = world.simulation();
+                break Some(match e {
+                    WorldError::Simulation { error, .. } => RunError::Simulation {
+                        time: sim.time,
+                        step: sim.steps,
+                        error,
+                    },
+                    other => RunError::Gpu(other.to_string()),
+                });
             }
         };
-        if let Err(error) = stepped {
-            break Some(RunError::Simulation {
-                time: sim.time,
-                step: sim.steps,
-                error,
-            });
-        }
+        let sim = world.simulation_mut();
+        let due = |t: f64, now: f64| (reached && t <= next_event) || now >= t - eps;
         dt_range = (dt_range.0.min(sim.dt), dt_range.1.max(sim.dt));
         if sim.escaped > escaped_reported {
             observer.note(&format!(
@@ -358,19 +363,20 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             ));
             escaped_reported = sim.escaped;
         }
-        if sim.time >= next_probe - eps {
-            sample(&mut sim, &mut rows);
-            sample_bodies(&sim, &mut body_rows);
-            next_probe += probe_interval;
+        if due(next_probe, sim.time) {
+            sample(sim, &mut rows);
+            sample_bodies(sim, &mut body_rows);
+            next_probe = next_after(sim.time, probe_interval);
         }
-        if frame_interval > 0.0 && sim.time >= next_frame - eps {
-            write_frame(&mut sim, &mut frames)?;
+        if frame_interval > 0.0 && due(next_frame, sim.time) {
+            write_frame(sim, &mut frames)?;
             write_probes(&out.join("probes.csv"), &probe_names, &rows)?;
             if !body_names.is_empty() {
                 write_bodies(&out.join("bodies.csv"), &body_names, &body_rows)?;
             }
-            next_frame += frame_interval;
+            next_frame = next_after(sim.time, frame_interval);
         }
+        finished = due(end_time, sim.time);
         let since = last_report.elapsed().as_secs_f64();
         if since > 0.5 {
             steps_per_second = (sim.steps - steps_at_report) as f64 / since;
@@ -379,7 +385,8 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             observer.progress(sim.time, end_time, steps_per_second, sim.dt);
         }
     };
-    let backend_gpu = device.is_some();
+    let backend_gpu = on_device;
+    let mut sim = world.into_simulation();
     // After a failed step the state is not worth a frame or a checkpoint; after an interruption
     // it is, so that the run can be resumed from where it stopped.
     let healthy = !matches!(failure, Some(RunError::Simulation { .. }));

@@ -39,6 +39,7 @@ use crate::math::Vector;
 use crate::particles::Particles;
 use crate::simulation::{Simulation, StepError};
 use crate::stabilisation::SoilDensity;
+use crate::world::{LANDING_TOLERANCE, landing_step};
 
 /// What keeps a simulation off the device, if anything.
 pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
@@ -210,7 +211,7 @@ impl<const D: usize> GpuSimulation<D> {
         let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
         let from_stress = physics.soil_density.from_stress() as u32;
         let table = gpu.storage("materials", &p.encode(&material_table(&physics.materials)));
-        let clock = gpu.zeroed("clock", 5 * p.bytes() as u64);
+        let clock = gpu.zeroed("clock", 7 * p.bytes() as u64);
         let bodies = (!sim.bodies.is_empty()).then(|| {
             let rates = match physics.integrator.body_rates() {
                 RateSlot::Latest => &particles.rates,
@@ -243,7 +244,7 @@ impl<const D: usize> GpuSimulation<D> {
         gpu.queue.write_buffer(
             &clock,
             0,
-            &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0]),
+            &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0, 0.0, 0.0]),
         );
         Ok(GpuSimulation {
             gpu,
@@ -381,30 +382,50 @@ impl<const D: usize> GpuSimulation<D> {
         Ok((clock[1], clock[0]))
     }
 
-    /// Steps until the device's time reaches `until`, stopping at the first step that ends at or
-    /// after it (where a loop of single steps would stop), or after `max_steps` steps; returns
-    /// the steps taken. The steps go in batches of at most `batch`, each covering at most half
-    /// the time left at the current `dt`, so that a growing `dt` cannot carry a batch past
-    /// `until`; between batches only the clock is read.
+    /// Steps until the device's time reaches `until`, landing on it (the step that would pass
+    /// it shortened, by the rule of [`landing_step`], on the device), or `max_steps` steps;
+    /// returns whether `until` is reached. The steps go in batches of at most `batch`, each
+    /// covering at most half the time left at the current `dt` (after the landing the device
+    /// would go on), and between batches only the clock is read.
     pub fn advance_until(
         &mut self,
         until: f64,
         max_steps: u64,
         batch: u64,
-    ) -> Result<u64, GpuError> {
+    ) -> Result<bool, GpuError> {
+        let p = self.gpu.precision;
+        let tolerance = match p {
+            super::Precision::F32 => 1e-3,
+            super::Precision::F64 => LANDING_TOLERANCE,
+        };
+        let real = p.bytes() as u64;
+        self.gpu
+            .queue
+            .write_buffer(&self.clock, 5 * real, &p.encode(&[until, 1.0]));
         let mut taken = 0;
-        while taken < max_steps {
+        loop {
             let (time, dt) = self.clock()?;
-            if time >= until {
-                break;
+            let Some((step, last)) = landing_step(until - time, dt, tolerance) else {
+                return Ok(true);
+            };
+            if taken >= max_steps {
+                return Ok(false);
             }
-            let steps = ((0.5 * (until - time) / dt).floor() as u64)
-                .clamp(1, batch.max(1))
-                .min(max_steps - taken);
+            if step != dt {
+                self.gpu
+                    .queue
+                    .write_buffer(&self.clock, 0, &p.encode(&[step]));
+            }
+            let steps = if last {
+                1
+            } else {
+                ((0.5 * (until - time) / dt).floor() as u64)
+                    .clamp(1, batch.max(1))
+                    .min(max_steps - taken)
+            };
             self.advance_steps(steps)?;
             taken += steps;
         }
-        Ok(taken)
     }
 
     /// One evaluation of the right-hand side of the current device state, as the first stage of
@@ -743,6 +764,11 @@ fn end_of_step_passes<const D: usize>(
                     physics.kernel.smoothing_length(),
                     sim.wave_speed(),
                     sim.viscosity(),
+                    crate::integrators::time_step::fixed_time_step(
+                        physics.cfl,
+                        physics.kernel.smoothing_length(),
+                        sim.wave_speed(),
+                    ),
                 ]),
             ),
             &partials,

@@ -61,6 +61,11 @@ pub struct RigidBody<const D: usize> {
     predicted: Vec<Vector<D>>,
     /// Smallest distance of a particle centre from a wall face, m.
     clearance: f64,
+    /// Force applied from outside (a co-simulating caller) on the free translations, N (per
+    /// metre in 2D), held until changed.
+    pub external_force: Vector<D>,
+    /// Moment applied from outside on the free rotations, N m, held until changed.
+    pub external_moment: Vector3<f64>,
 }
 
 /// Mass, centre of mass and inertia tensor about it of equal point masses `m` at `x`
@@ -119,6 +124,8 @@ impl<const D: usize> RigidBody<D> {
             members: (0..x.len() as u32).collect(),
             predicted: vec![Vector::<D>::zeros(); x.len()],
             clearance,
+            external_force: Vector::<D>::zeros(),
+            external_moment: Vector3::zeros(),
         }
     }
 
@@ -168,8 +175,8 @@ impl<const D: usize> RigidBody<D> {
         (f, m)
     }
 
-    /// Advances the body by `dt` to time `t` under `force` and `moment` (from the material) and
-    /// `gravity`, moves its particles `x` and sets their rigid velocities `v`.
+    /// Advances the body by `dt` to time `t` under `force` and `moment` (from the material), its
+    /// external load and `gravity`, moves its particles `x` and sets their rigid velocities `v`.
     #[allow(clippy::too_many_arguments)]
     pub fn advance(
         &mut self,
@@ -190,7 +197,8 @@ impl<const D: usize> RigidBody<D> {
                 free,
             } => {
                 let prescribed = velocity.at(t);
-                let free_velocity = old_velocity + (force / self.mass + gravity) * dt;
+                let load = force + self.external_force;
+                let free_velocity = old_velocity + (load / self.mass + gravity) * dt;
                 let mut new_velocity = Vector::<D>::zeros();
                 for a in 0..D {
                     new_velocity[a] = if free[a] {
@@ -200,11 +208,12 @@ impl<const D: usize> RigidBody<D> {
                     };
                 }
                 let inertia = self.world_inertia();
+                let moment_load = moment + self.external_moment;
                 let free_omega = if D == 2 {
-                    let w = self.state.angular_velocity[2] + dt * moment[2] / inertia[(2, 2)];
+                    let w = self.state.angular_velocity[2] + dt * moment_load[2] / inertia[(2, 2)];
                     Vector3::new(0.0, 0.0, if w.is_finite() { w } else { 0.0 })
                 } else {
-                    let momentum = inertia * self.state.angular_velocity + moment * dt;
+                    let momentum = inertia * self.state.angular_velocity + moment_load * dt;
                     inertia
                         .try_inverse()
                         .map_or(Vector3::zeros(), |inv| inv * momentum)

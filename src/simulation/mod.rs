@@ -343,13 +343,19 @@ impl<const D: usize> Simulation<D> {
 
     /// Advances by one CFL-limited step: the passes of [`STEP`] in order.
     pub fn step(&mut self) -> Result<(), StepError> {
+        self.step_at_most(f64::INFINITY)
+    }
+
+    /// Advances by one step of the stable length or `max_dt`, whichever is shorter (a caller
+    /// landing on a given time shortens the last step).
+    pub fn step_at_most(&mut self, max_dt: f64) -> Result<(), StepError> {
         let mut dt = 0.0;
         for pass in STEP {
             match pass {
                 Pass::Reorder => self.reorder()?,
                 Pass::RegulariseStress => self.regularise_stress()?,
                 Pass::ShepardDensity => self.reinitialise_density()?,
-                Pass::TimeStep => dt = self.stable_time_step(),
+                Pass::TimeStep => dt = self.stable_time_step().min(max_dt),
                 Pass::Integrate => self.integrate(dt)?,
                 Pass::MoveBodies => self.move_bodies(dt),
                 Pass::WallBackstop => self.wall_backstop(),

@@ -198,7 +198,7 @@ fn progress_bar(quiet: bool) -> Arc<Progress> {
 /// Draws `final.png` of a finished run from its `final.csv` (soil coloured by its equivalent
 /// strain on a logarithmic scale, a scene of water alone by its pressure) and records the colour
 /// range in `run.json`.
-fn final_picture(out: &std::path::Path) -> Result<(), String> {
+fn final_picture(out: &std::path::Path, spacing: f64) -> Result<(), String> {
     let table = out.join("final.csv");
     let text = std::fs::read_to_string(&table).map_err(|e| e.to_string())?;
     let soil = text
@@ -207,10 +207,10 @@ fn final_picture(out: &std::path::Path) -> Result<(), String> {
         .any(|l| l.split(',').nth(1) == Some("soil"));
     let png = out.join("final.png");
     let (name, range) = if soil {
-        let max = picture_from_csv(&table, &png, "eps_eq", Scale::Log, None)?;
+        let max = picture_from_csv(&table, &png, "eps_eq", Scale::Log, None, Some(spacing))?;
         ("final_png_eps_eq_log_range", [max / 1000.0, max])
     } else {
-        let max = picture_from_csv(&table, &png, "p", Scale::Linear, None)?;
+        let max = picture_from_csv(&table, &png, "p", Scale::Linear, None, Some(spacing))?;
         ("final_png_pressure_range_pa", [0.0, max])
     };
     let report = out.join("run.json");
@@ -260,7 +260,7 @@ fn main() -> ExitCode {
             bar.0.finish_and_clear();
             if result.is_ok()
                 && scene_data.output.png
-                && let Err(e) = final_picture(&out_dir)
+                && let Err(e) = final_picture(&out_dir, scene_data.simulation.spacing)
             {
                 eprintln!(
                     "error: cannot draw {}: {e}",
@@ -327,7 +327,7 @@ fn main() -> ExitCode {
             max,
         } => {
             let scale = if linear { Scale::Linear } else { Scale::Log };
-            match picture_from_csv(&csv, &out, &field, scale, max) {
+            match picture_from_csv(&csv, &out, &field, scale, max, None) {
                 Ok(m) => {
                     println!("{}: {field} coloured up to {m:.4e}", out.display());
                     ExitCode::SUCCESS

@@ -142,13 +142,15 @@ pub fn write_png<const D: usize>(
 }
 
 /// Renders a particle table written by [`tisphi::output::csv::write_particles`] (e.g.
-/// `final.csv`) coloured by the column `field`; returns the colour maximum used.
+/// `final.csv`) coloured by the column `field`, discs of the particle `spacing` (estimated from
+/// the table if not given); returns the colour maximum used.
 pub fn picture_from_csv(
     csv: &Path,
     png: &Path,
     field: &str,
     scale: Scale,
     max_value: Option<f64>,
+    spacing: Option<f64>,
 ) -> Result<f64, String> {
     let text = std::fs::read_to_string(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
     let mut lines = text.lines();
@@ -177,7 +179,7 @@ pub fn picture_from_csv(
         };
         rows.push((kind, [num(cx)?, num(cy)?, num(cz)?], num(cf)?));
     }
-    let spacing = estimate_spacing(&rows);
+    let spacing = spacing.unwrap_or_else(|| estimate_spacing(&rows));
     let three_d = rows.iter().any(|r| r.1[2] != 0.0);
     let write = |render: &dyn Fn() -> std::io::Result<f64>| render().map_err(|e| e.to_string());
     if three_d {

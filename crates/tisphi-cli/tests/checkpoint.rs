@@ -75,7 +75,8 @@ fn resumed_run_matches_an_uninterrupted_one() {
     std::fs::remove_dir_all(&base).ok();
 }
 
-/// Runs `scene` straight to `end` and, in a second folder, to `stop` and then resumed to `end`;
+/// Runs `scene` straight to `end` and, in a second folder, to `stop` (a probe time of the whole
+/// run, where both land) and then resumed to `end`;
 /// each of `files` must have more than `min_lines` lines and be identical in both folders.
 fn assert_resumed_run_matches(
     scene: &str,
@@ -108,11 +109,13 @@ fn assert_resumed_run_matches(
 
 #[test]
 fn resumed_verlet_water_run_matches_an_uninterrupted_one() {
-    // The Verlet scheme remembers the previous step; the checkpoint keeps that memory.
+    // The Verlet scheme remembers the previous step; the checkpoint keeps that memory. A run
+    // lands on its end time as on its probe times, so the first part ends on a probe time of the
+    // whole run (every 0.002 s), where the uninterrupted run also lands.
     assert_resumed_run_matches(
         "dambreak_ko.toml",
         "0.0146",
-        "0.015",
+        "0.016",
         "0.03",
         &["final.csv"],
         100,

@@ -2,14 +2,16 @@
 // advances by the step's dt (compensated summation, so that f32 keeps the time to its
 // resolution), and the next dt is the adaptive one of integrators/time_step.rs from the maxima
 // in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max), 0.125 h^2 / nu),
-// or stays for a fixed step. One workgroup.
+// or the fixed one; with a target time set, the step that would pass it is shortened to land on
+// it (world.rs, `landing_step`, with the precision's LANDING_TOLERANCE). One workgroup.
 
 // partial count, 1 if the step is fixed
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// cfl, h, wave speed, largest kinematic viscosity (0 if none)
+// cfl, h, wave speed, largest kinematic viscosity (0 if none), fixed step
 @group(0) @binding(1) var<storage, read> params: array<real>;
 @group(0) @binding(2) var<storage, read> partials: array<real>;
-// dt, time, compensation of the time sum, largest acceleration, largest approach rate
+// dt, time, compensation of the time sum, largest acceleration, largest approach rate, target
+// time, 1 if the steps land on it
 @group(0) @binding(3) var<storage, read_write> clock: array<real>;
 
 
@@ -35,16 +37,23 @@ fn finish(@builtin(local_invocation_index) lid: u32) {
     let acc = sqrt(acceleration[0]);
     clock[3] = acc;
     clock[4] = approach[0];
-    if (sizes[1] == 1u) {
-        return;
-    }
     let h = params[1];
-    var next = params[0] * h / (params[2] + approach[0]);
-    if (acc > 0.0) {
-        next = min(next, 0.25 * sqrt(h / acc));
+    var next = params[4];
+    if (sizes[1] == 0u) {
+        next = params[0] * h / (params[2] + approach[0]);
+        if (acc > 0.0) {
+            next = min(next, 0.25 * sqrt(h / acc));
+        }
+        if (params[3] > 0.0) {
+            next = min(next, 0.125 * h * h / params[3]);
+        }
     }
-    if (params[3] > 0.0) {
-        next = min(next, 0.125 * h * h / params[3]);
+    if (clock[6] == 1.0) {
+        let left = clock[5] - t;
+        if (left > LANDING_TOLERANCE * next && left <= next * (1.0 + LANDING_TOLERANCE)
+            && abs(left - next) > LANDING_TOLERANCE * next) {
+            next = left;
+        }
     }
     clock[0] = next;
 }

@@ -7,6 +7,10 @@ alias real = f64;
 // A stress within this relative distance of the yield surface is on it (as on the CPU).
 const YIELD_TOLERANCE: real = 1e-9;
 
+// How close to a target time, relative to the step, counts as on it (world.rs,
+// `LANDING_TOLERANCE`; in f32, a few roundings of the time).
+const LANDING_TOLERANCE: real = 1e-9;
+
 fn exp_real(x: real) -> real {
     let k = round(x * 1.4426950408889634);
     let r = (x - k * 0.6931471803691238) - k * 1.9082149292705877e-10;
