@@ -1,0 +1,162 @@
+"""The Python package against the Rust library: the same commanded-plate loop gives the numbers
+of `tisphi run` of the equivalent prescribed-motion scene; bad calls raise the right exception
+with a message that names the problem; a numerical failure raises SimulationError and leaves the
+state readable; the README's example runs as written."""
+
+import csv
+import math
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+import pytest
+
+import tisphi
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+SCENES = ROOT / "scenes"
+PLATE = {"simulation.spacing": 0.004}
+
+
+def tisphi_binary():
+    path = os.environ.get("TISPHI_BIN", str(ROOT / "target" / "release" / "tisphi"))
+    if not os.path.exists(path):
+        pytest.fail(f"the tisphi binary is needed for this test ({path}); set TISPHI_BIN")
+    return path
+
+
+def run_scene(scene_text, sets, out):
+    scene = pathlib.Path(out) / "scene.toml"
+    scene.write_text(scene_text)
+    args = [tisphi_binary(), "run", str(scene), "--out", str(out), "--quiet"]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={v}"]
+    subprocess.run(args, check=True, capture_output=True)
+    with open(pathlib.Path(out) / "final.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_commanded_plate_matches_the_prescribed_run():
+    """Intervals of several adaptive steps, a constant commanded velocity, against `tisphi run`
+    with the velocity prescribed and probes at the interval: the same particles to rounding. (The
+    wheel is built for any x86-64 processor, the binary for the one that built it: the pair
+    loops sum in lanes of the processor's SIMD width, so the two part by an ulp or so; a binary
+    built with RUSTFLAGS="-C target-cpu=x86-64" agrees to the bit.)"""
+    text = (SCENES / "plate_drag.toml").read_text().replace(
+        "velocity_schedule = [[0.0, 0.0, 0.0], [0.005, 0.2, 0.0]]", "velocity = [0.2, 0.0]"
+    )
+    interval, intervals = 2.5e-4, 20
+    end = 0.0
+    for _ in range(intervals):
+        end += interval
+    with tempfile.TemporaryDirectory() as out:
+        rows = run_scene(
+            text,
+            {
+                "simulation.spacing": 0.004,
+                "simulation.end_time": repr(end),
+                "output.probe_interval": repr(interval),
+                "output.interval": repr(end),
+            },
+            out,
+        )
+    world = tisphi.World.from_toml(text, PLATE)
+    for _ in range(intervals):
+        world.set_velocity("plate", [0.2, 0.0])
+        world.advance(interval)
+    assert world.time == end
+    ids = world.ids()
+    x = world.positions()
+    s = world.stresses()
+    by_id = {int(i): k for k, i in enumerate(ids)}
+    assert len(rows) == len(world)
+    order = [by_id[int(r["id"])] for r in rows]
+    for column, ours in [
+        ("x", x[order, 0]),
+        ("y", x[order, 1]),
+        ("syy", s[order, 1, 1]),
+        ("sxy", s[order, 0, 1]),
+        ("vx", world.velocities()[order, 0]),
+        ("rho", world.densities()[order]),
+    ]:
+        theirs = np.array([float(r[column]) for r in rows])
+        scale = np.max(np.abs(theirs))
+        assert np.max(np.abs(ours - theirs)) <= 1e-12 * scale, column
+    f = world.body("plate")["mean_force"]
+    assert f[0] < -1.0, "the sand resists the plate"
+
+
+def test_arrays_have_their_shapes_and_units():
+    world = tisphi.World.from_file(SCENES / "plate_drag.toml", PLATE)
+    n = len(world)
+    assert world.positions().shape == (n, 2)
+    assert world.velocities().shape == (n, 2)
+    assert world.stresses().shape == (n, 3, 3)
+    assert world.densities().shape == (n,)
+    kinds = world.kinds()
+    assert set(np.unique(kinds)) == {0, 2, 3}
+    soil = kinds == 0
+    # Geostatic start: the vertical stress is compressive, about -rho g depth.
+    assert np.all(world.stresses()[soil, 1, 1] <= 0.0)
+    assert abs(np.mean(world.densities()[soil]) - 900.0) < 20.0
+    ids = world.ids()
+    assert len(set(ids.tolist())) == n
+
+
+BAD_CALLS = [
+    ("dt zero", lambda w: w.advance(0.0), ValueError, "positive, finite dt"),
+    ("dt negative", lambda w: w.advance(-1e-3), ValueError, "positive, finite dt"),
+    ("dt nan", lambda w: w.advance(math.nan), ValueError, "positive, finite dt"),
+    ("dt infinite", lambda w: w.advance(math.inf), ValueError, "positive, finite dt"),
+    ("unknown body", lambda w: w.body("rover"), ValueError, "`rover`"),
+    ("body index", lambda w: w.body(3), ValueError, "index 3"),
+    ("body of a wrong type", lambda w: w.body(1.5), ValueError, "name or its index"),
+    ("three components in 2D", lambda w: w.set_velocity("wheel", [0.1, 0, 0]), ValueError, "2 components"),
+    ("velocity not numbers", lambda w: w.set_velocity("wheel", ["fast", 0]), ValueError, "sequence of numbers"),
+    ("infinite velocity", lambda w: w.set_velocity("wheel", [math.inf, math.nan]), ValueError, "inf"),
+    ("velocity on a free dof", lambda w: w.set_velocity("wheel", [math.nan, -0.1]), ValueError, "is free"),
+    ("load on a prescribed rotation", lambda w: w.set_load("wheel", [0, 0], [0, 0, 5.0]), ValueError, "prescribed"),
+    ("nan load", lambda w: w.set_load("wheel", [0, math.nan]), ValueError, "NaN"),
+    ("pose of a free body", lambda w: w.set_pose("wheel", [0.1, 0.1], [1, 0, 0, 0]), ValueError, "free degrees"),
+    ("scene typo", lambda w: tisphi.World.from_toml("[simulation]\ndimenson = 2\n"), ValueError, "dimenson"),
+    ("missing scene file", lambda w: tisphi.World.from_file("no/such/scene.toml"), ValueError, "no/such/scene.toml"),
+    ("bad overrides", lambda w: tisphi.World.from_file(SCENES / "wheel.toml", 5), ValueError, "overrides"),
+]
+
+
+@pytest.mark.parametrize("what,call,error,message", BAD_CALLS, ids=[c[0] for c in BAD_CALLS])
+def test_bad_calls_raise_named_errors(what, call, error, message):
+    world = tisphi.World.from_file(SCENES / "wheel.toml", PLATE)
+    with pytest.raises(error) as e:
+        call(world)
+    assert message in str(e.value), f"{what}: {e.value}"
+    world.advance(1e-4)
+    assert world.time == pytest.approx(1e-4)
+
+
+def test_numerical_failure_raises_simulation_error_and_keeps_the_state():
+    world = tisphi.World.from_file(SCENES / "wheel.toml", PLATE)
+    world.set_load("wheel", [0.0, 1e9])
+    with pytest.raises(tisphi.SimulationError) as e:
+        world.advance(2e-3)
+    assert "left the domain" in str(e.value)
+    assert 0.0 < world.time < 2e-3
+    assert np.all(np.isfinite(world.positions()))
+    assert world.body("wheel")["position"][1] > 0.1
+
+
+def test_the_readme_example_runs_as_written():
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
+    assert blocks, "README has a Python example"
+    example = blocks[0]
+    assert len(example.strip().splitlines()) <= 20
+    done = subprocess.run(
+        [sys.executable, "-c", example], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip(), "the example prints its result"
