@@ -511,13 +511,19 @@ enum Landing {
 /// within `tolerance` of a step of zero (on the target already); else the step and whether it
 /// lands. A step that would pass the target is shortened to `left`, except that one within
 /// `tolerance` (relative) of the stable one is taken at the stable length, so that an interval of
-/// a whole number of fixed steps takes exactly those steps.
+/// a whole number of fixed steps takes exactly those steps; and where between one and two stable
+/// steps are left, half of what is left is taken, so that the landing leaves no sliver of a step.
 pub fn landing_step(left: f64, stable: f64, tolerance: f64) -> Option<(f64, bool)> {
     if left <= tolerance * stable {
         return None;
     }
     if left > stable * (1.0 + tolerance) {
-        return Some((stable, false));
+        let step = if left < 2.0 * stable * (1.0 - tolerance) {
+            0.5 * left
+        } else {
+            stable
+        };
+        return Some((step, false));
     }
     if (left - stable).abs() <= tolerance * stable {
         Some((stable, true))

@@ -5,6 +5,7 @@
 
 use tisphi::rigid::Schedule;
 use tisphi::scenes::{build, parse_scene};
+use tisphi::world::{LANDING_TOLERANCE, landing_step};
 use tisphi::{World, WorldError, WorldOf};
 
 const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
@@ -98,8 +99,8 @@ fn commanded_plate_reproduces_the_prescribed_run_bit_for_bit() {
 /// With the adaptive step, `advance(dt)` lands every interval on `t + dt` by shortening its last
 /// step, as `tisphi run` lands on its probe times: intervals of several steps with a constant
 /// commanded velocity reach the state of the run of the scene with that velocity prescribed
-/// and probes at the same interval, to 1e-9 of each quantity's scale (bit for bit but where a
-/// last step within 1e-9 of the stable one is taken at the stable length).
+/// and probes at the same interval, to 1e-9 of each quantity's scale (the run's probe times are
+/// multiples of the interval, the facade's sums of it: the landings part by an ulp or so).
 #[test]
 fn adaptive_advance_lands_as_the_run_does() {
     let text = PLATE_DRAG.replace(
@@ -170,13 +171,19 @@ fn mean_force_is_the_impulse_over_the_interval() {
     copy.advance(4e-3).unwrap();
     let interval = 1e-3;
     let mut impulse = [0.0f64; 2];
-    let start = copy.time();
-    while copy.time() < start + interval - 1e-15 {
-        let left = start + interval - copy.time();
-        copy.simulation_mut().step_at_most(left).unwrap();
-        let s = copy.simulation();
+    let target = copy.time() + interval;
+    loop {
+        let sim = copy.simulation_mut();
+        let stable = sim.stable_time_step();
+        let Some((dt, last)) = landing_step(target - sim.time, stable, LANDING_TOLERANCE) else {
+            break;
+        };
+        sim.step_at_most(dt).unwrap();
         for (a, i) in impulse.iter_mut().enumerate() {
-            *i += s.bodies[0].state.force[a] * s.dt;
+            *i += sim.bodies[0].state.force[a] * sim.dt;
+        }
+        if last {
+            break;
         }
     }
     world.advance(interval).unwrap();

@@ -416,7 +416,7 @@ impl<const D: usize> GpuSimulation<D> {
                     .queue
                     .write_buffer(&self.clock, 0, &p.encode(&[step]));
             }
-            let steps = if last {
+            let steps = if last || step != dt {
                 1
             } else {
                 ((0.5 * (until - time) / dt).floor() as u64)

@@ -50,9 +50,14 @@ fn finish(@builtin(local_invocation_index) lid: u32) {
     }
     if (clock[6] == 1.0) {
         let left = clock[5] - t;
-        if (left > LANDING_TOLERANCE * next && left <= next * (1.0 + LANDING_TOLERANCE)
-            && abs(left - next) > LANDING_TOLERANCE * next) {
-            next = left;
+        if (left > LANDING_TOLERANCE * next) {
+            if (left <= next * (1.0 + LANDING_TOLERANCE)) {
+                if (abs(left - next) > LANDING_TOLERANCE * next) {
+                    next = left;
+                }
+            } else if (left < 2.0 * next * (1.0 - LANDING_TOLERANCE)) {
+                next = 0.5 * left;
+            }
         }
     }
     clock[0] = next;
