@@ -160,3 +160,21 @@ def test_the_readme_example_runs_as_written():
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip(), "the example prints its result"
+
+
+def test_mujoco_drop_matches_the_two_way_coupled_scene():
+    """examples/mujoco_drop.py at a coarse control step: the cylinder integrated by MuJoCo with
+    tisphi's ground force sinks as deep and comes to rest as soon as tisphi's own free cylinder,
+    within 5%."""
+    if os.environ.get("TISPHI_REQUIRE_MUJOCO") == "1":
+        import mujoco  # noqa: F401 (.ci/run installs it: the test must not skip there)
+    else:
+        pytest.importorskip("mujoco")
+    sys.path.insert(0, str(ROOT / "examples"))
+    import mujoco_drop
+
+    cosim = mujoco_drop.landing(mujoco_drop.cosimulate(0.004, 0.25, 2e-4))
+    native = mujoco_drop.landing(mujoco_drop.native(0.004, 0.25, 2e-4))
+    for name, a, b in [("sinkage", cosim[0], native[0]), ("time to rest", cosim[1], native[1])]:
+        assert abs(a / b - 1) < 0.05, f"{name}: {a} (MuJoCo) vs {b} (tisphi)"
+    assert cosim[0] > 0.005, "the cylinder sinks into the sand"
