@@ -55,7 +55,7 @@ def main():
     spacings = [float(s) for s in sys.argv[1:]] or [0.002, 0.00044]
     print(f"{'spacing':>9} {'particles':>10} {'steps':>7} {'run s':>8} {'python s':>9} {'overhead':>9} {'positions ms':>13}")
     for dx in spacings:
-        intervals = 20 if dx < 0.001 else 100
+        intervals = 5 if dx < 0.001 else 100
         end = 0.0
         for _ in range(intervals):
             end += INTERVAL
