@@ -43,9 +43,8 @@ def run_scene(scene_text, sets, out):
 def test_commanded_plate_matches_the_prescribed_run():
     """Intervals of several adaptive steps, a constant commanded velocity, against `tisphi run`
     with the velocity prescribed and probes at the interval: the same particles to rounding. (The
-    wheel is built for any x86-64 processor, the binary for the one that built it: the pair
-    loops sum in lanes of the processor's SIMD width, so the two part by an ulp or so; a binary
-    built with RUSTFLAGS="-C target-cpu=x86-64" agrees to the bit.)"""
+    wheel is built for any x86-64 processor, the binary for the one that built it, with wider
+    SIMD lanes in the pair loops: the two part by an ulp or so.)"""
     text = (SCENES / "plate_drag.toml").read_text().replace(
         "velocity_schedule = [[0.0, 0.0, 0.0], [0.005, 0.2, 0.0]]", "velocity = [0.2, 0.0]"
     )
