@@ -148,6 +148,16 @@ impl<const D: usize> WorldOf<D> {
         self.sim
     }
 
+    /// An error for a command the device backend does not take (it would not reach the device).
+    fn cpu_only(&self, what: &str) -> Result<(), WorldError> {
+        match self.device {
+            Some(_) => Err(WorldError::Gpu(format!(
+                "body {what} are taken on the CPU backend only"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     fn failed(&self, error: StepError) -> WorldError {
         WorldError::Simulation {
             time: self.sim.time,
@@ -193,7 +203,7 @@ impl<const D: usize> WorldOf<D> {
         if let Err(e) = self.sim.step_at_most(dt) {
             return Err(self.failed(e));
         }
-        if last && dt == left {
+        if last && self.sim.dt == left {
             self.sim.time = target;
         }
         Ok(Landing::Stepped { last })
@@ -214,6 +224,13 @@ impl<const D: usize> WorldOf<D> {
                  backend runs whole scenes: `tisphi run --backend gpu`)"
                     .into(),
             ));
+        }
+        let stable = self.sim.stable_time_step();
+        if dt <= LANDING_TOLERANCE * stable {
+            return Err(WorldError::InvalidArgument(format!(
+                "advance(dt) with dt = {dt} s, below the landing tolerance of the stable step \
+                 ({stable:e} s): no step would be taken"
+            )));
         }
         let target = self.sim.time + dt;
         for i in &mut self.impulse {
@@ -285,15 +302,18 @@ impl<const D: usize> WorldOf<D> {
     }
 
     /// Commands the velocity (`D` components, m/s) and angular velocity (three components,
-    /// rad/s; in 2D only z) of body `body`, held until the next command. `NaN` leaves a
-    /// component as it is (prescribed, or free for tisphi to integrate); a number on a free
-    /// degree of freedom is an error, as is a body that follows a table of poses.
+    /// rad/s; in 2D only z) of body `body`, held until the next command: the command replaces
+    /// the body's velocity schedule by a constant velocity. `NaN` keeps a component at its
+    /// current value (prescribed), or leaves it free for tisphi to integrate; a number on a free
+    /// degree of freedom is an error, as is a body that follows a table of poses. On the CPU
+    /// backend only.
     pub fn set_body_velocity(
         &mut self,
         body: usize,
         velocity: &[f64],
         angular_velocity: &[f64],
     ) -> Result<(), WorldError> {
+        self.cpu_only("velocity commands")?;
         let b = self.body_checked(body)?;
         check_len("velocity", velocity, D)?;
         check_len("angular velocity", angular_velocity, 3)?;
@@ -373,6 +393,7 @@ impl<const D: usize> WorldOf<D> {
         position: &[f64],
         orientation: &[f64],
     ) -> Result<(), WorldError> {
+        self.cpu_only("poses")?;
         let b = self.body_checked(body)?;
         check_len("position", position, D)?;
         check_len("orientation", orientation, 4)?;
@@ -381,6 +402,12 @@ impl<const D: usize> WorldOf<D> {
         if (0..6).any(|k| b.motion.is_free(k)) {
             return Err(WorldError::NotTheCallers(format!(
                 "body `{}` has free degrees of freedom: only a fully prescribed body can be placed",
+                b.name
+            )));
+        }
+        if matches!(b.motion, Motion::Table(_)) {
+            return Err(WorldError::NotTheCallers(format!(
+                "body `{}` follows a table of poses; it cannot be placed",
                 b.name
             )));
         }
@@ -402,11 +429,6 @@ impl<const D: usize> WorldOf<D> {
                 q.w, q.i, q.j, q.k
             )));
         }
-        if self.device.is_some() {
-            return Err(WorldError::Gpu(
-                "bodies are placed on the CPU backend only".into(),
-            ));
-        }
         let sim = &mut self.sim;
         let body = &mut sim.bodies[body];
         body.state.position = Vector::<D>::from_fn(|a, _| position[a]);
@@ -426,6 +448,7 @@ impl<const D: usize> WorldOf<D> {
         force: &[f64],
         moment: &[f64],
     ) -> Result<(), WorldError> {
+        self.cpu_only("loads")?;
         let b = self.body_checked(body)?;
         check_len("force", force, D)?;
         check_len("moment", moment, 3)?;

@@ -240,6 +240,11 @@ fn bad_calls_are_named_errors() {
             "positive, finite dt",
         ),
         (
+            "dt below the tolerance",
+            Box::new(|w| w.advance(1e-20)),
+            "landing tolerance",
+        ),
+        (
             "unknown body name",
             Box::new(|w| w.body_index("rover").map(|_| ())),
             "`rover`",

@@ -385,8 +385,10 @@ impl<const D: usize> GpuSimulation<D> {
     /// Steps until the device's time reaches `until`, landing on it (the step that would pass
     /// it shortened, by the rule of [`landing_step`], on the device), or `max_steps` steps;
     /// returns whether `until` is reached. The steps go in batches of at most `batch`, each
-    /// covering at most half the time left at the current `dt` (after the landing the device
-    /// would go on), and between batches only the clock is read.
+    /// covering at most a quarter of the time left at the current `dt`, and between batches
+    /// only the clock is read. (The device lands on `until` within a batch but, landed, would go
+    /// on: a batch passes `until` only if its mean step exceeds four times the step it started
+    /// with.)
     pub fn advance_until(
         &mut self,
         until: f64,
@@ -419,7 +421,7 @@ impl<const D: usize> GpuSimulation<D> {
             let steps = if last || step != dt {
                 1
             } else {
-                ((0.5 * (until - time) / dt).floor() as u64)
+                ((0.25 * (until - time) / dt).floor() as u64)
                     .clamp(1, batch.max(1))
                     .min(max_steps - taken)
             };

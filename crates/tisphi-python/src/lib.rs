@@ -5,7 +5,7 @@
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tisphi::{World as Facade, WorldError};
@@ -90,6 +90,12 @@ impl World {
     #[pyo3(signature = (path, overrides=None))]
     fn from_file(path: std::path::PathBuf, overrides: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let o = self::overrides(overrides)?;
+        if !path.is_file() {
+            return Err(PyFileNotFoundError::new_err(format!(
+                "no scene file {}",
+                path.display()
+            )));
+        }
         Ok(World {
             inner: Facade::from_file(&path, &o).map_err(to_py)?,
         })

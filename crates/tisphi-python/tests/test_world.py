@@ -111,6 +111,7 @@ BAD_CALLS = [
     ("dt negative", lambda w: w.advance(-1e-3), ValueError, "positive, finite dt"),
     ("dt nan", lambda w: w.advance(math.nan), ValueError, "positive, finite dt"),
     ("dt infinite", lambda w: w.advance(math.inf), ValueError, "positive, finite dt"),
+    ("dt below the tolerance", lambda w: w.advance(1e-20), ValueError, "landing tolerance"),
     ("unknown body", lambda w: w.body("rover"), ValueError, "`rover`"),
     ("body index", lambda w: w.body(3), ValueError, "index 3"),
     ("body of a wrong type", lambda w: w.body(1.5), ValueError, "name or its index"),
@@ -122,7 +123,7 @@ BAD_CALLS = [
     ("nan load", lambda w: w.set_load("wheel", [0, math.nan]), ValueError, "NaN"),
     ("pose of a free body", lambda w: w.set_pose("wheel", [0.1, 0.1], [1, 0, 0, 0]), ValueError, "free degrees"),
     ("scene typo", lambda w: tisphi.World.from_toml("[simulation]\ndimenson = 2\n"), ValueError, "dimenson"),
-    ("missing scene file", lambda w: tisphi.World.from_file("no/such/scene.toml"), ValueError, "no/such/scene.toml"),
+    ("missing scene file", lambda w: tisphi.World.from_file("no/such/scene.toml"), FileNotFoundError, "no/such/scene.toml"),
     ("bad overrides", lambda w: tisphi.World.from_file(SCENES / "wheel.toml", 5), ValueError, "overrides"),
 ]
 
