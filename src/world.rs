@@ -417,7 +417,7 @@ impl<const D: usize> WorldOf<D> {
             orientation[2],
             orientation[3],
         );
-        if !(q.norm() > 1e-12) {
+        if q.norm() <= 1e-12 {
             return Err(WorldError::InvalidArgument(
                 "the orientation quaternion is zero".into(),
             ));
