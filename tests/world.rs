@@ -188,12 +188,11 @@ fn mean_force_is_the_impulse_over_the_interval() {
     }
     world.advance(interval).unwrap();
     let reading = world.body(0).unwrap();
-    for a in 0..2 {
-        let expect = impulse[a] / interval;
+    for (mean, summed) in reading.mean_force.iter().zip(impulse) {
+        let expect = summed / interval;
         assert!(
-            (reading.mean_force[a] - expect).abs() <= 1e-9 * expect.abs().max(1.0),
-            "{} vs {expect}",
-            reading.mean_force[a]
+            (mean - expect).abs() <= 1e-9 * expect.abs().max(1.0),
+            "{mean} vs {expect}"
         );
     }
     assert_eq!(
