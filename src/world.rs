@@ -20,6 +20,7 @@ use crate::gpu::step::GpuSimulation;
 use crate::math::{Tensor, Vector, to_3d};
 use crate::particles::Kind;
 use crate::rigid::{Motion, RigidBody, Schedule};
+use crate::scenes::load::validate;
 use crate::scenes::{Scene, build, load_scene, parse_scene};
 use crate::simulation::{Simulation, StepError};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -75,6 +76,11 @@ pub struct BodyReading {
     pub mean_force: [f64; 3],
     /// The moment averaged over the last interval.
     pub mean_moment: [f64; 3],
+    /// Mass, kg (per metre in 2D), as the scene built it from the body's particles.
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass in the rest orientation, kg m^2 (per metre in
+    /// 2D), row by row.
+    pub inertia: [[f64; 3]; 3],
 }
 
 /// The names of the six degrees of freedom, as in scene files.
@@ -103,8 +109,14 @@ impl<const D: usize> WorldOf<D> {
         }
     }
 
-    /// Builds the scene (validated, of dimension `D`).
+    /// Validates and builds the scene (of dimension `D`).
     pub fn from_scene(scene: &Scene) -> Result<WorldOf<D>, WorldError> {
+        validate(scene).map_err(|e| WorldError::Scene(e.to_string()))?;
+        WorldOf::from_valid(scene)
+    }
+
+    /// Builds a scene that has passed [`validate`].
+    fn from_valid(scene: &Scene) -> Result<WorldOf<D>, WorldError> {
         if scene.simulation.dimension != D {
             return Err(WorldError::Scene(format!(
                 "the scene is {}D, this world {D}D",
@@ -298,6 +310,8 @@ impl<const D: usize> WorldOf<D> {
             moment: arr(&s.moment),
             mean_force: xyz(&self.mean[body].0),
             mean_moment: arr(&self.mean[body].1),
+            mass: b.mass,
+            inertia: std::array::from_fn(|i| std::array::from_fn(|j| b.inertia[(i, j)])),
         })
     }
 
@@ -601,11 +615,17 @@ macro_rules! either {
 }
 
 impl World {
-    /// Builds a validated scene.
+    /// Validates and builds a scene (from a file, a TOML string or [`Scene::builder`]).
     pub fn from_scene(scene: &Scene) -> Result<World, WorldError> {
+        validate(scene).map_err(|e| WorldError::Scene(e.to_string()))?;
+        World::from_valid(scene)
+    }
+
+    /// Builds a scene that has passed [`validate`] (as parsing and loading do).
+    fn from_valid(scene: &Scene) -> Result<World, WorldError> {
         match scene.simulation.dimension {
-            2 => Ok(World::Two(WorldOf::from_scene(scene)?)),
-            3 => Ok(World::Three(WorldOf::from_scene(scene)?)),
+            2 => Ok(World::Two(WorldOf::from_valid(scene)?)),
+            3 => Ok(World::Three(WorldOf::from_valid(scene)?)),
             d => Err(WorldError::Scene(format!("dimension {d}"))),
         }
     }
@@ -613,14 +633,14 @@ impl World {
     /// Parses, validates and builds a scene given as TOML text, with `KEY=VALUE` overrides.
     pub fn from_toml(text: &str, overrides: &[String]) -> Result<World, WorldError> {
         let scene = parse_scene(text, overrides).map_err(|e| WorldError::Scene(e.to_string()))?;
-        World::from_scene(&scene)
+        World::from_valid(&scene)
     }
 
     /// Reads, validates and builds a scene file (its mesh paths relative to the file).
     pub fn from_file(path: &Path, overrides: &[String]) -> Result<World, WorldError> {
         let scene = load_scene(path, overrides)
             .map_err(|e| WorldError::Scene(format!("{}: {e}", path.display())))?;
-        World::from_scene(&scene)
+        World::from_valid(&scene)
     }
 
     /// 2 or 3.

@@ -1,12 +1,15 @@
 //! Scenes: the TOML description of a run ([`schema`]), its loading with command-line overrides
-//! and validation ([`load`]), the geometry and motion of its rigid bodies ([`bodies`]), and the
-//! construction of particles and physics from it ([`build()`]).
+//! and validation ([`load`]), its assembly in Rust ([`builder`]), the geometry and motion of its
+//! rigid bodies ([`bodies`]), and the construction of particles and physics from it
+//! ([`build()`]).
 
 pub mod bodies;
 pub mod build;
+pub mod builder;
 pub mod load;
 pub mod schema;
 
 pub use build::{SceneSetup, build};
+pub use builder::SceneBuilder;
 pub use load::{SceneError, apply_override, load_scene, parse_scene};
 pub use schema::Scene;

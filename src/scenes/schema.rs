@@ -557,30 +557,30 @@ impl ProbeSection {
     }
 }
 
-fn default_integrator() -> IntegratorKind {
+pub(crate) fn default_integrator() -> IntegratorKind {
     IntegratorKind::LeapFrog
 }
 
-fn default_kernel() -> KernelKind {
+pub(crate) fn default_kernel() -> KernelKind {
     KernelKind::WendlandC2
 }
 
-fn default_smoothing_ratio() -> f64 {
+pub(crate) fn default_smoothing_ratio() -> f64 {
     1.5
 }
 
-fn default_cfl() -> f64 {
+pub(crate) fn default_cfl() -> f64 {
     0.2
 }
 
-fn default_precision() -> crate::gpu::Precision {
+pub(crate) fn default_precision() -> crate::gpu::Precision {
     crate::gpu::Precision::F64
 }
 
-fn default_neighbour_skin() -> f64 {
+pub(crate) fn default_neighbour_skin() -> f64 {
     0.1
 }
 
-fn default_reorder_every() -> u64 {
+pub(crate) fn default_reorder_every() -> u64 {
     20
 }
