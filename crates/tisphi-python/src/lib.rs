@@ -145,7 +145,8 @@ impl World {
     /// A body's state and the ground's load on it, as a dict of numpy arrays: `position`,
     /// `orientation` (quaternion w, x, y, z), `velocity`, `angular_velocity`, `force` and
     /// `moment` (at the last sub-step), `mean_force` and `mean_moment` (averaged over the last
-    /// `advance`), in SI units, three components each (z zero in 2D; per metre in 2D).
+    /// `advance`), in SI units, three components each (z zero in 2D; per metre in 2D); and the
+    /// body's `mass` (a float) and `inertia` (3 x 3, about the centre of mass, rest orientation).
     fn body<'py>(&self, py: Python<'py>, body: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let k = self.body_of(body)?;
         let r = self.inner.body(k).map_err(to_py)?;
@@ -161,6 +162,9 @@ impl World {
         d.set_item("moment", PyArray1::from_slice(py, &r.moment))?;
         d.set_item("mean_force", PyArray1::from_slice(py, &r.mean_force))?;
         d.set_item("mean_moment", PyArray1::from_slice(py, &r.mean_moment))?;
+        d.set_item("mass", r.mass)?;
+        let inertia: Vec<Vec<f64>> = r.inertia.iter().map(|row| row.to_vec()).collect();
+        d.set_item("inertia", PyArray2::from_vec2(py, &inertia)?)?;
         Ok(d)
     }
 

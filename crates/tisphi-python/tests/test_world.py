@@ -178,3 +178,27 @@ def test_mujoco_drop_matches_the_two_way_coupled_scene():
     for name, a, b in [("sinkage", cosim[0], native[0]), ("time to rest", cosim[1], native[1])]:
         assert abs(a / b - 1) < 0.05, f"{name}: {a} (MuJoCo) vs {b} (tisphi)"
     assert cosim[0] > 0.005, "the cylinder sinks into the sand"
+
+
+def test_mujoco_wheel_rig_pull_and_sinkage_grow_with_slip():
+    """examples/mujoco_wheel.py, short and coarse: towed at 50% slip the wheel pulls harder and
+    sinks deeper than at 0% (Wong's trends; the full sweep is in docs/VALIDATION.md), MuJoCo's
+    towing servo holds the carriage back by the drawbar pull, and the set slips are met."""
+    if os.environ.get("TISPHI_REQUIRE_MUJOCO") == "1":
+        import mujoco  # noqa: F401
+    else:
+        pytest.importorskip("mujoco")
+    sys.path.insert(0, str(ROOT / "examples"))
+    import mujoco_wheel
+
+    rows = {}
+    for slip in (0.0, 0.5):
+        history, _ = mujoco_wheel.run(2, 0.005, slip, drive=0.3)
+        rows[slip] = mujoco_wheel.summary(history, slip, window=mujoco_wheel.WINDOW / 2)
+    weight = rows[0.0]["vertical_force"]
+    for r in rows.values():
+        assert abs(r["measured_slip"] - r["slip"]) < 0.01, r
+        assert abs(r["tow_force"] + r["drawbar_pull"]) < 0.02 * weight, r
+    assert rows[0.5]["drawbar_pull"] > rows[0.0]["drawbar_pull"] + 0.1 * weight, rows
+    assert rows[0.5]["sinkage"] > rows[0.0]["sinkage"] + 0.001, rows
+    assert 0.005 < rows[0.0]["sinkage"] < 0.03, rows
