@@ -152,3 +152,197 @@ pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> std::io::Result<()> {
         writeln!(w, "</VTKFile>")
     })
 }
+
+/// A frame read back from a `.vtu` file this module wrote: its time and its point arrays by
+/// name (`Points` and the vectors with three components per point, integers as `f64`).
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Simulated time of the frame, s.
+    pub time: f64,
+    /// Number of particles.
+    pub len: usize,
+    /// Arrays by name: (components per point, values point by point).
+    pub arrays: std::collections::BTreeMap<String, (usize, Vec<f64>)>,
+}
+
+impl Frame {
+    /// The scalar array `name`, or the magnitude of the vector array `name`.
+    pub fn scalar(&self, name: &str) -> Option<Vec<f64>> {
+        let (c, v) = self.arrays.get(name)?;
+        Some(match c {
+            1 => v.clone(),
+            _ => v
+                .chunks(*c)
+                .map(|x| x.iter().map(|a| a * a).sum::<f64>().sqrt())
+                .collect(),
+        })
+    }
+}
+
+/// Reads a `.vtu` file written by [`write_vtu`] (raw appended binary, little endian, UInt64
+/// block headers); an error names the file and what is wrong with it.
+pub fn read_vtu(path: &Path) -> Result<Frame, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let bad = |what: &str| format!("{}: not a tisphi frame ({what})", path.display());
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let start = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .ok_or_else(|| bad("no raw appended data"))?;
+    let header = std::str::from_utf8(&bytes[..start]).map_err(|_| bad("header not UTF-8"))?;
+    let data = start
+        + marker.len()
+        + bytes[start + marker.len()..]
+            .iter()
+            .position(|&b| b == b'_')
+            .ok_or_else(|| bad("no `_` before the data"))?
+        + 1;
+    let attribute = |line: &str, key: &str| -> Option<String> {
+        let from = line.find(&format!("{key}=\""))? + key.len() + 2;
+        let to = from + line[from..].find('"')?;
+        Some(line[from..to].to_string())
+    };
+    let time = header
+        .lines()
+        .find(|l| l.contains("Name=\"TimeValue\""))
+        .and_then(|l| l.split('>').nth(1)?.split('<').next()?.trim().parse().ok())
+        .ok_or_else(|| bad("no TimeValue"))?;
+    let len: usize = header
+        .lines()
+        .find_map(|l| attribute(l, "NumberOfPoints")?.parse().ok())
+        .ok_or_else(|| bad("no NumberOfPoints"))?;
+    let mut arrays = std::collections::BTreeMap::new();
+    for line in header.lines().filter(|l| l.contains("format=\"appended\"")) {
+        let name = attribute(line, "Name").ok_or_else(|| bad("an array without a name"))?;
+        if matches!(name.as_str(), "connectivity" | "offsets" | "types") {
+            continue;
+        }
+        let kind = attribute(line, "type").ok_or_else(|| bad("an array without a type"))?;
+        let components: usize = attribute(line, "NumberOfComponents")
+            .map_or(Ok(1), |c| c.parse())
+            .map_err(|_| bad("NumberOfComponents"))?;
+        let offset: usize = attribute(line, "offset")
+            .and_then(|o| o.parse().ok())
+            .ok_or_else(|| bad("an array without an offset"))?;
+        let at = data + offset;
+        let size = bytes
+            .get(at..at + 8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")) as usize)
+            .ok_or_else(|| bad("truncated"))?;
+        let block = bytes
+            .get(at + 8..at + 8 + size)
+            .ok_or_else(|| bad("truncated"))?;
+        let values: Vec<f64> = match kind.as_str() {
+            "Float64" => block
+                .chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().expect("eight bytes")))
+                .collect(),
+            "Int32" => block
+                .chunks_exact(4)
+                .map(|b| i32::from_le_bytes(b.try_into().expect("four bytes")) as f64)
+                .collect(),
+            other => return Err(bad(&format!("array `{name}` of type {other}"))),
+        };
+        if values.len() != len * components {
+            return Err(bad(&format!(
+                "array `{name}` has {} values for {len} points",
+                values.len()
+            )));
+        }
+        arrays.insert(name, (components, values));
+    }
+    if !arrays.contains_key("Points") {
+        return Err(bad("no points"));
+    }
+    Ok(Frame { time, len, arrays })
+}
+
+/// The frames listed in a `.pvd` collection: `(time, path)`, paths relative to the collection.
+pub fn read_pvd(path: &Path) -> Result<Vec<(f64, std::path::PathBuf)>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut frames = Vec::new();
+    for line in text.lines().filter(|l| l.contains("<DataSet")) {
+        let get = |key: &str| {
+            let from = line.find(&format!("{key}=\""))? + key.len() + 2;
+            Some(&line[from..from + line[from..].find('"')?])
+        };
+        let (Some(t), Some(file)) = (get("timestep"), get("file")) else {
+            return Err(format!(
+                "{}: a DataSet without timestep or file",
+                path.display()
+            ));
+        };
+        let t: f64 = t
+            .parse()
+            .map_err(|_| format!("{}: timestep `{t}` is not a number", path.display()))?;
+        frames.push((t, dir.join(file)));
+    }
+    Ok(frames)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{read_pvd, read_vtu, write_pvd, write_vtu};
+    use crate::scenes::{build, parse_scene};
+
+    /// A frame read back holds every array as written, bit for bit, and its time; the pvd
+    /// lists the frames; a file that is not a frame is refused with its name.
+    #[test]
+    fn a_frame_reads_back_as_written() {
+        let text = include_str!("../../scenes/column_collapse.toml");
+        let scene = parse_scene(text, &["simulation.spacing=0.01".into()]).unwrap();
+        let mut sim = build::<2>(&scene).simulation;
+        for _ in 0..5 {
+            sim.step().unwrap();
+        }
+        let dir = std::env::temp_dir().join(format!("tisphi-vtu-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("particles_00001.vtu");
+        write_vtu(&path, &sim.particles, 0.125).unwrap();
+        write_pvd(
+            &dir.join("particles.pvd"),
+            &[(0.125, "particles_00001.vtu".into())],
+        )
+        .unwrap();
+        let frame = read_vtu(&path).unwrap();
+        let p = &sim.particles;
+        assert_eq!(frame.time, 0.125);
+        assert_eq!(frame.len, p.len());
+        let points = &frame.arrays["Points"];
+        assert_eq!(points.0, 3);
+        for (i, x) in p.state.x.iter().enumerate() {
+            assert_eq!(points.1[3 * i].to_bits(), x[0].to_bits());
+            assert_eq!(points.1[3 * i + 1].to_bits(), x[1].to_bits());
+        }
+        let rho = frame.scalar("rho").unwrap();
+        assert!(
+            rho.iter()
+                .zip(&p.state.rho)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        let kind = frame.scalar("kind").unwrap();
+        assert!(
+            kind.iter()
+                .zip(&p.kind)
+                .all(|(a, k)| *a == *k as i32 as f64)
+        );
+        let speed = frame.scalar("velocity").unwrap();
+        assert!(
+            speed
+                .iter()
+                .zip(&p.state.v)
+                .all(|(s, v)| (s - v.norm()).abs() <= 1e-15 * (1.0 + v.norm()))
+        );
+        let listed = read_pvd(&dir.join("particles.pvd")).unwrap();
+        assert_eq!(listed, vec![(0.125, dir.join("particles_00001.vtu"))]);
+        let bad = dir.join("bad.vtu");
+        std::fs::write(&bad, b"<VTKFile>garbage").unwrap();
+        let e = read_vtu(&bad).unwrap_err();
+        assert!(
+            e.contains("bad.vtu") && e.contains("not a tisphi frame"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -2,6 +2,8 @@
 
 mod bench;
 mod picture;
+mod plot;
+mod render;
 
 use bench::{BenchOptions, run_benchmarks};
 use clap::{Parser, Subcommand};
@@ -71,6 +73,62 @@ enum Command {
         /// Top of the colour scale (default: the 99th percentile of the soil).
         #[arg(long)]
         max: Option<f64>,
+    },
+    /// Draw the particle frames of a run (its ParaView output) to PNG, coloured by a field, and
+    /// animate them (GIF, or MP4 through ffmpeg).
+    Render {
+        /// The run's output folder.
+        out_dir: PathBuf,
+        /// The field to colour by: p, sxx, syy, szz, sxy, rho, eps_eq, eps_p, speed, vx, vy, ...
+        #[arg(long, default_value = "eps_eq")]
+        field: String,
+        /// The frame nearest this time, s (default: the last).
+        #[arg(long, conflicts_with = "all")]
+        time: Option<f64>,
+        /// Every frame.
+        #[arg(long)]
+        all: bool,
+        /// Also an animation of every frame: FILE.gif, or FILE.mp4 (needs ffmpeg).
+        #[arg(long, value_name = "FILE")]
+        video: Option<PathBuf>,
+        /// Frames per second of the animation.
+        #[arg(long, default_value_t = 10.0)]
+        fps: f64,
+        /// Where the PNGs go (default: OUT_DIR/render).
+        #[arg(long)]
+        to: Option<PathBuf>,
+        /// Width of the particle area, pixels.
+        #[arg(long, default_value_t = 1000)]
+        width: u32,
+        /// A 3D run as a slab through the middle of the depth or seen from the side.
+        #[arg(long, value_enum, default_value = "slice")]
+        view: render::View,
+        /// Logarithmic colour scale over three decades (default for eps_eq and eps_p).
+        #[arg(long)]
+        log: bool,
+        /// Linear colour scale (default for every other field).
+        #[arg(long, conflicts_with = "log")]
+        linear: bool,
+        /// Colour range MIN,MAX (default: the material's 1st to 99th percentile).
+        #[arg(long, value_delimiter = ',', num_args = 2, value_name = "MIN,MAX")]
+        range: Option<Vec<f64>>,
+    },
+    /// Plot the probe and body time series of a run to PNG, one chart per quantity, with other
+    /// runs and reference data overlaid.
+    Plot {
+        /// The run's output folder.
+        out_dir: PathBuf,
+        /// Reference data FILE[:PROBE[:TIME_SCALE:VALUE_SCALE]] drawn as markers on the chart of
+        /// PROBE (default: the probe named like the file's second column; the scales turn the
+        /// file's columns into seconds and the probe's unit).
+        #[arg(long, value_name = "CSV")]
+        reference: Vec<String>,
+        /// Another run's output folder, its series overlaid.
+        #[arg(long, value_name = "OTHER_OUT_DIR")]
+        compare: Vec<PathBuf>,
+        /// Where the PNGs go (default: OUT_DIR/plots).
+        #[arg(long)]
+        to: Option<PathBuf>,
     },
     /// List the GPU adapters wgpu sees (the backends `WGPU_BACKEND` allows) and their features.
     Devices,
@@ -225,6 +283,22 @@ fn final_picture(out: &std::path::Path, spacing: f64) -> Result<(), String> {
     .map_err(|e| e.to_string())
 }
 
+/// Prints the files a command wrote, or its error (exit status 2: the input was wrong).
+fn report(result: Result<Vec<PathBuf>, String>) -> ExitCode {
+    match result {
+        Ok(files) => {
+            for f in files {
+                println!("{}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -338,6 +412,47 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Render {
+            out_dir,
+            field,
+            time,
+            all,
+            video,
+            fps,
+            to,
+            width,
+            view,
+            log,
+            linear,
+            range,
+        } => {
+            let which = match (time, all) {
+                (Some(t), _) => render::Which::Time(t),
+                (None, true) => render::Which::All,
+                (None, false) => render::Which::Last,
+            };
+            let style = render::Style {
+                log: log || (!linear && matches!(field.as_str(), "eps_eq" | "eps_p")),
+                field,
+                width: width.clamp(100, 8000),
+                view,
+                range: range.map(|r| (r[0], r[1])),
+            };
+            report(render::render(
+                &out_dir,
+                which,
+                &style,
+                to.as_deref(),
+                video.as_deref(),
+                fps,
+            ))
+        }
+        Command::Plot {
+            out_dir,
+            reference,
+            compare,
+            to,
+        } => report(plot::plot(&out_dir, &compare, &reference, to.as_deref())),
         Command::Devices => {
             let adapters = tisphi::gpu::adapters();
             if adapters.is_empty() {
