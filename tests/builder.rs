@@ -35,7 +35,10 @@ fn plate_drag() -> tisphi::scenes::SceneBuilder {
     Scene::builder(2, 0.001, 0.1)
         .name("plate_drag")
         .domain(&[0.0, 0.0], &[0.24, 0.16])
-        .walls(&[Side::Left, Side::Right, Side::Bottom], WallCondition::NoSlip)
+        .walls(
+            &[Side::Left, Side::Right, Side::Bottom],
+            WallCondition::NoSlip,
+        )
         .soil("sand", sand())
         .block(BlockSection::new("sand", &[0.0, 0.0], &[0.24, 0.08]).geostatic())
         .body(
@@ -78,7 +81,10 @@ fn the_builder_makes_the_scene_of_the_file() {
     }
     assert_eq!(a.steps(), b.steps());
     assert!(
-        a.positions().iter().zip(b.positions()).all(|(p, q)| p.to_bits() == q.to_bits()),
+        a.positions()
+            .iter()
+            .zip(b.positions())
+            .all(|(p, q)| p.to_bits() == q.to_bits()),
         "the two worlds part"
     );
 }
@@ -106,7 +112,8 @@ fn a_builder_scene_with_a_mistake_is_refused_with_the_key() {
         ),
         (
             "a free dof that does not exist",
-            plate_drag().body(BodySection::ball("ball", &[0.1, 0.12], 0.02, 2000.0).free_dofs(&["q"])),
+            plate_drag()
+                .body(BodySection::ball("ball", &[0.1, 0.12], 0.02, 2000.0).free_dofs(&["q"])),
             "bodies[1].free",
         ),
         (
@@ -130,6 +137,9 @@ fn a_builder_scene_with_a_mistake_is_refused_with_the_key() {
             builder
         };
         let e = builder.build().expect_err(what);
-        assert!(e.to_string().contains(key), "{what}: `{e}` does not name `{key}`");
+        assert!(
+            e.to_string().contains(key),
+            "{what}: `{e}` does not name `{key}`"
+        );
     }
 }
