@@ -273,6 +273,8 @@ pub fn check_bodies<const D: usize>(
     dx: f64,
 ) -> Result<(), SceneError> {
     let mut names = std::collections::HashSet::new();
+    // The lattice sites each body takes, to find two bodies in one place.
+    let mut taken: std::collections::HashMap<[i64; D], usize> = Default::default();
     for (i, b) in bodies.iter().enumerate() {
         if !(b.density > 0.0 && b.density.is_finite()) {
             return Err(SceneError::new(
@@ -303,12 +305,33 @@ pub fn check_bodies<const D: usize>(
             ));
         }
         let origin = Vector::<D>::from_fn(|a, _| lower[a]);
-        if shape.voxelise(&origin, dx).is_empty() {
+        let sites = shape.voxelise(&origin, dx);
+        if sites.is_empty() {
             return Err(SceneError::new(
                 format!("bodies[{i}]"),
                 format!(
                     "body `{}` holds no particle at spacing {dx} m: it is thinner than one spacing",
                     b.name
+                ),
+            ));
+        }
+        let mut common = (0, usize::MAX);
+        for x in &sites {
+            let site: [i64; D] = std::array::from_fn(|a| ((x[a] - lower[a]) / dx).floor() as i64);
+            match taken.get(&site) {
+                Some(&j) => common = (common.0 + 1, common.1.min(j)),
+                None => {
+                    taken.insert(site, i);
+                }
+            }
+        }
+        if common.0 > 0 {
+            return Err(SceneError::new(
+                format!("bodies[{i}]"),
+                format!(
+                    "body `{}` overlaps body `{}` ({} particle sites in common): bodies must not \
+                     intersect",
+                    b.name, bodies[common.1].name, common.0
                 ),
             ));
         }

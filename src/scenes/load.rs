@@ -60,8 +60,18 @@ pub fn parse_scene_in(
     overrides: &[String],
     directory: Option<&Path>,
 ) -> Result<Scene, SceneError> {
-    let mut value: toml::Value = toml::from_str(text)
-        .map_err(|e| SceneError::new("", format!("malformed TOML: {}", e.message().trim())))?;
+    let mut value: toml::Value = toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| {
+                format!(
+                    " at line {}",
+                    text[..s.start.min(text.len())].matches('\n').count() + 1
+                )
+            })
+            .unwrap_or_default();
+        SceneError::new("", format!("malformed TOML{line}: {}", e.message().trim()))
+    })?;
     for o in overrides {
         apply_override(&mut value, o)?;
     }
@@ -422,6 +432,8 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             positive(&format!("probes[{i}].thickness"), *thickness)?;
         }
     }
+    // Before the bodies are voxelised: a spacing too fine for the machine is refused here.
+    super::footprint::check_memory(scene)?;
     let (lo, hi, dx) = (&scene.domain.min, &scene.domain.max, sim.spacing);
     match dim {
         2 => super::bodies::check_bodies::<2>(&scene.bodies, lo, hi, dx)?,

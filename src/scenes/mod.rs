@@ -1,11 +1,12 @@
 //! Scenes: the TOML description of a run ([`schema`]), its loading with command-line overrides
 //! and validation ([`load`]), its assembly in Rust ([`builder`]), the geometry and motion of its
-//! rigid bodies ([`bodies`]), and the construction of particles and physics from it
-//! ([`build()`]).
+//! rigid bodies ([`bodies`]), its size before it is built ([`footprint`]), and the construction of
+//! particles and physics from it ([`build()`]).
 
 pub mod bodies;
 pub mod build;
 pub mod builder;
+pub mod footprint;
 pub mod load;
 pub mod schema;
 

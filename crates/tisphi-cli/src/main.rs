@@ -1,9 +1,11 @@
 //! The `tisphi` command line.
 
 mod bench;
+mod check;
 mod picture;
 mod plot;
 mod render;
+mod scenes;
 
 use bench::{BenchOptions, run_benchmarks};
 use clap::{Parser, Subcommand};
@@ -13,7 +15,6 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use tisphi::runner::{Backend, RunError, RunObserver, RunOptions, run_scene};
-use tisphi::scenes::load_scene;
 
 #[derive(Parser)]
 #[command(
@@ -129,6 +130,34 @@ enum Command {
         /// Where the PNGs go (default: OUT_DIR/plots).
         #[arg(long)]
         to: Option<PathBuf>,
+    },
+    /// Validate a scene and say what it would build and cost: particles, smoothing length,
+    /// wave speed, time step, steps, memory, and the wall time from a short calibration run.
+    Check {
+        /// The scene (TOML).
+        scene: PathBuf,
+        /// Override a scalar of the scene, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores), as the run would use.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Seconds of calibration steps.
+        #[arg(long, default_value_t = 2.0)]
+        calibration: f64,
+    },
+    /// List the bundled scenes, one line each.
+    Scenes,
+    /// Write a copy of a bundled scene to edit (with the meshes it reads).
+    New {
+        /// The new scene's file (NAME.toml; a path may lead to it).
+        name: PathBuf,
+        /// The bundled scene to copy (`tisphi scenes` lists them).
+        #[arg(long, value_name = "SCENE")]
+        from: String,
+        /// Overwrite existing files.
+        #[arg(long)]
+        force: bool,
     },
     /// List the GPU adapters wgpu sees (the backends `WGPU_BACKEND` allows) and their features.
     Devices,
@@ -312,10 +341,10 @@ fn main() -> ExitCode {
             no_spin,
             backend,
         } => {
-            let scene_data = match load_scene(&scene, &set) {
+            let scene_data = match check::load(&scene, &set) {
                 Ok(s) => s,
                 Err(e) => {
-                    eprintln!("error in scene {}: {e}", scene.display());
+                    eprintln!("{e}");
                     return ExitCode::from(2);
                 }
             };
@@ -453,6 +482,41 @@ fn main() -> ExitCode {
             compare,
             to,
         } => report(plot::plot(&out_dir, &compare, &reference, to.as_deref())),
+        Command::Check {
+            scene,
+            set,
+            threads,
+            calibration,
+        } => {
+            let loaded = match check::load(&scene, &set) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return ExitCode::from(2);
+                }
+            };
+            println!("scene {}: valid", scene.display());
+            let estimate = in_pool(threads, || {
+                tisphi::parallel::with_active_workers(|| check::estimate(&loaded, calibration))
+            });
+            match estimate {
+                Ok(lines) => {
+                    for line in lines {
+                        println!("  {line}");
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(3)
+                }
+            }
+        }
+        Command::Scenes => {
+            print!("{}", scenes::list());
+            ExitCode::SUCCESS
+        }
+        Command::New { name, from, force } => report(scenes::new_scene(&name, &from, force)),
         Command::Devices => {
             let adapters = tisphi::gpu::adapters();
             if adapters.is_empty() {

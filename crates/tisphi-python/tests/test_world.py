@@ -194,7 +194,7 @@ def test_mujoco_wheel_rig_pull_and_sinkage_grow_with_slip():
     rows = {}
     for slip in (0.0, 0.5):
         history, _ = mujoco_wheel.run(2, 0.005, slip, drive=0.3)
-        rows[slip] = mujoco_wheel.summary(history, slip, window=mujoco_wheel.WINDOW / 2)
+        rows[slip] = mujoco_wheel.summary(history, slip, seconds=0.1)
     weight = rows[0.0]["vertical_force"]
     for r in rows.values():
         assert abs(r["measured_slip"] - r["slip"]) < 0.01, r

@@ -1,0 +1,138 @@
+//! The bundled scenes, compiled into the binary so that `tisphi scenes` and `tisphi new` work
+//! from any folder: `scenes` lists them, `new` writes a copy to edit (with the meshes it uses).
+
+use std::path::{Path, PathBuf};
+
+/// Name and text of every scene under `scenes/`.
+pub const BUNDLED: &[(&str, &str)] = &[
+    (
+        "column_collapse",
+        include_str!("../../../scenes/column_collapse.toml"),
+    ),
+    (
+        "column_collapse_3d",
+        include_str!("../../../scenes/column_collapse_3d.toml"),
+    ),
+    (
+        "cylinder_drop",
+        include_str!("../../../scenes/cylinder_drop.toml"),
+    ),
+    ("dambreak", include_str!("../../../scenes/dambreak.toml")),
+    (
+        "dambreak_3d",
+        include_str!("../../../scenes/dambreak_3d.toml"),
+    ),
+    (
+        "dambreak_ko",
+        include_str!("../../../scenes/dambreak_ko.toml"),
+    ),
+    (
+        "hydrostatic",
+        include_str!("../../../scenes/hydrostatic.toml"),
+    ),
+    (
+        "hydrostatic_3d",
+        include_str!("../../../scenes/hydrostatic_3d.toml"),
+    ),
+    (
+        "hydrostatic_water",
+        include_str!("../../../scenes/hydrostatic_water.toml"),
+    ),
+    ("mesh_foot", include_str!("../../../scenes/mesh_foot.toml")),
+    (
+        "plate_drag",
+        include_str!("../../../scenes/plate_drag.toml"),
+    ),
+    (
+        "plate_vertical",
+        include_str!("../../../scenes/plate_vertical.toml"),
+    ),
+    ("wheel", include_str!("../../../scenes/wheel.toml")),
+    ("wheel_3d", include_str!("../../../scenes/wheel_3d.toml")),
+];
+
+/// The meshes the bundled scenes read, by their path relative to the scene.
+const MESHES: &[(&str, &str)] = &[
+    (
+        "meshes/foot.obj",
+        include_str!("../../../scenes/meshes/foot.obj"),
+    ),
+    (
+        "meshes/wheel.obj",
+        include_str!("../../../scenes/meshes/wheel.obj"),
+    ),
+];
+
+/// The first sentence of a scene's leading comment, on one line.
+pub fn summary(text: &str) -> String {
+    let comment: Vec<&str> = text
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect();
+    let joined = comment.join(" ");
+    let end = joined
+        .char_indices()
+        .find(|&(i, c)| {
+            (c == '.' || c == ':') && joined[i + 1..].starts_with(' ')
+                || i + c.len_utf8() == joined.len()
+        })
+        .map_or(joined.len(), |(i, c)| i + c.len_utf8());
+    joined[..end].trim_end_matches([':', '.']).to_string()
+}
+
+/// `tisphi scenes`: one line per bundled scene.
+pub fn list() -> String {
+    let width = BUNDLED.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    BUNDLED
+        .iter()
+        .map(|(name, text)| format!("{name:width$}  {}\n", summary(text)))
+        .collect()
+}
+
+/// The bundled scene `name` (with or without `.toml`).
+pub fn find(name: &str) -> Option<&'static str> {
+    let name = name.strip_suffix(".toml").unwrap_or(name);
+    BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// `tisphi new NAME --from SCENE`: writes the bundled scene as `NAME.toml` (NAME may be a path)
+/// and the meshes it reads beside it; refuses to overwrite a file unless `force`.
+pub fn new_scene(name: &Path, from: &str, force: bool) -> Result<Vec<PathBuf>, String> {
+    let text = find(from).ok_or_else(|| {
+        let names: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
+        format!(
+            "no bundled scene `{from}` (the bundled ones: {})",
+            names.join(", ")
+        )
+    })?;
+    let path = if name.extension().is_some_and(|e| e == "toml") {
+        name.to_path_buf()
+    } else {
+        name.with_extension("toml")
+    };
+    let mut files = vec![(path.clone(), text)];
+    let dir = path.parent().unwrap_or(Path::new(""));
+    for (mesh, data) in MESHES {
+        if text.contains(&format!("\"{mesh}\"")) {
+            files.push((dir.join(mesh), data));
+        }
+    }
+    for (p, _) in &files {
+        if p.exists() && !force {
+            return Err(format!(
+                "{} exists; choose another name or pass --force",
+                p.display()
+            ));
+        }
+    }
+    let mut written = Vec::new();
+    for (p, data) in files {
+        if let Some(parent) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        std::fs::write(&p, data).map_err(|e| format!("{}: {e}", p.display()))?;
+        written.push(p);
+    }
+    Ok(written)
+}
