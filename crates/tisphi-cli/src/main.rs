@@ -2,6 +2,7 @@
 
 mod bench;
 mod check;
+mod import;
 mod picture;
 mod plot;
 mod render;
@@ -158,6 +159,16 @@ enum Command {
         /// Overwrite existing files.
         #[arg(long)]
         force: bool,
+    },
+    /// Convert a scene file of the original tiSPHi (JSON) to the equivalent TOML scene, listing
+    /// the fields it leaves out.
+    #[command(name = "import-tisphi")]
+    ImportTisphi {
+        /// The original scene (JSON).
+        file: PathBuf,
+        /// The TOML scene to write (default: the JSON file's name with .toml, here).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// List the GPU adapters wgpu sees (the backends `WGPU_BACKEND` allows) and their features.
     Devices,
@@ -517,6 +528,19 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::New { name, from, force } => report(scenes::new_scene(&name, &from, force)),
+        Command::ImportTisphi { file, out } => match import::import(&file, out.as_deref()) {
+            Ok((path, ignored)) => {
+                println!("{}", path.display());
+                for i in ignored {
+                    println!("  not mapped: {i}");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Command::Devices => {
             let adapters = tisphi::gpu::adapters();
             if adapters.is_empty() {
