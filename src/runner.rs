@@ -3,7 +3,7 @@
 use crate::math::to_xyz;
 use crate::output::checkpoint::{read_checkpoint, write_checkpoint};
 use crate::output::csv::{BODY_COLUMNS, write_bodies, write_particles, write_probes};
-use crate::output::vtk::{write_pvd, write_vtu};
+use crate::output::vtk::{Frame, frame_of, write_pvd, write_vtu};
 use crate::output::write_atomic;
 use crate::particles::Kind;
 use crate::probes::{Probe, ProbeGeometry};
@@ -44,6 +44,28 @@ pub trait RunObserver: Send + Sync {
     fn note(&self, message: &str) {
         eprintln!("{message}");
     }
+
+    /// Wall seconds between looks at the particles for a live view (`None`, the default: the
+    /// run never builds a frame for it).
+    fn view_interval(&self) -> Option<f64> {
+        None
+    }
+
+    /// The particles after a step, for a live view (CPU backend). The view may hold the run
+    /// (paused) until it replies; [`ViewReply::Step`] asks for the next step's frame at once.
+    fn view(&self, frame: Frame) -> ViewReply {
+        let _ = frame;
+        ViewReply::Go
+    }
+}
+
+/// What a live view asks of the run after a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewReply {
+    /// Go on; the next frame after the view interval.
+    Go,
+    /// One more step, then its frame.
+    Step,
 }
 
 /// The observer of a run without one: notes on stderr.
@@ -317,6 +339,12 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     }
     let mut escaped_reported = world.simulation().escaped;
     let mut finished = false;
+    let view_interval = observer.view_interval().filter(|_| !on_device);
+    if on_device && observer.view_interval().is_some() {
+        observer.note("note: the live view shows runs on the CPU backend only");
+    }
+    let mut last_view: Option<Instant> = None;
+    let mut stepping = false;
     let failure = loop {
         let sim = world.simulation();
         if finished || sim.time >= end_time - eps || sim.steps >= max_steps {
@@ -377,6 +405,12 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             next_frame = next_after(sim.time, frame_interval);
         }
         finished = due(end_time, sim.time);
+        if let Some(interval) = view_interval
+            && (stepping || last_view.is_none_or(|t| t.elapsed().as_secs_f64() >= interval))
+        {
+            stepping = observer.view(frame_of(&sim.particles, sim.time)) == ViewReply::Step;
+            last_view = Some(Instant::now());
+        }
         let since = last_report.elapsed().as_secs_f64();
         if since > 0.5 {
             steps_per_second = (sim.steps - steps_at_report) as f64 / since;

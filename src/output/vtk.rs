@@ -179,6 +179,30 @@ impl Frame {
     }
 }
 
+/// The frame [`write_vtu`] would write of the particles at `time`, in memory (a live view).
+pub fn frame_of<const D: usize>(p: &Particles<D>, time: f64) -> Frame {
+    let mut arrays = std::collections::BTreeMap::new();
+    for array in field_arrays(&p.state) {
+        match array {
+            FieldArray::Points(xyz) => arrays.insert("Points".to_string(), (3, xyz)),
+            FieldArray::Vector(name, v) => arrays.insert(name.to_string(), (3, v)),
+            FieldArray::Scalar(name, v) => arrays.insert(name.to_string(), (1, v)),
+        };
+    }
+    let kind = p.kind.iter().map(|k| *k as i32 as f64).collect();
+    arrays.insert("kind".into(), (1, kind));
+    arrays.insert(
+        "id".into(),
+        (1, p.id.iter().map(|&i| f64::from(i)).collect()),
+    );
+    arrays.insert("mass".into(), (1, p.mass.clone()));
+    Frame {
+        time,
+        len: p.len(),
+        arrays,
+    }
+}
+
 /// Reads a `.vtu` file written by [`write_vtu`] (raw appended binary, little endian, UInt64
 /// block headers); an error names the file and what is wrong with it.
 pub fn read_vtu(path: &Path) -> Result<Frame, String> {
@@ -334,6 +358,18 @@ mod tests {
                 .zip(&p.state.v)
                 .all(|(s, v)| (s - v.norm()).abs() <= 1e-15 * (1.0 + v.norm()))
         );
+        let live = super::frame_of(p, 0.125);
+        assert_eq!(
+            live.arrays.keys().collect::<Vec<_>>(),
+            frame.arrays.keys().collect::<Vec<_>>()
+        );
+        for (name, (c, v)) in &frame.arrays {
+            let (lc, lv) = &live.arrays[name];
+            assert!(
+                c == lc && v.iter().zip(lv).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{name}"
+            );
+        }
         let listed = read_pvd(&dir.join("particles.pvd")).unwrap();
         assert_eq!(listed, vec![(0.125, dir.join("particles_00001.vtu"))]);
         let bad = dir.join("bad.vtu");

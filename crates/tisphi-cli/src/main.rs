@@ -7,6 +7,7 @@ mod picture;
 mod plot;
 mod render;
 mod scenes;
+mod view;
 
 use bench::{BenchOptions, run_benchmarks};
 use clap::{Parser, Subcommand};
@@ -58,6 +59,19 @@ enum Command {
         /// can run the scene, else the CPU, saying which).
         #[arg(long, value_enum, default_value = "cpu")]
         backend: BackendArg,
+        /// Show the particles in a window as the run advances (Space pause, N step, F colour
+        /// field, S screenshot, Q close); without a display the run goes on without it.
+        #[arg(long)]
+        view: bool,
+        /// The field the view shows first.
+        #[arg(long, default_value = "eps_eq", requires = "view")]
+        view_field: String,
+        /// Refreshes of the view per second.
+        #[arg(long, default_value_t = 10.0, requires = "view")]
+        view_fps: f64,
+        /// Save the last picture the view showed to this PNG when the run ends.
+        #[arg(long, value_name = "FILE", requires = "view")]
+        view_screenshot: Option<PathBuf>,
     },
     /// Draw a particle table (final.csv) as a PNG coloured by one of its columns.
     Picture {
@@ -277,6 +291,33 @@ impl RunObserver for Progress {
     }
 }
 
+/// The progress bar and, with `--view`, the live view.
+struct Observers {
+    progress: Arc<Progress>,
+    viewer: Option<view::Viewer>,
+}
+
+impl RunObserver for Observers {
+    fn progress(&self, time: f64, end_time: f64, steps_per_second: f64, dt: f64) {
+        self.progress.progress(time, end_time, steps_per_second, dt);
+    }
+
+    fn note(&self, message: &str) {
+        self.progress.note(message);
+    }
+
+    fn view_interval(&self) -> Option<f64> {
+        self.viewer.as_ref().and_then(view::Viewer::interval)
+    }
+
+    fn view(&self, frame: tisphi::output::vtk::Frame) -> tisphi::runner::ViewReply {
+        match &self.viewer {
+            Some(v) => v.show(frame),
+            None => tisphi::runner::ViewReply::Go,
+        }
+    }
+}
+
 fn progress_bar(quiet: bool) -> Arc<Progress> {
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
@@ -351,6 +392,10 @@ fn main() -> ExitCode {
             resume,
             no_spin,
             backend,
+            view,
+            view_field,
+            view_fps,
+            view_screenshot,
         } => {
             let scene_data = match check::load(&scene, &set) {
                 Ok(s) => s,
@@ -362,15 +407,37 @@ fn main() -> ExitCode {
             let name = scene_data.simulation.name.clone().unwrap_or_default();
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
             let bar = progress_bar(quiet);
+            let viewer = if view && std::env::var_os("DISPLAY").is_none() {
+                eprintln!("note: no display (DISPLAY is unset): the run goes on without the view");
+                None
+            } else {
+                view.then(|| {
+                    view::Viewer::start(view::Setup {
+                        out: out_dir.clone(),
+                        name: name.clone(),
+                        spacing: scene_data.simulation.spacing,
+                        field: view_field,
+                        fps: view_fps,
+                        last_picture: view_screenshot,
+                    })
+                })
+            };
+            let observers = Arc::new(Observers {
+                progress: bar.clone(),
+                viewer,
+            });
             let options = RunOptions {
                 out_dir: out_dir.clone(),
-                observer: Some(bar.clone()),
+                observer: Some(observers.clone()),
                 resume,
                 stop: Some(stop_on_interrupt()),
                 spin: !no_spin,
                 backend: backend.into(),
             };
             let result = in_pool(threads, || run_scene(&scene_data, &options));
+            if let Some(v) = &observers.viewer {
+                v.finish();
+            }
             bar.0.finish_and_clear();
             if result.is_ok()
                 && scene_data.output.png

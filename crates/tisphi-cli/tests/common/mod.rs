@@ -1,4 +1,6 @@
 //! Helpers of the command-line tests.
+// Each test binary uses a part of these helpers.
+#![allow(dead_code)]
 
 /// The bundled scene `NAME` (`scenes/` of the repository).
 pub fn scene_path(name: &str) -> String {

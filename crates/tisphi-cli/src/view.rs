@@ -1,0 +1,243 @@
+//! `tisphi run --view`: a window (minifb, X11) that shows the particles as the run advances,
+//! drawn as `tisphi render` draws them. Keys: Space pauses and resumes, N (or Right) steps once
+//! while paused, F changes the colour field, S saves a screenshot into the output folder, Q or
+//! Escape closes the view (the run goes on). The window lives on its own thread; the run hands
+//! it a frame every refresh interval and, unless the view is paused, goes on at once.
+
+use crate::render::{self, Picture, Style, View};
+use minifb::{Key, KeyRepeat, Window, WindowOptions};
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use tisphi::output::vtk::Frame;
+use tisphi::runner::ViewReply;
+
+/// The fields F cycles through.
+const FIELDS: [&str; 6] = ["eps_eq", "speed", "p", "syy", "rho", "eps_p"];
+
+/// The run's side of the view.
+pub struct Viewer {
+    frames: Mutex<Sender<Frame>>,
+    replies: Mutex<Receiver<ViewReply>>,
+    closed: std::sync::Arc<AtomicBool>,
+    interval: f64,
+    thread: Mutex<Option<std::thread::JoinHandle<()>>>,
+}
+
+/// What the window needs to know of the run.
+pub struct Setup {
+    /// The output folder (screenshots go there).
+    pub out: PathBuf,
+    /// The run's name, in the title.
+    pub name: String,
+    /// Particle spacing, m.
+    pub spacing: f64,
+    /// The field shown first.
+    pub field: String,
+    /// Refreshes per second.
+    pub fps: f64,
+    /// Also save the last picture shown here when the run ends.
+    pub last_picture: Option<PathBuf>,
+}
+
+impl Viewer {
+    /// Starts the window thread.
+    pub fn start(setup: Setup) -> Viewer {
+        let (frame_tx, frame_rx) = channel::<Frame>();
+        let (reply_tx, reply_rx) = channel::<ViewReply>();
+        let closed = std::sync::Arc::new(AtomicBool::new(false));
+        let flag = closed.clone();
+        let interval = 1.0 / setup.fps.clamp(0.1, 120.0);
+        let thread = std::thread::spawn(move || window_loop(setup, frame_rx, reply_tx, flag));
+        Viewer {
+            frames: Mutex::new(frame_tx),
+            replies: Mutex::new(reply_rx),
+            closed,
+            interval,
+            thread: Mutex::new(Some(thread)),
+        }
+    }
+
+    /// Refresh interval, s, until the window is closed.
+    pub fn interval(&self) -> Option<f64> {
+        (!self.closed.load(Ordering::Relaxed)).then_some(self.interval)
+    }
+
+    /// Hands a frame to the window and waits for its reply (at once unless paused).
+    pub fn show(&self, frame: Frame) -> ViewReply {
+        if self.closed.load(Ordering::Relaxed) {
+            return ViewReply::Go;
+        }
+        let sent = self
+            .frames
+            .lock()
+            .map(|tx| tx.send(frame).is_ok())
+            .unwrap_or(false);
+        if !sent {
+            return ViewReply::Go;
+        }
+        self.replies
+            .lock()
+            .ok()
+            .and_then(|rx| rx.recv().ok())
+            .unwrap_or(ViewReply::Go)
+    }
+
+    /// Tells the window the run has ended and waits for it (it saves the last picture if
+    /// asked, and closes).
+    pub fn finish(&self) {
+        self.closed.store(true, Ordering::Relaxed);
+        if let Ok(tx) = self.frames.lock() {
+            drop(tx.send(Frame {
+                time: f64::NAN,
+                len: 0,
+                arrays: Default::default(),
+            }));
+        }
+        if let Some(t) = self.thread.lock().ok().and_then(|mut t| t.take()) {
+            drop(t.join());
+        }
+    }
+}
+
+/// RGB bytes as minifb's 0RGB words.
+fn words(p: &Picture) -> Vec<u32> {
+    p.rgb
+        .chunks(3)
+        .map(|c| (u32::from(c[0]) << 16) | (u32::from(c[1]) << 8) | u32::from(c[2]))
+        .collect()
+}
+
+fn window_loop(
+    setup: Setup,
+    frames: Receiver<Frame>,
+    replies: Sender<ViewReply>,
+    closed: std::sync::Arc<AtomicBool>,
+) {
+    let mut field = setup.field.clone();
+    let mut window: Option<Window> = None;
+    let mut current: Option<Frame> = None;
+    let mut picture: Option<Picture> = None;
+    let mut bounds: Option<([f64; 2], [f64; 2])> = None;
+    let mut paused = false;
+    let mut waiting = false;
+    let mut redraw = false;
+    loop {
+        match frames.recv_timeout(std::time::Duration::from_millis(30)) {
+            Ok(f) if f.time.is_nan() => break,
+            Ok(f) => {
+                if paused {
+                    waiting = true;
+                } else {
+                    let _ = replies.send(ViewReply::Go);
+                }
+                bounds.get_or_insert_with(|| render::bounds(std::slice::from_ref(&f)));
+                current = Some(f);
+                redraw = true;
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Err(_) => break,
+        }
+        if let (true, Some(frame), Some(b)) = (redraw, &current, bounds) {
+            let style = Style {
+                log: matches!(field.as_str(), "eps_eq" | "eps_p"),
+                field: field.clone(),
+                width: 1000,
+                view: View::Slice,
+                range: None,
+            };
+            let drawn =
+                render::colour_range(std::slice::from_ref(frame), &style).and_then(|range| {
+                    render::draw(frame, setup.spacing, b, range, &style, &setup.name)
+                });
+            match drawn {
+                Ok(p) => picture = Some(p),
+                Err(e) => eprintln!("view: {e}"),
+            }
+            redraw = false;
+            if window.is_none()
+                && let Some(p) = &picture
+                && !closed.load(Ordering::Relaxed)
+            {
+                let title = format!(
+                    "tisphi: {} (Space pause, N step, F field, S screenshot, Q close)",
+                    setup.name
+                );
+                match Window::new(
+                    &title,
+                    p.width as usize,
+                    p.height as usize,
+                    WindowOptions::default(),
+                ) {
+                    Ok(w) => window = Some(w),
+                    Err(e) => {
+                        eprintln!(
+                            "note: --view cannot open a window ({e}); the run goes on without it"
+                        );
+                        closed.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+            if let (Some(w), Some(p)) = (window.as_mut(), &picture) {
+                let _ = w.update_with_buffer(&words(p), p.width as usize, p.height as usize);
+            }
+        } else if let Some(w) = window.as_mut() {
+            w.update();
+        }
+        let Some(w) = window.as_mut() else {
+            if closed.load(Ordering::Relaxed) && waiting {
+                let _ = replies.send(ViewReply::Go);
+                waiting = false;
+            }
+            continue;
+        };
+        if !w.is_open() || w.is_key_down(Key::Escape) || w.is_key_down(Key::Q) {
+            closed.store(true, Ordering::Relaxed);
+            window = None;
+            if waiting {
+                let _ = replies.send(ViewReply::Go);
+                waiting = false;
+            }
+            continue;
+        }
+        for key in w.get_keys_pressed(KeyRepeat::No) {
+            match key {
+                Key::Space => {
+                    paused = !paused;
+                    if !paused && waiting {
+                        let _ = replies.send(ViewReply::Go);
+                        waiting = false;
+                    }
+                }
+                Key::N | Key::Right if paused && waiting => {
+                    let _ = replies.send(ViewReply::Step);
+                    waiting = false;
+                }
+                Key::F => {
+                    let k = FIELDS
+                        .iter()
+                        .position(|f| *f == field)
+                        .map_or(0, |k| (k + 1) % FIELDS.len());
+                    field = FIELDS[k].to_string();
+                    redraw = true;
+                }
+                Key::S => {
+                    if let (Some(p), Some(f)) = (&picture, &current) {
+                        let path = setup.out.join(format!("view_t{:.4}_{field}.png", f.time));
+                        match render::write_png(&path, p) {
+                            Ok(()) => eprintln!("view: saved {}", path.display()),
+                            Err(e) => eprintln!("view: {e}"),
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    if let (Some(path), Some(p)) = (&setup.last_picture, &picture)
+        && let Err(e) = render::write_png(path, p)
+    {
+        eprintln!("view: {e}");
+    }
+}
