@@ -9,7 +9,9 @@ ground force and moment to the wheel in MuJoCo (`xfrc_applied`) for its own step
 
 A run first lets the wheel settle under its load at rest, then spins it up to omega over
 `RAMP` while the carriage is towed at v = (1 - s) omega r (slip s, rim radius r), and drives
-on; the figures are averaged over the last `WINDOW` of the run:
+on over the same length of sand `TRAVEL` whatever the slip, as a soil-bin test does (a run of
+fixed duration would leave the slow, high-slip runs short of steady state); the figures are
+averaged over the last `TAIL` of the travel, at least two grouser passes:
 - drawbar pull DP: the ground's horizontal force on the wheel, positive forward (the towing
   servo holds it back by as much: its force is reported as a check);
 - sinkage: depth of the rim's lowest point below the sand's initial surface;
@@ -22,6 +24,7 @@ axis (the axle) is MuJoCo's -y.
 
 usage: python examples/mujoco_wheel.py [2|3] [SPACING] [SLIPS] [PNG]
    e.g. python examples/mujoco_wheel.py 2 0.004 0,0.1,0.2,0.3,0.4,0.5,0.6 docs/wheel_rig_2d.png
+        python examples/mujoco_wheel.py 3 0.01 0,0.2,0.4,0.6 docs/wheel_rig_3d.png
 (the PNG needs matplotlib; the figures go to a CSV beside it.)
 """
 import math
@@ -39,9 +42,9 @@ RIM = 0.05  # m, the wheel's rim radius (its grousers reach 0.058 m)
 SURFACE = 0.08  # m, height of the sand's surface in both scenes
 OMEGA = 4.0  # rad/s, the axle's set speed
 GROUSERS = 8
-SETTLE, RAMP, DRIVE = 0.1, 0.05, 0.8  # s
+SETTLE, RAMP = 0.1, 0.05  # s
+TRAVEL, TAIL = 0.12, 0.05  # m
 CARRIAGE = 0.5  # the carriage's mass over the wheel's: the load is 1.5 times the wheel's weight
-WINDOW = 2 * 2 * math.pi / (GROUSERS * OMEGA)  # s: two grouser passes, over which DP is periodic
 CONTROL_DT = 2.5e-4  # s
 
 
@@ -96,15 +99,28 @@ def mujoco_rig(wheel, carriage_mass):
     return model, data
 
 
-def run(dimension, spacing, slip, carriage=CARRIAGE, drive=DRIVE, omega=OMEGA):
-    """One towed run at slip `slip`, driven at `omega` for `drive` seconds after the spin-up:
-    the history (t, x, z, vx, spin, fx, fz, mz, tow force, drive torque) per control step, and
-    the wall time. The carriage weighs `carriage` times the wheel."""
+def drive_time(slip, omega=OMEGA, travel=TRAVEL):
+    """Seconds of driving after the spin-up that cover `travel` at slip `slip`."""
+    return travel / ((1.0 - slip) * omega * RIM)
+
+
+def window(slip, omega=OMEGA):
+    """Seconds averaged over at the end of a run: the last TAIL of the travel, at least two
+    grouser passes (over which the drawbar pull is periodic)."""
+    return max(2 * 2 * math.pi / (GROUSERS * omega), TAIL / ((1.0 - slip) * omega * RIM))
+
+
+def run(dimension, spacing, slip, carriage=CARRIAGE, drive=None, omega=OMEGA):
+    """One towed run at slip `slip`, driven at `omega` for `drive` seconds after the spin-up
+    (default: `drive_time(slip)`): the history (t, x, z, vx, spin, fx, fz, mz, tow force, drive
+    torque) per control step, and the wall time. The carriage weighs `carriage` times the
+    wheel."""
+    drive = drive_time(slip, omega) if drive is None else drive
     world = tisphi.World.from_toml(scene_text(dimension), {"simulation.spacing": spacing})
     wheel = world.body("wheel")
     model, data = mujoco_rig(wheel, carriage * wheel["mass"])
     body = model.body("wheel").id
-    tow, drive = model.actuator("tow").id, model.actuator("drive").id
+    tow, axle = model.actuator("tow").id, model.actuator("drive").id
     end = SETTLE + RAMP + drive
     # In 3D the wheel stays at its depth in z (tisphi's axle axis).
     depth, still = [wheel["position"][2]] * (dimension - 2), [0.0] * (dimension - 2)
@@ -113,7 +129,7 @@ def run(dimension, spacing, slip, carriage=CARRIAGE, drive=DRIVE, omega=OMEGA):
     while world.time < end - 0.5 * CONTROL_DT:
         t = world.time
         spin = omega * min(max((t - SETTLE) / RAMP, 0.0), 1.0)
-        data.ctrl[drive] = spin
+        data.ctrl[axle] = spin
         data.ctrl[tow] = (1.0 - slip) * spin * RIM
         x, z, turn = data.qpos
         vx, vz, w = data.qvel
@@ -126,16 +142,16 @@ def run(dimension, spacing, slip, carriage=CARRIAGE, drive=DRIVE, omega=OMEGA):
         mujoco.mj_step(model, data)
         history.append(
             (world.time, *data.qpos[:2], data.qvel[0], data.qvel[2], f[0], f[1], m[2],
-             data.actuator_force[tow], data.actuator_force[drive])
+             data.actuator_force[tow], data.actuator_force[axle])
         )
     return np.array(history), time.perf_counter() - start
 
 
-def summary(history, slip, window=WINDOW):
-    """Means over the last `window`: set and measured slip, drawbar pull, towing force, vertical
-    force, sinkage, driving torque."""
+def summary(history, slip, seconds=None):
+    """Means over the last `seconds` (default `window(slip)`): set and measured slip, drawbar
+    pull, towing force, vertical force, sinkage, driving torque."""
     t, x, z, vx, spin, fx, fz, mz, tow, torque = history.T
-    last = t > t[-1] - window
+    last = t > t[-1] - (window(slip) if seconds is None else seconds)
     measured = 1.0 - np.mean(vx[last]) / (np.mean(spin[last]) * RIM)
     return {
         "slip": slip,
@@ -171,7 +187,8 @@ def plot(rows, dimension, spacing, png):
     for ax in (a, b):
         ax.grid(alpha=0.3)
     fig.suptitle(
-        f"single-wheel rig, tisphi + MuJoCo, {dimension}D, dx = {spacing} m, omega = {OMEGA} rad/s",
+        f"single-wheel rig, tisphi + MuJoCo, {dimension}D, dx = {spacing} m, omega = {OMEGA} rad/s, "
+        f"{100 * TRAVEL:.0f} cm of travel",
         fontsize=10,
     )
     fig.tight_layout()

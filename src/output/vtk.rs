@@ -275,8 +275,10 @@ pub fn read_vtu(path: &Path) -> Result<Frame, String> {
         }
         arrays.insert(name, (components, values));
     }
-    if !arrays.contains_key("Points") {
-        return Err(bad("no points"));
+    for needed in ["Points", "kind"] {
+        if !arrays.contains_key(needed) {
+            return Err(bad(&format!("no array `{needed}`")));
+        }
     }
     Ok(Frame { time, len, arrays })
 }

@@ -150,54 +150,80 @@ fn is_material(kind: f64) -> bool {
     kind < 1.5
 }
 
-/// The colour range of `field` over `frames`: `style.range`, else percentiles of the material
-/// (the 99th and, linear, the 1st; logarithmic, three decades below the 99th).
-pub fn colour_range(frames: &[Frame], style: &Style) -> Result<(f64, f64), String> {
-    if let Some(r) = style.range {
-        return Ok(r);
-    }
-    let mut v = Vec::new();
-    for f in frames {
-        let values = field_values(f, &style.field)?;
-        let kind = &f.arrays["kind"].1;
-        v.extend(
-            values
-                .iter()
-                .zip(kind)
-                .filter(|(x, k)| is_material(**k) && x.is_finite())
-                .map(|(x, _)| *x),
-        );
-    }
+/// The 1st and 99th percentiles of `field` over the material of one frame (`None` without
+/// material).
+fn percentiles(frame: &Frame, field: &str) -> Result<Option<(f64, f64)>, String> {
+    let values = field_values(frame, field)?;
+    let kind = &frame.arrays["kind"].1;
+    let mut v: Vec<f64> = values
+        .iter()
+        .zip(kind)
+        .filter(|(x, k)| is_material(**k) && x.is_finite())
+        .map(|(x, _)| *x)
+        .collect();
     if v.is_empty() {
-        return Ok((0.0, 1.0));
+        return Ok(None);
     }
     v.sort_by(f64::total_cmp);
     let at = |q: usize| v[((v.len() - 1) * q) / 100];
+    Ok(Some((at(1), at(99))))
+}
+
+/// The colour range from the frames' percentiles: `style.range`, else from the lowest 1st to the
+/// highest 99th percentile of the material (logarithmic: three decades below the highest 99th),
+/// so that a few splashed particles do not wash the picture out.
+pub fn colour_range(percentiles: &[(f64, f64)], style: &Style) -> (f64, f64) {
+    if let Some(r) = style.range {
+        return r;
+    }
+    if percentiles.is_empty() {
+        return (0.0, 1.0);
+    }
+    let lo = percentiles
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::INFINITY, f64::min);
+    let hi = percentiles
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max);
     let (lo, hi) = if style.log {
-        let hi = at(99).max(f64::MIN_POSITIVE);
+        let hi = hi.max(f64::MIN_POSITIVE);
         (hi / 1000.0, hi)
     } else {
-        (at(1), at(99))
+        (lo, hi)
     };
-    Ok(if hi > lo {
+    if hi > lo {
         (lo, hi)
     } else {
         (lo - 0.5, lo + 0.5)
-    })
+    }
 }
 
-/// The x-y box of the particles drawn, over every frame (fixed through an animation).
-pub fn bounds(frames: &[Frame]) -> ([f64; 2], [f64; 2]) {
+/// The colour range of one frame (the live view).
+pub fn frame_range(frame: &Frame, style: &Style) -> Result<(f64, f64), String> {
+    let p = percentiles(frame, &style.field)?;
+    Ok(colour_range(p.as_slice(), style))
+}
+
+/// The x-y box of the particles of a frame.
+pub fn bounds(frame: &Frame) -> ([f64; 2], [f64; 2]) {
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-    for f in frames {
-        for x in f.arrays["Points"].1.chunks(3) {
-            for a in 0..2 {
-                lo[a] = lo[a].min(x[a]);
-                hi[a] = hi[a].max(x[a]);
-            }
+    for x in frame.arrays["Points"].1.chunks(3) {
+        for a in 0..2 {
+            lo[a] = lo[a].min(x[a]);
+            hi[a] = hi[a].max(x[a]);
         }
     }
     (lo, hi)
+}
+
+/// The box around two boxes.
+fn union(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> ([f64; 2], [f64; 2]) {
+    (
+        [a.0[0].min(b.0[0]), a.0[1].min(b.0[1])],
+        [a.1[0].max(b.1[0]), a.1[1].max(b.1[1])],
+    )
 }
 
 /// An RGB picture.
@@ -489,14 +515,19 @@ pub fn render(
         (Which::Last, true) => ((0..listed.len()).collect(), vec![]),
         (Which::Last, false) => (vec![last], vec![last]),
     };
-    let frames: Vec<Frame> = read
-        .iter()
-        .map(|&k| read_vtu(&listed[k].1))
-        .collect::<Result<_, _>>()?;
-    field_values(&frames[0], &style.field)?;
-    let spacing = spacing_of(out, &frames[0]);
-    let range = colour_range(&frames, style)?;
-    let box_ = bounds(&frames);
+    // First pass: the box and the colour range over every frame drawn, a frame at a time, so
+    // that the animation of a large run does not hold them all.
+    let mut box_ = ([f64::MAX; 2], [f64::MIN; 2]);
+    let mut ranges = Vec::new();
+    let mut spacing = None;
+    for &k in &read {
+        let frame = read_vtu(&listed[k].1)?;
+        box_ = union(box_, bounds(&frame));
+        ranges.extend(percentiles(&frame, &style.field)?);
+        spacing.get_or_insert_with(|| spacing_of(out, &frame));
+    }
+    let spacing = spacing.expect("frames_of refuses an empty list");
+    let range = colour_range(&ranges, style);
     let name = out
         .canonicalize()
         .ok()
@@ -508,8 +539,9 @@ pub fn render(
     std::fs::create_dir_all(&to).map_err(|e| format!("{}: {e}", to.display()))?;
     let mut written = Vec::new();
     let mut pictures = Vec::new();
-    for (frame, &k) in frames.iter().zip(&read) {
-        let picture = draw(frame, spacing, box_, range, style, &name)?;
+    for &k in &read {
+        let frame = read_vtu(&listed[k].1)?;
+        let picture = draw(&frame, spacing, box_, range, style, &name)?;
         if pngs.contains(&k) {
             let stem = listed[k]
                 .1

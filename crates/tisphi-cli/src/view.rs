@@ -132,7 +132,7 @@ fn window_loop(
                 } else {
                     let _ = replies.send(ViewReply::Go);
                 }
-                bounds.get_or_insert_with(|| render::bounds(std::slice::from_ref(&f)));
+                bounds.get_or_insert_with(|| render::bounds(&f));
                 current = Some(f);
                 redraw = true;
             }
@@ -147,10 +147,9 @@ fn window_loop(
                 view: View::Slice,
                 range: None,
             };
-            let drawn =
-                render::colour_range(std::slice::from_ref(frame), &style).and_then(|range| {
-                    render::draw(frame, setup.spacing, b, range, &style, &setup.name)
-                });
+            let drawn = render::frame_range(frame, &style).and_then(|range| {
+                render::draw(frame, setup.spacing, b, range, &style, &setup.name)
+            });
             match drawn {
                 Ok(p) => picture = Some(p),
                 Err(e) => eprintln!("view: {e}"),
