@@ -388,15 +388,21 @@ fn annotate(
     root.present().map_err(err)
 }
 
-/// A tick value in few characters.
+/// A tick value to three significant digits.
 fn tick(v: f64) -> String {
     let a = v.abs();
-    if a != 0.0 && !(1e-2..1e4).contains(&a) {
-        format!("{v:.2e}")
+    if a == 0.0 {
+        return "0".into();
+    }
+    if !(1e-2..1e4).contains(&a) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
-        let s = format!("{v:.3}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" { "0".into() } else { s.to_string() }
+        s
     }
 }
 
