@@ -2,13 +2,16 @@
 //! drawn as `tisphi render` draws them. Keys: Space pauses and resumes, N (or Right) steps once
 //! while paused, F changes the colour field, S saves a screenshot into the output folder, Q or
 //! Escape closes the view (the run goes on). The window lives on its own thread; the run hands
-//! it a frame every refresh interval and, unless the view is paused, goes on at once.
+//! it a frame every refresh interval and, unless the view is paused, goes on at once. The
+//! interval is the asked one, or longer where drawing a frame takes more than a twentieth of it,
+//! so that the view never takes more than 5% of a core from the run (a large run refreshes less
+//! often).
 
 use crate::render::{self, Picture, Style, View};
 use minifb::{Key, KeyRepeat, Window, WindowOptions};
 use std::path::PathBuf;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use tisphi::output::vtk::Frame;
 use tisphi::runner::ViewReply;
@@ -21,7 +24,8 @@ pub struct Viewer {
     frames: Mutex<Sender<Frame>>,
     replies: Mutex<Receiver<ViewReply>>,
     closed: std::sync::Arc<AtomicBool>,
-    interval: f64,
+    /// The refresh interval, microseconds (the window thread lengthens it).
+    interval: std::sync::Arc<AtomicU64>,
     thread: Mutex<Option<std::thread::JoinHandle<()>>>,
 }
 
@@ -48,8 +52,11 @@ impl Viewer {
         let (reply_tx, reply_rx) = channel::<ViewReply>();
         let closed = std::sync::Arc::new(AtomicBool::new(false));
         let flag = closed.clone();
-        let interval = 1.0 / setup.fps.clamp(0.1, 120.0);
-        let thread = std::thread::spawn(move || window_loop(setup, frame_rx, reply_tx, flag));
+        let asked = 1e6 / setup.fps.clamp(0.1, 120.0);
+        let interval = std::sync::Arc::new(AtomicU64::new(asked as u64));
+        let shared = interval.clone();
+        let thread =
+            std::thread::spawn(move || window_loop(setup, frame_rx, reply_tx, flag, shared, asked));
         Viewer {
             frames: Mutex::new(frame_tx),
             replies: Mutex::new(reply_rx),
@@ -61,7 +68,8 @@ impl Viewer {
 
     /// Refresh interval, s, until the window is closed.
     pub fn interval(&self) -> Option<f64> {
-        (!self.closed.load(Ordering::Relaxed)).then_some(self.interval)
+        (!self.closed.load(Ordering::Relaxed))
+            .then(|| self.interval.load(Ordering::Relaxed) as f64 * 1e-6)
     }
 
     /// Hands a frame to the window and waits for its reply (at once unless paused).
@@ -114,6 +122,8 @@ fn window_loop(
     frames: Receiver<Frame>,
     replies: Sender<ViewReply>,
     closed: std::sync::Arc<AtomicBool>,
+    interval: std::sync::Arc<AtomicU64>,
+    asked: f64,
 ) {
     let mut field = setup.field.clone();
     let mut window: Option<Window> = None;
@@ -124,7 +134,7 @@ fn window_loop(
     let mut waiting = false;
     let mut redraw = false;
     loop {
-        match frames.recv_timeout(std::time::Duration::from_millis(30)) {
+        match frames.recv_timeout(std::time::Duration::from_millis(100)) {
             Ok(f) if f.time.is_nan() => break,
             Ok(f) => {
                 if paused {
@@ -140,6 +150,7 @@ fn window_loop(
             Err(_) => break,
         }
         if let (true, Some(frame), Some(b)) = (redraw, &current, bounds) {
+            let started = std::time::Instant::now();
             let style = Style {
                 log: matches!(field.as_str(), "eps_eq" | "eps_p"),
                 field: field.clone(),
@@ -181,6 +192,8 @@ fn window_loop(
             if let (Some(w), Some(p)) = (window.as_mut(), &picture) {
                 let _ = w.update_with_buffer(&words(p), p.width as usize, p.height as usize);
             }
+            let busy = started.elapsed().as_secs_f64() * 1e6;
+            interval.store(asked.max(20.0 * busy) as u64, Ordering::Relaxed);
         } else if let Some(w) = window.as_mut() {
             w.update();
         }
