@@ -51,15 +51,19 @@ CONTROL_DT = 2.5e-4  # s
 def scene_text(dimension):
     """The bundled wheel scene with the wheel prescribed in every degree of freedom (MuJoCo
     commands it), its mesh path made absolute."""
+    def edit(text, old, new):
+        if old not in text:
+            raise ValueError(f"the bundled wheel scene no longer holds {old!r}")
+        return text.replace(old, new)
+
     if dimension == 2:
         text = (ROOT / "scenes" / "wheel.toml").read_text()
-        return text.replace(
-            'angular_velocity = [-4.0]\nfree = ["x", "y"]',
-            "velocity = [0.0, 0.0]\nangular_velocity = [0.0]",
-        )
+        return edit(text, 'angular_velocity = [-4.0]\nfree = ["x", "y"]', "velocity = [0.0, 0.0]\nangular_velocity = [0.0]")
     text = (ROOT / "scenes" / "wheel_3d.toml").read_text()
     mesh = (ROOT / "scenes" / "meshes" / "wheel.obj").as_posix()
-    return text.replace('file = "meshes/wheel.obj"', f'file = "{mesh}"').replace(
+    text = edit(text, 'file = "meshes/wheel.obj"', f'file = "{mesh}"')
+    return edit(
+        text,
         'angular_velocity = [0.0, 0.0, -4.0]\nfree = ["x", "y"]',
         "velocity = [0.0, 0.0, 0.0]\nangular_velocity = [0.0, 0.0, 0.0]",
     )

@@ -339,7 +339,6 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     }
     let mut escaped_reported = world.simulation().escaped;
     let mut finished = false;
-    let view_interval = observer.view_interval().filter(|_| !on_device);
     if on_device && observer.view_interval().is_some() {
         observer.note("note: the live view shows runs on the CPU backend only");
     }
@@ -405,7 +404,8 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
             next_frame = next_after(sim.time, frame_interval);
         }
         finished = due(end_time, sim.time);
-        if let Some(interval) = view_interval
+        // Asked every step: the view lengthens its interval, or ends (None).
+        if let Some(interval) = observer.view_interval().filter(|_| !on_device)
             && (stepping || last_view.is_none_or(|t| t.elapsed().as_secs_f64() >= interval))
         {
             stepping = observer.view(frame_of(&sim.particles, sim.time)) == ViewReply::Step;

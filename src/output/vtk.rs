@@ -244,17 +244,23 @@ pub fn read_vtu(path: &Path) -> Result<Frame, String> {
         let kind = attribute(line, "type").ok_or_else(|| bad("an array without a type"))?;
         let components: usize = attribute(line, "NumberOfComponents")
             .map_or(Ok(1), |c| c.parse())
-            .map_err(|_| bad("NumberOfComponents"))?;
+            .ok()
+            .filter(|c| (1..=9).contains(c))
+            .ok_or_else(|| bad(&format!("array `{name}` has a bad NumberOfComponents")))?;
         let offset: usize = attribute(line, "offset")
             .and_then(|o| o.parse().ok())
             .ok_or_else(|| bad("an array without an offset"))?;
-        let at = data + offset;
+        let at = data
+            .checked_add(offset)
+            .ok_or_else(|| bad("an offset out of range"))?;
         let size = bytes
-            .get(at..at + 8)
+            .get(at..at.saturating_add(8))
             .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")) as usize)
             .ok_or_else(|| bad("truncated"))?;
-        let block = bytes
-            .get(at + 8..at + 8 + size)
+        let block = at
+            .checked_add(8)
+            .and_then(|from| Some((from, from.checked_add(size)?)))
+            .and_then(|(from, to)| bytes.get(from..to))
             .ok_or_else(|| bad("truncated"))?;
         let values: Vec<f64> = match kind.as_str() {
             "Float64" => block
@@ -267,7 +273,7 @@ pub fn read_vtu(path: &Path) -> Result<Frame, String> {
                 .collect(),
             other => return Err(bad(&format!("array `{name}` of type {other}"))),
         };
-        if values.len() != len * components {
+        if Some(values.len()) != len.checked_mul(components) {
             return Err(bad(&format!(
                 "array `{name}` has {} values for {len} points",
                 values.len()
@@ -275,9 +281,16 @@ pub fn read_vtu(path: &Path) -> Result<Frame, String> {
         }
         arrays.insert(name, (components, values));
     }
-    for needed in ["Points", "kind"] {
-        if !arrays.contains_key(needed) {
-            return Err(bad(&format!("no array `{needed}`")));
+    for (needed, components) in [("Points", 3), ("kind", 1), ("velocity", 3)] {
+        match arrays.get(needed) {
+            Some((c, _)) if *c == components => {}
+            Some(_) => {
+                return Err(bad(&format!(
+                    "array `{needed}` has not {components} components"
+                )));
+            }
+            None if needed == "velocity" => {}
+            None => return Err(bad(&format!("no array `{needed}`"))),
         }
     }
     Ok(Frame { time, len, arrays })

@@ -200,7 +200,7 @@ impl SceneBuilder {
         self
     }
 
-    /// The scene, validated as a scene file is (the error names the key, e.g. `bodies.0.radius`).
+    /// The scene, validated as a scene file is (the error names the key, e.g. `bodies[0].radius`).
     pub fn build(self) -> Result<Scene, SceneError> {
         validate(&self.scene)?;
         Ok(self.scene)

@@ -64,9 +64,10 @@ pub fn parse_scene_in(
         let line = e
             .span()
             .map(|s| {
+                let before = &text.as_bytes()[..s.start.min(text.len())];
                 format!(
                     " at line {}",
-                    text[..s.start.min(text.len())].matches('\n').count() + 1
+                    before.iter().filter(|&&b| b == b'\n').count() + 1
                 )
             })
             .unwrap_or_default();

@@ -128,8 +128,8 @@ pub fn estimate(scene: &Scene, calibration: f64) -> Result<Vec<String>, String> 
             .collect::<Vec<_>>()
             .join(", ")
     ));
-    for (name, n, motion) in &bodies {
-        lines.push(format!("  body `{name}`: {n} particles, {motion}"));
+    for (name, n, mass) in &bodies {
+        lines.push(format!("  body `{name}`: {n} particles, {mass}"));
     }
     let steps = (sim.end_time / dt).ceil();
     lines.push(format!(

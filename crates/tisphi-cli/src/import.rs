@@ -5,12 +5,16 @@
 //!
 //! Mapping: particleRadius r gives the spacing 2r; kh the smoothing length h = kh x spacing
 //! (tisphi's `smoothing_ratio`); kappa the support radius kappa x h, fixed at 2h by tisphi's
-//! kernels; simulationMethod 1 (WCSPH) makes the fluid materials water with the sound speed
+//! kernels. (FORMAT.md words the two the other way round; this reading is the one that gives the
+//! scenes' kh = 1.5, kappa = 2 the paper's h = 1.5 dx and the Wendland support 2h, where the other
+//! would give a support of 1.5 x 2r, too small for the kernel.) simulationMethod 1 (WCSPH) makes the fluid materials water with the sound speed
 //! sqrt(stiffness x exponent / density0) of the Tait coefficient and the kinematic viscosity
 //! `viscosity`, 3 (Drucker-Prager) the granular ones soil; a block of a rigid material (matType
 //! 11) is a box body, prescribed at its velocity where isDynamic is 0, else free; a motion makes
 //! the velocity of the body it drives a schedule (velocityInit from startTime to endTime, at rest
-//! after); boundary 1, 2 or 4 puts walls on every face of the domain.
+//! after); any boundary but 0 puts dummy-particle walls on every face of the domain. The
+//! original's `viscosity` is taken as the kinematic viscosity (m^2/s) and `stopAtTime` (a pause
+//! there) as the end where no `exitAtTime` is given; both are said in the notes.
 
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -148,6 +152,9 @@ pub fn convert(json: &str, name: &str) -> Result<Converted, String> {
     let steps = ["exitAtStep", "stopAtStep"]
         .iter()
         .find_map(|k| get(k).and_then(Value::as_u64).filter(|s| *s > 0));
+    if time_of("exitAtTime").is_none() && time_of("stopAtTime").is_some() {
+        ignored.push("stopAtTime (a pause in the original) taken as the end time".into());
+    }
     let end_time = match (end, steps) {
         (Some(t), _) => t,
         (None, Some(_)) => 1e9,
@@ -278,6 +285,9 @@ pub fn convert(json: &str, name: &str) -> Result<Converted, String> {
                         .unwrap_or(0.0)
                 );
                 kinds.insert(id, (format!("water{id}"), rho, false));
+                ignored.push(format!(
+                    "Materials[{k}].viscosity taken as the kinematic viscosity in m^2/s (the format gives no unit)"
+                ));
             }
             (2, 3) => {
                 let rho = field("density0")?;
@@ -475,6 +485,7 @@ pub fn convert(json: &str, name: &str) -> Result<Converted, String> {
 pub fn import(
     json: &Path,
     out: Option<&Path>,
+    force: bool,
 ) -> Result<(std::path::PathBuf, Vec<String>), String> {
     let text = std::fs::read_to_string(json).map_err(|e| format!("{}: {e}", json.display()))?;
     let name = json
@@ -485,6 +496,12 @@ pub fn import(
     let path = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new(&name).with_extension("toml"));
+    if path.exists() && !force {
+        return Err(format!(
+            "{} exists; choose --out or pass --force",
+            path.display()
+        ));
+    }
     std::fs::write(&path, &converted.toml).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((path, converted.ignored))
 }

@@ -126,8 +126,8 @@ enum Command {
         #[arg(long, conflicts_with = "log")]
         linear: bool,
         /// Colour range MIN,MAX (default: the material's 1st to 99th percentile).
-        #[arg(long, value_delimiter = ',', num_args = 2, value_name = "MIN,MAX")]
-        range: Option<Vec<f64>>,
+        #[arg(long, value_name = "MIN,MAX", value_parser = parse_range, allow_hyphen_values = true)]
+        range: Option<(f64, f64)>,
     },
     /// Plot the probe and body time series of a run to PNG, one chart per quantity, with other
     /// runs and reference data overlaid.
@@ -183,6 +183,9 @@ enum Command {
         /// The TOML scene to write (default: the JSON file's name with .toml, here).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
     },
     /// List the GPU adapters wgpu sees (the backends `WGPU_BACKEND` allows) and their features.
     Devices,
@@ -364,6 +367,18 @@ fn final_picture(out: &std::path::Path, spacing: f64) -> Result<(), String> {
     .map_err(|e| e.to_string())
 }
 
+/// `MIN,MAX` as two numbers.
+fn parse_range(text: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = text.split(',').collect();
+    match parts.as_slice() {
+        [a, b] => match (a.trim().parse(), b.trim().parse()) {
+            (Ok(a), Ok(b)) => Ok((a, b)),
+            _ => Err(format!("`{text}` is not two numbers MIN,MAX")),
+        },
+        _ => Err(format!("`{text}` is not two numbers MIN,MAX")),
+    }
+}
+
 /// Prints the files a command wrote, or its error (exit status 2: the input was wrong).
 fn report(result: Result<Vec<PathBuf>, String>) -> ExitCode {
     match result {
@@ -407,6 +422,7 @@ fn main() -> ExitCode {
             let name = scene_data.simulation.name.clone().unwrap_or_default();
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
             let bar = progress_bar(quiet);
+            let stop = stop_on_interrupt();
             let viewer = if view && std::env::var_os("DISPLAY").is_none() {
                 eprintln!("note: no display (DISPLAY is unset): the run goes on without the view");
                 None
@@ -419,6 +435,11 @@ fn main() -> ExitCode {
                         field: view_field,
                         fps: view_fps,
                         last_picture: view_screenshot,
+                        domain: (
+                            [scene_data.domain.min[0], scene_data.domain.min[1]],
+                            [scene_data.domain.max[0], scene_data.domain.max[1]],
+                        ),
+                        stop: stop.clone(),
                     })
                 })
             };
@@ -430,7 +451,7 @@ fn main() -> ExitCode {
                 out_dir: out_dir.clone(),
                 observer: Some(observers.clone()),
                 resume,
-                stop: Some(stop_on_interrupt()),
+                stop: Some(stop),
                 spin: !no_spin,
                 backend: backend.into(),
             };
@@ -543,7 +564,7 @@ fn main() -> ExitCode {
                 field,
                 width: width.clamp(100, 8000),
                 view,
-                range: range.map(|r| (r[0], r[1])),
+                range,
             };
             report(render::render(
                 &out_dir,
@@ -595,19 +616,21 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::New { name, from, force } => report(scenes::new_scene(&name, &from, force)),
-        Command::ImportTisphi { file, out } => match import::import(&file, out.as_deref()) {
-            Ok((path, ignored)) => {
-                println!("{}", path.display());
-                for i in ignored {
-                    println!("  not mapped: {i}");
+        Command::ImportTisphi { file, out, force } => {
+            match import::import(&file, out.as_deref(), force) {
+                Ok((path, ignored)) => {
+                    println!("{}", path.display());
+                    for i in ignored {
+                        println!("  not mapped: {i}");
+                    }
+                    ExitCode::SUCCESS
                 }
-                ExitCode::SUCCESS
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
-        },
+        }
         Command::Devices => {
             let adapters = tisphi::gpu::adapters();
             if adapters.is_empty() {

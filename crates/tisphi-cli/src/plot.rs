@@ -128,6 +128,19 @@ fn run_name(out: &Path) -> String {
         .unwrap_or_else(|| out.display().to_string())
 }
 
+/// The table `name` of each compared run; a run without it is said and left out of its charts.
+fn other_tables(runs: &[&Path], name: &str) -> Vec<Option<Table>> {
+    runs.iter()
+        .map(|r| match Table::read(&r.join(name)) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                eprintln!("note: --compare {}: {e}; left out", r.display());
+                None
+            }
+        })
+        .collect()
+}
+
 /// The charts of the run in `out`, with the same series of each run in `compare`.
 pub fn charts(out: &Path, compare: &[PathBuf]) -> Result<Vec<Chart>, String> {
     let probes = out.join("probes.csv");
@@ -151,10 +164,7 @@ pub fn charts(out: &Path, compare: &[PathBuf]) -> Result<Vec<Chart>, String> {
     let mut charts = Vec::new();
     if probes.exists() {
         let main = Table::read(&probes)?;
-        let others: Vec<Option<Table>> = runs[1..]
-            .iter()
-            .map(|r| Table::read(&r.join("probes.csv")).ok())
-            .collect();
+        let others = other_tables(&runs[1..], "probes.csv");
         for column in main.header.iter().filter(|h| *h != "time") {
             let mut series = Vec::new();
             for (k, table) in std::iter::once(Some(&main))
@@ -184,10 +194,7 @@ pub fn charts(out: &Path, compare: &[PathBuf]) -> Result<Vec<Chart>, String> {
     }
     if bodies.exists() {
         let main = Table::read(&bodies)?;
-        let others: Vec<Option<Table>> = runs[1..]
-            .iter()
-            .map(|r| Table::read(&r.join("bodies.csv")).ok())
-            .collect();
+        let others = other_tables(&runs[1..], "bodies.csv");
         let c = main
             .header
             .iter()
@@ -423,6 +430,11 @@ pub fn plot(
     let mut written = Vec::new();
     for chart in &charts {
         let path = to.join(format!("{}.png", chart.stem));
+        let points = chart.series.iter().flat_map(|s| &s.points);
+        if !points.clone().any(|(t, v)| t.is_finite() && v.is_finite()) {
+            eprintln!("note: {} has no finite values; no chart", chart.title);
+            continue;
+        }
         draw_chart(chart, &path)?;
         written.push(path);
     }

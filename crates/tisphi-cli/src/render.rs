@@ -219,7 +219,7 @@ pub fn bounds(frame: &Frame) -> ([f64; 2], [f64; 2]) {
 }
 
 /// The box around two boxes.
-fn union(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> ([f64; 2], [f64; 2]) {
+pub fn union(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> ([f64; 2], [f64; 2]) {
     (
         [a.0[0].min(b.0[0]), a.0[1].min(b.0[1])],
         [a.1[0].max(b.1[0]), a.1[1].max(b.1[1])],
@@ -253,7 +253,10 @@ pub fn draw(
     let (lo, hi) = box_;
     let pad = spacing;
     let scale = f64::from(style.width) / (hi[0] - lo[0] + 2.0 * pad);
-    let plot_h = ((hi[1] - lo[1] + 2.0 * pad) * scale).ceil() as u32;
+    // At most 8000 pixels high (a tall, narrow domain at a large width).
+    let plot_h = ((hi[1] - lo[1] + 2.0 * pad) * scale)
+        .ceil()
+        .clamp(1.0, 8000.0) as u32;
     let width = MARGIN + style.width + RIGHT;
     let height = TOP + plot_h.max(160) + MARGIN;
     let mut rgb = vec![255u8; (width * height * 3) as usize];
@@ -506,6 +509,21 @@ pub fn render(
     video: Option<&Path>,
     fps: f64,
 ) -> Result<Vec<PathBuf>, String> {
+    if let Some(v) = video
+        && !matches!(v.extension().and_then(|e| e.to_str()), Some("gif" | "mp4"))
+    {
+        return Err(format!(
+            "{}: the animation is a .gif or an .mp4",
+            v.display()
+        ));
+    }
+    if let Some((lo, hi)) = style.range
+        && !(lo.is_finite() && hi.is_finite() && hi > lo)
+    {
+        return Err(format!(
+            "--range {lo},{hi}: MIN must be below MAX, both finite"
+        ));
+    }
     let listed = frames_of(out)?;
     let nearest = |t: f64| {
         (0..listed.len())

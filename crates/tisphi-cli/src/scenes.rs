@@ -109,7 +109,9 @@ pub fn new_scene(name: &Path, from: &str, force: bool) -> Result<Vec<PathBuf>, S
     let path = if name.extension().is_some_and(|e| e == "toml") {
         name.to_path_buf()
     } else {
-        name.with_extension("toml")
+        let mut p = name.as_os_str().to_owned();
+        p.push(".toml");
+        PathBuf::from(p)
     };
     let mut files = vec![(path.clone(), text)];
     let dir = path.parent().unwrap_or(Path::new(""));

@@ -24,6 +24,7 @@ pub struct Viewer {
     frames: Mutex<Sender<Frame>>,
     replies: Mutex<Receiver<ViewReply>>,
     closed: std::sync::Arc<AtomicBool>,
+    stop: std::sync::Arc<AtomicBool>,
     /// The refresh interval, microseconds (the window thread lengthens it).
     interval: std::sync::Arc<AtomicU64>,
     thread: Mutex<Option<std::thread::JoinHandle<()>>>,
@@ -43,6 +44,10 @@ pub struct Setup {
     pub fps: f64,
     /// Also save the last picture shown here when the run ends.
     pub last_picture: Option<PathBuf>,
+    /// The x-y box of the domain, m (the picture covers it and the first frame).
+    pub domain: ([f64; 2], [f64; 2]),
+    /// The run's Ctrl-C flag: a paused view lets the run go when it is raised.
+    pub stop: std::sync::Arc<AtomicBool>,
 }
 
 impl Viewer {
@@ -51,6 +56,7 @@ impl Viewer {
         let (frame_tx, frame_rx) = channel::<Frame>();
         let (reply_tx, reply_rx) = channel::<ViewReply>();
         let closed = std::sync::Arc::new(AtomicBool::new(false));
+        let stop = setup.stop.clone();
         let flag = closed.clone();
         let asked = 1e6 / setup.fps.clamp(0.1, 120.0);
         let interval = std::sync::Arc::new(AtomicU64::new(asked as u64));
@@ -61,6 +67,7 @@ impl Viewer {
             frames: Mutex::new(frame_tx),
             replies: Mutex::new(reply_rx),
             closed,
+            stop,
             interval,
             thread: Mutex::new(Some(thread)),
         }
@@ -85,11 +92,17 @@ impl Viewer {
         if !sent {
             return ViewReply::Go;
         }
-        self.replies
-            .lock()
-            .ok()
-            .and_then(|rx| rx.recv().ok())
-            .unwrap_or(ViewReply::Go)
+        let Ok(rx) = self.replies.lock() else {
+            return ViewReply::Go;
+        };
+        loop {
+            match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(reply) => return reply,
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout)
+                    if !self.stop.load(Ordering::Relaxed) => {}
+                Err(_) => return ViewReply::Go,
+            }
+        }
     }
 
     /// Tells the window the run has ended and waits for it (it saves the last picture if
@@ -142,7 +155,7 @@ fn window_loop(
                 } else {
                     let _ = replies.send(ViewReply::Go);
                 }
-                bounds.get_or_insert_with(|| render::bounds(&f));
+                bounds.get_or_insert_with(|| render::union(render::bounds(&f), setup.domain));
                 current = Some(f);
                 redraw = true;
             }
@@ -163,7 +176,11 @@ fn window_loop(
             });
             match drawn {
                 Ok(p) => picture = Some(p),
-                Err(e) => eprintln!("view: {e}"),
+                Err(e) => {
+                    eprintln!("note: the view closes: {e}; the run goes on");
+                    closed.store(true, Ordering::Relaxed);
+                    break;
+                }
             }
             redraw = false;
             if window.is_none()
@@ -227,12 +244,22 @@ fn window_loop(
                     waiting = false;
                 }
                 Key::F => {
-                    let k = FIELDS
+                    // The next of FIELDS that the frames hold.
+                    let at = FIELDS
                         .iter()
                         .position(|f| *f == field)
-                        .map_or(0, |k| (k + 1) % FIELDS.len());
-                    field = FIELDS[k].to_string();
-                    redraw = true;
+                        .unwrap_or(FIELDS.len() - 1);
+                    let next = (1..=FIELDS.len())
+                        .map(|k| FIELDS[(at + k) % FIELDS.len()])
+                        .find(|f| {
+                            current
+                                .as_ref()
+                                .is_some_and(|c| render::field_values(c, f).is_ok())
+                        });
+                    if let Some(f) = next {
+                        field = f.to_string();
+                        redraw = true;
+                    }
                 }
                 Key::S => {
                     if let (Some(p), Some(f)) = (&picture, &current) {

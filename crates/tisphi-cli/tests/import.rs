@@ -18,7 +18,7 @@ fn the_original_scenes_convert_and_run() {
     );
     let dir = std::env::temp_dir().join(format!("tisphi-import-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    // (file, [text the scene must hold], particles at least)
+    // (file, [text the converted scene must hold])
     let cases: [(&str, &[&str]); 5] = [
         (
             "test1_db_water",

@@ -68,7 +68,7 @@ fn malformed_scenes_are_refused_each_with_its_own_message() {
         ("front wall in 2D", edit(PLATE, "sides = [\"left\", \"right\", \"bottom\"]", "sides = [\"left\", \"front\"]"), "key `walls.sides`"),
         ("block outside", edit(PLATE, "max = [0.24, 0.08]", "max = [0.3, 0.08]"), "lies outside the domain"),
         ("unknown material", edit(PLATE, "material = \"sand\"", "material = \"clay\""), "no material named `clay`"),
-        ("no block", PLATE.replace("[[blocks]]", "[[probes]]\ntype = \"global\"\nname = \"e2\"\nquantity = \"kinetic_energy\"\n[[unused]]"), "unknown key"),
+        ("no block", format!("blocks = []\n{}", PLATE.replace("[[blocks]]\nmaterial = \"sand\"\nmin = [0.0, 0.0]\nmax = [0.24, 0.08]\ninitial_stress = \"geostatic\"\n", "")), "a scene needs at least one block"),
         ("Poisson 0.5", edit(PLATE, "poisson_ratio = 0.3", "poisson_ratio = 0.5"), "key `materials.sand.poisson_ratio`: must lie in [0, 0.5)"),
         ("friction 95", edit(PLATE, "friction_angle = 30.0", "friction_angle = 95.0"), "line 34: key `materials.sand.friction_angle`"),
         ("dilatancy above friction", edit(PLATE, "dilatancy_angle = 0.0", "dilatancy_angle = 40.0"), "key `materials.sand.dilatancy_angle`"),

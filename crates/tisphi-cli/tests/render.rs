@@ -131,6 +131,7 @@ fn a_run_renders_and_plots_to_pictures_that_are_not_blank() {
             vec!["render", o, "--video", "/tmp/x.avi"],
             "a .gif or an .mp4",
         ),
+        (vec!["render", o, "--range", "1,0"], "MIN must be below MAX"),
         (
             vec!["plot", o, "--reference", "/nonexistent.csv"],
             "nonexistent.csv",

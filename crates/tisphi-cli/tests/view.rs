@@ -7,7 +7,7 @@ mod common;
 
 use std::process::{Command, Stdio};
 
-fn run(out: &std::path::Path, display: Option<&str>, view: bool) -> std::process::Output {
+fn run(out: &std::path::Path, display: Option<&str>, view: &[&str]) -> std::process::Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_tisphi"));
     cmd.arg("run")
         .arg(common::scene_path("column_collapse.toml"));
@@ -19,9 +19,10 @@ fn run(out: &std::path::Path, display: Option<&str>, view: bool) -> std::process
         cmd.args(["--set", set]);
     }
     cmd.arg("--out").arg(out).arg("--quiet");
-    if view {
+    if !view.is_empty() {
         cmd.arg("--view").arg("--view-fps").arg("50");
         cmd.arg("--view-screenshot").arg(out.join("view.png"));
+        cmd.args(view);
     }
     match display {
         Some(d) => cmd.env("DISPLAY", d),
@@ -61,11 +62,22 @@ fn the_live_view_shows_the_run_and_leaves_its_results_unchanged() {
         base.join("viewed"),
         base.join("headless"),
     );
-    run(&plain, Some(&display), false);
-    let shown = run(&viewed, Some(&display), true);
+    run(&plain, Some(&display), &[]);
+    let shown = run(&viewed, Some(&display), &["--view-field", "speed"]);
     let said = String::from_utf8_lossy(&shown.stderr);
     assert!(!said.contains("cannot open a window"), "{said}");
-    let o = run(&headless, None, true);
+    let o = run(&headless, None, &["--view-field", "speed"]);
+    // A field the frames lack closes the view with a note; the run goes on.
+    let wrong = run(
+        &base.join("wrong"),
+        Some(&display),
+        &["--view-field", "nope"],
+    );
+    let said_wrong = String::from_utf8_lossy(&wrong.stderr);
+    assert!(
+        said_wrong.contains("the view closes") && said_wrong.contains("nope"),
+        "{said_wrong}"
+    );
     server.kill().ok();
     server.wait().ok();
     assert!(String::from_utf8_lossy(&o.stderr).contains("no display"));
