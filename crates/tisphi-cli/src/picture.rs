@@ -90,12 +90,7 @@ pub fn write_png<const D: usize>(
     });
     let vmax = if vmax > 0.0 { vmax } else { 1.0 };
     let radius = (0.5 * spacing * scale).max(0.7);
-    let mut put = |px: i64, py: i64, c: [u8; 3]| {
-        if px >= 0 && py >= 0 && (px as u32) < width && (py as u32) < height {
-            let k = ((py as u32 * width + px as u32) * 3) as usize;
-            img[k..k + 3].copy_from_slice(&c);
-        }
-    };
+    let clip = [0, 0, i64::from(width), i64::from(height)];
     for i in 0..p.len() {
         if !visible(i) {
             continue;
@@ -108,17 +103,9 @@ pub fn write_png<const D: usize>(
                 Scale::Log => 1.0 + (value(i) / vmax).max(1e-300).log10() / 3.0,
             }),
         };
-        let cx = (s.x[i][0] - lo[0] + pad) * scale;
-        let cy = (hi[1] + pad - s.x[i][1]) * scale;
-        let r = radius.ceil() as i64;
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let (fx, fy) = (dx as f64, dy as f64);
-                if fx * fx + fy * fy <= radius * radius + 0.25 {
-                    put(cx.round() as i64 + dx, cy.round() as i64 + dy, c);
-                }
-            }
-        }
+        let cx = ((s.x[i][0] - lo[0] + pad) * scale).round() as i64;
+        let cy = ((hi[1] + pad - s.x[i][1]) * scale).round() as i64;
+        fill_disc(&mut img, width, clip, (cx, cy), radius, c);
     }
     // Colour bar along the bottom: 0 at the left, vmax at the right.
     for px in 0..width {
@@ -128,17 +115,41 @@ pub fn write_png<const D: usize>(
             img[k..k + 3].copy_from_slice(&c);
         }
     }
-    tisphi::output::write_atomic(path, |w| {
-        let mut enc = png::Encoder::new(w, width, total_h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer
-            .write_image_data(&img)
-            .map_err(std::io::Error::other)?;
-        writer.finish().map_err(std::io::Error::other)
-    })?;
+    let picture = crate::render::Picture {
+        rgb: img,
+        width,
+        height: total_h,
+    };
+    crate::render::write_png(path, &picture).map_err(std::io::Error::other)?;
     Ok(vmax)
+}
+
+/// Paints the disc of `radius` pixels about `centre` in `colour` into the RGB rows of `width`
+/// pixels, inside `clip` = [x0, y0, x1, y1) only.
+pub fn fill_disc(
+    rgb: &mut [u8],
+    width: u32,
+    clip: [i64; 4],
+    centre: (i64, i64),
+    radius: f64,
+    colour: [u8; 3],
+) {
+    let r = radius.ceil() as i64;
+    for dy in -r..=r {
+        for dx in -r..=r {
+            let (fx, fy) = (dx as f64, dy as f64);
+            let (px, py) = (centre.0 + dx, centre.1 + dy);
+            if fx * fx + fy * fy <= radius * radius + 0.25
+                && px >= clip[0]
+                && py >= clip[1]
+                && px < clip[2]
+                && py < clip[3]
+            {
+                let k = ((py as u32 * width + px as u32) * 3) as usize;
+                rgb[k..k + 3].copy_from_slice(&colour);
+            }
+        }
+    }
 }
 
 /// Renders a particle table written by [`tisphi::output::csv::write_particles`] (e.g.
@@ -179,7 +190,10 @@ pub fn picture_from_csv(
         };
         rows.push((kind, [num(cx)?, num(cy)?, num(cz)?], num(cf)?));
     }
-    let spacing = spacing.unwrap_or_else(|| estimate_spacing(&rows));
+    let spacing = spacing.unwrap_or_else(|| {
+        let xyz: Vec<f64> = rows.iter().flat_map(|r| r.1).collect();
+        crate::render::estimate_spacing(&xyz)
+    });
     let three_d = rows.iter().any(|r| r.1[2] != 0.0);
     let write = |render: &dyn Fn() -> std::io::Result<f64>| render().map_err(|e| e.to_string());
     if three_d {
@@ -200,25 +214,4 @@ fn particles_of<const D: usize>(rows: &[(Kind, [f64; 3], f64)]) -> Particles<D> 
             .push(tisphi::math::Vector::<D>::from_fn(|a, _| x[a]));
     }
     p
-}
-
-/// Smallest distance between the first particles and their nearest neighbour, as the lattice
-/// spacing of a table.
-fn estimate_spacing(rows: &[(Kind, [f64; 3], f64)]) -> f64 {
-    let n = rows.len().min(200);
-    let mut best = f64::MAX;
-    for i in 0..n {
-        for (j, r) in rows.iter().enumerate() {
-            if i != j {
-                let d: f64 = (0..3)
-                    .map(|a| (rows[i].1[a] - r.1[a]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                if d > 0.0 {
-                    best = best.min(d);
-                }
-            }
-        }
-    }
-    if best.is_finite() { best } else { 1.0 }
 }

@@ -4,7 +4,7 @@
 //! orthographic view along z. Frames assemble into a GIF (the `gif` encoder) or, where `ffmpeg`
 //! is on the PATH, an MP4.
 
-use crate::picture::colour;
+use crate::picture::{colour, fill_disc};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
@@ -91,7 +91,7 @@ pub fn spacing_of(out: &Path, frame: &Frame) -> f64 {
 }
 
 /// Nearest-neighbour distance among the first points, as the lattice spacing.
-fn estimate_spacing(xyz: &[f64]) -> f64 {
+pub fn estimate_spacing(xyz: &[f64]) -> f64 {
     let n = xyz.len() / 3;
     let mut best = f64::MAX;
     for i in 0..n.min(200) {
@@ -292,7 +292,12 @@ pub fn draw(
         }
     };
     let radius = (0.5 * spacing * scale).max(0.7);
-    let r = radius.ceil() as i64;
+    let clip = [
+        i64::from(MARGIN),
+        i64::from(TOP),
+        i64::from(MARGIN + style.width),
+        i64::from(TOP + plot_h),
+    ];
     for &i in &order {
         let c = match kind[i] as i32 {
             2 => [170, 170, 170],
@@ -301,21 +306,7 @@ pub fn draw(
         };
         let cx = (MARGIN as f64 + (xyz[3 * i] - lo[0] + pad) * scale).round() as i64;
         let cy = (TOP as f64 + (hi[1] + pad - xyz[3 * i + 1]) * scale).round() as i64;
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let (fx, fy) = (dx as f64, dy as f64);
-                let (px, py) = (cx + dx, cy + dy);
-                if fx * fx + fy * fy <= radius * radius + 0.25
-                    && px >= MARGIN as i64
-                    && px < (MARGIN + style.width) as i64
-                    && py >= TOP as i64
-                    && py < (TOP + plot_h) as i64
-                {
-                    let k = ((py as u32 * width + px as u32) * 3) as usize;
-                    rgb[k..k + 3].copy_from_slice(&c);
-                }
-            }
-        }
+        fill_disc(&mut rgb, width, clip, (cx, cy), radius, c);
     }
     let plot_bottom = TOP + plot_h.max(160);
     annotate(
