@@ -159,13 +159,21 @@ pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> std::io::Result<()> {
 pub struct Frame {
     /// Simulated time of the frame, s.
     pub time: f64,
-    /// Number of particles.
-    pub len: usize,
     /// Arrays by name: (components per point, values point by point).
     pub arrays: std::collections::BTreeMap<String, (usize, Vec<f64>)>,
 }
 
 impl Frame {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.arrays.get("Points").map_or(0, |(_, v)| v.len() / 3)
+    }
+
+    /// Whether the frame holds no particle.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// The scalar array `name`, or the magnitude of the vector array `name`.
     pub fn scalar(&self, name: &str) -> Option<Vec<f64>> {
         let (c, v) = self.arrays.get(name)?;
@@ -196,11 +204,7 @@ pub fn frame_of<const D: usize>(p: &Particles<D>, time: f64) -> Frame {
         (1, p.id.iter().map(|&i| f64::from(i)).collect()),
     );
     arrays.insert("mass".into(), (1, p.mass.clone()));
-    Frame {
-        time,
-        len: p.len(),
-        arrays,
-    }
+    Frame { time, arrays }
 }
 
 /// Reads a `.vtu` file written by [`write_vtu`] (raw appended binary, little endian, UInt64
@@ -293,7 +297,7 @@ pub fn read_vtu(path: &Path) -> Result<Frame, String> {
             None => return Err(bad(&format!("no array `{needed}`"))),
         }
     }
-    Ok(Frame { time, len, arrays })
+    Ok(Frame { time, arrays })
 }
 
 /// The frames listed in a `.pvd` collection: `(time, path)`, paths relative to the collection.
@@ -347,7 +351,7 @@ mod tests {
         let frame = read_vtu(&path).unwrap();
         let p = &sim.particles;
         assert_eq!(frame.time, 0.125);
-        assert_eq!(frame.len, p.len());
+        assert_eq!(frame.len(), p.len());
         let points = &frame.arrays["Points"];
         assert_eq!(points.0, 3);
         for (i, x) in p.state.x.iter().enumerate() {

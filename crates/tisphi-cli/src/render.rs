@@ -271,7 +271,7 @@ pub fn draw(
             (a.min(x[2]), b.max(x[2]))
         });
     let z_mid = 0.5 * (z_lo + z_hi);
-    let mut order: Vec<usize> = (0..frame.len)
+    let mut order: Vec<usize> = (0..frame.len())
         .filter(|&i| {
             let z = xyz[3 * i + 2];
             !three_d

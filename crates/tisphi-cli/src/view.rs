@@ -19,9 +19,17 @@ use tisphi::runner::ViewReply;
 /// The fields F cycles through.
 const FIELDS: [&str; 6] = ["eps_eq", "speed", "p", "syy", "rho", "eps_p"];
 
+/// What the run hands the window.
+enum Message {
+    /// The particles after a step.
+    Frame(Frame),
+    /// The run has ended.
+    End,
+}
+
 /// The run's side of the view.
 pub struct Viewer {
-    frames: Mutex<Sender<Frame>>,
+    frames: Mutex<Sender<Message>>,
     replies: Mutex<Receiver<ViewReply>>,
     closed: std::sync::Arc<AtomicBool>,
     stop: std::sync::Arc<AtomicBool>,
@@ -53,7 +61,7 @@ pub struct Setup {
 impl Viewer {
     /// Starts the window thread.
     pub fn start(setup: Setup) -> Viewer {
-        let (frame_tx, frame_rx) = channel::<Frame>();
+        let (frame_tx, frame_rx) = channel::<Message>();
         let (reply_tx, reply_rx) = channel::<ViewReply>();
         let closed = std::sync::Arc::new(AtomicBool::new(false));
         let stop = setup.stop.clone();
@@ -87,7 +95,7 @@ impl Viewer {
         let sent = self
             .frames
             .lock()
-            .map(|tx| tx.send(frame).is_ok())
+            .map(|tx| tx.send(Message::Frame(frame)).is_ok())
             .unwrap_or(false);
         if !sent {
             return ViewReply::Go;
@@ -110,11 +118,7 @@ impl Viewer {
     pub fn finish(&self) {
         self.closed.store(true, Ordering::Relaxed);
         if let Ok(tx) = self.frames.lock() {
-            drop(tx.send(Frame {
-                time: f64::NAN,
-                len: 0,
-                arrays: Default::default(),
-            }));
+            drop(tx.send(Message::End));
         }
         if let Some(t) = self.thread.lock().ok().and_then(|mut t| t.take()) {
             drop(t.join());
@@ -132,7 +136,7 @@ fn words(p: &Picture) -> Vec<u32> {
 
 fn window_loop(
     setup: Setup,
-    frames: Receiver<Frame>,
+    frames: Receiver<Message>,
     replies: Sender<ViewReply>,
     closed: std::sync::Arc<AtomicBool>,
     interval: std::sync::Arc<AtomicU64>,
@@ -148,8 +152,8 @@ fn window_loop(
     let mut redraw = false;
     loop {
         match frames.recv_timeout(std::time::Duration::from_millis(100)) {
-            Ok(f) if f.time.is_nan() => break,
-            Ok(f) => {
+            Ok(Message::End) => break,
+            Ok(Message::Frame(f)) => {
                 if paused {
                     waiting = true;
                 } else {
