@@ -3,7 +3,8 @@
 //! table).
 
 use super::SceneError;
-use super::schema::{BodySection, MotionKind, ShapeKind};
+use super::footprint::{bounds_of, check_memory};
+use super::schema::{BodySection, MotionKind, Scene, ShapeKind};
 use crate::math::{Vector, vector_from_slice};
 use crate::rigid::mesh::TriangleMesh;
 use crate::rigid::motion::dof_index;
@@ -264,17 +265,15 @@ fn read_trajectory<const D: usize>(path: &Path) -> Result<Motion<D>, String> {
     Ok(Motion::Table(Trajectory::new(rows)))
 }
 
-/// Checks every body of a scene of dimension `D` (its geometry inside the domain `[lower,
-/// upper]` and holding particles at spacing `dx`, its motion and density).
-pub fn check_bodies<const D: usize>(
-    bodies: &[BodySection],
-    lower: &[f64],
-    upper: &[f64],
-    dx: f64,
-) -> Result<(), SceneError> {
+/// Checks every body of a scene of dimension `D` (its name, density and shape; then, with the
+/// bodies' boxes, that the scene fits in memory; then each body inside the domain, holding
+/// particles at the spacing, not overlapping another, and its motion).
+pub fn check_bodies<const D: usize>(scene: &Scene) -> Result<(), SceneError> {
+    let bodies = &scene.bodies;
+    let (lower, upper) = (&scene.domain.min, &scene.domain.max);
+    let dx = scene.simulation.spacing;
     let mut names = std::collections::HashSet::new();
-    // The lattice sites each body takes, to find two bodies in one place.
-    let mut taken: std::collections::HashMap<[i64; D], usize> = Default::default();
+    let mut shapes = Vec::with_capacity(bodies.len());
     for (i, b) in bodies.iter().enumerate() {
         if !(b.density > 0.0 && b.density.is_finite()) {
             return Err(SceneError::new(
@@ -288,7 +287,14 @@ pub fn check_bodies<const D: usize>(
                 format!("`{}` must be non-empty, without commas, and unique", b.name),
             ));
         }
-        let shape = body_shape::<D>(i, b)?;
+        shapes.push(body_shape::<D>(i, b)?);
+    }
+    // A spacing too fine for the machine is refused before anything is voxelised.
+    let boxes: Vec<_> = shapes.iter().map(|s| bounds_of(s.bounds())).collect();
+    check_memory(scene, &boxes)?;
+    // The lattice sites each body takes, to find two bodies in one place.
+    let mut taken: std::collections::HashMap<[i64; D], usize> = Default::default();
+    for (i, (b, shape)) in bodies.iter().zip(&shapes).enumerate() {
         let (lo, hi) = shape.bounds();
         let tol = 1e-9 * dx.max(1.0);
         if (0..D).any(|a| lo[a] < lower[a] - tol || hi[a] > upper[a] + tol) {

@@ -26,6 +26,18 @@ pub struct Footprint {
 /// The particles of a validated scene counted from its geometry (blocks on the lattice, the
 /// wall layers over the faces and their edges, the bodies' bounding boxes), and their memory.
 pub fn estimate(scene: &Scene) -> Footprint {
+    // The bodies' boxes (a body that does not parse is left to its own check).
+    let boxes: Vec<(Vec<f64>, Vec<f64>)> = (scene.bodies.iter().enumerate())
+        .filter_map(|(i, b)| match scene.simulation.dimension {
+            2 => body_shape::<2>(i, b).ok().map(|s| bounds_of(s.bounds())),
+            _ => body_shape::<3>(i, b).ok().map(|s| bounds_of(s.bounds())),
+        })
+        .collect();
+    estimate_with(scene, &boxes)
+}
+
+/// [`estimate`] with the bodies' bounding boxes already known (validation has their shapes).
+pub fn estimate_with(scene: &Scene, body_boxes: &[(Vec<f64>, Vec<f64>)]) -> Footprint {
     let dim = scene.simulation.dimension;
     let dx = scene.simulation.spacing;
     let cells = |lo: &[f64], hi: &[f64]| -> f64 {
@@ -50,16 +62,7 @@ pub fn estimate(scene: &Scene) -> Footprint {
             .product();
         n += layers * face;
     }
-    for (i, b) in scene.bodies.iter().enumerate() {
-        // The body's bounding box (a body that does not parse is left to its own check).
-        let bounds = match dim {
-            2 => body_shape::<2>(i, b).ok().map(|s| bounds_of(s.bounds())),
-            _ => body_shape::<3>(i, b).ok().map(|s| bounds_of(s.bounds())),
-        };
-        if let Some((lo, hi)) = bounds {
-            n += cells(&lo, &hi);
-        }
-    }
+    n += body_boxes.iter().map(|(lo, hi)| cells(lo, hi)).sum::<f64>();
     let particles = n.min(u64::MAX as f64) as u64;
     Footprint {
         particles,
@@ -67,7 +70,7 @@ pub fn estimate(scene: &Scene) -> Footprint {
     }
 }
 
-fn bounds_of<const D: usize>((lo, hi): (Vector<D>, Vector<D>)) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn bounds_of<const D: usize>((lo, hi): (Vector<D>, Vector<D>)) -> (Vec<f64>, Vec<f64>) {
     (lo.iter().copied().collect(), hi.iter().copied().collect())
 }
 
@@ -81,9 +84,13 @@ pub fn available_memory() -> Option<u64> {
 }
 
 /// Refuses a scene whose estimated memory exceeds what the machine has available (part of
-/// [`super::load::validate`], before the bodies are voxelised).
-pub fn check_memory(scene: &Scene) -> Result<Footprint, SceneError> {
-    let f = estimate(scene);
+/// [`super::load::validate`]: [`super::bodies::check_bodies`] calls it with the bodies' boxes,
+/// after their shapes are read and before they are voxelised).
+pub fn check_memory(
+    scene: &Scene,
+    body_boxes: &[(Vec<f64>, Vec<f64>)],
+) -> Result<Footprint, SceneError> {
+    let f = estimate_with(scene, body_boxes);
     if let Some(available) = available_memory()
         && f.bytes > available
     {

@@ -433,12 +433,10 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             positive(&format!("probes[{i}].thickness"), *thickness)?;
         }
     }
-    // Before the bodies are voxelised: a spacing too fine for the machine is refused here.
-    super::footprint::check_memory(scene)?;
-    let (lo, hi, dx) = (&scene.domain.min, &scene.domain.max, sim.spacing);
+    // The bodies, and (once their shapes are read, before they are voxelised) the memory.
     match dim {
-        2 => super::bodies::check_bodies::<2>(&scene.bodies, lo, hi, dx)?,
-        _ => super::bodies::check_bodies::<3>(&scene.bodies, lo, hi, dx)?,
+        2 => super::bodies::check_bodies::<2>(scene)?,
+        _ => super::bodies::check_bodies::<3>(scene)?,
     }
     Ok(())
 }
