@@ -32,6 +32,21 @@ pub struct RunOptions {
     pub backend: Backend,
 }
 
+impl RunOptions {
+    /// A fresh run into `out_dir` on the CPU: no observer (notes on stderr), no resume, no stop
+    /// flag, idle workers sleeping.
+    pub fn new(out_dir: PathBuf) -> RunOptions {
+        RunOptions {
+            out_dir,
+            observer: None,
+            resume: false,
+            stop: None,
+            spin: false,
+            backend: Backend::Cpu,
+        }
+    }
+}
+
 /// What a caller of [`run_scene`] is told while the run goes on (a command line shows a progress
 /// bar, a library caller may log).
 pub trait RunObserver: Send + Sync {

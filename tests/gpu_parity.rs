@@ -1026,12 +1026,8 @@ fn a_device_run_samples_at_the_cpu_steps() {
     let read = |backend: Backend, name: &str| {
         let out = dir.join(name);
         let options = RunOptions {
-            out_dir: out.clone(),
-            observer: None,
-            resume: false,
-            stop: None,
-            spin: false,
             backend,
+            ..RunOptions::new(out.clone())
         };
         run_scene(&scene, &options).unwrap();
         let text = std::fs::read_to_string(out.join("bodies.csv")).unwrap();

@@ -19,16 +19,9 @@ fn plate_drag(extra: &[&str]) -> tisphi::scenes::Scene {
 
 /// `tisphi run` of `scene` (through the library's runner) into a fresh folder; its `final.csv`.
 fn run_to_files(scene: &tisphi::scenes::Scene, name: &str) -> String {
-    use tisphi::runner::{Backend, RunOptions, run_scene};
+    use tisphi::runner::{RunOptions, run_scene};
     let out = std::env::temp_dir().join(format!("tisphi-world-{name}-{}", std::process::id()));
-    let options = RunOptions {
-        out_dir: out.clone(),
-        observer: None,
-        resume: false,
-        stop: None,
-        spin: false,
-        backend: Backend::Cpu,
-    };
+    let options = RunOptions::new(out.clone());
     run_scene(scene, &options).unwrap();
     let table = std::fs::read_to_string(out.join("final.csv")).unwrap();
     std::fs::remove_dir_all(&out).ok();
