@@ -17,6 +17,7 @@
 //! time loop ([`crate::runner`]) runs on [`WorldOf::advance_to`], so there is one time loop.
 
 use crate::gpu::step::GpuSimulation;
+use crate::integrators::time_step::{LANDING_TOLERANCE, landing_step};
 use crate::math::{Tensor, Vector, to_3d};
 use crate::particles::Kind;
 use crate::rigid::{Motion, RigidBody, Schedule};
@@ -532,9 +533,6 @@ impl<const D: usize> WorldOf<D> {
 /// Most steps the device takes between two reads of its clock.
 pub const DEVICE_BATCH: u64 = 2000;
 
-/// How close to a target time, relative to the step, counts as on it (f64).
-pub const LANDING_TOLERANCE: f64 = 1e-9;
-
 /// What a step towards a target did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Landing {
@@ -542,31 +540,6 @@ enum Landing {
     There,
     /// A step, the last one if it landed.
     Stepped { last: bool },
-}
-
-/// The step towards a time `left` ahead when the stable step is `stable`: `None` if `left` is
-/// within `tolerance` of a step of zero (on the target already); else the step and whether it
-/// lands. A step that would pass the target is shortened to `left`, except that one within
-/// `tolerance` (relative) of the stable one is taken at the stable length, so that an interval of
-/// a whole number of fixed steps takes exactly those steps; and where between one and two stable
-/// steps are left, half of what is left is taken, so that the landing leaves no sliver of a step.
-pub fn landing_step(left: f64, stable: f64, tolerance: f64) -> Option<(f64, bool)> {
-    if left <= tolerance * stable {
-        return None;
-    }
-    if left > stable * (1.0 + tolerance) {
-        let step = if left < 2.0 * stable * (1.0 - tolerance) {
-            0.5 * left
-        } else {
-            stable
-        };
-        return Some((step, false));
-    }
-    if (left - stable).abs() <= tolerance * stable {
-        Some((stable, true))
-    } else {
-        Some((left, true))
-    }
 }
 
 /// The `D`-vectors of `v` as one slice of `D` numbers each.

@@ -3,7 +3,7 @@
 //! a builder scene with a mistake is refused with the key named, never a panic.
 
 use tisphi::boundaries::{Side, WallCondition};
-use tisphi::materials::drucker_prager::DruckerPragerParameters;
+use tisphi::materials::soil::DruckerPragerParameters;
 use tisphi::scenes::load_scene;
 use tisphi::scenes::schema::{
     ArtificialViscositySection, BlockSection, BodySection, GlobalQuantity, OutputSection,

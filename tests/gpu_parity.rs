@@ -12,7 +12,7 @@ use rand::{RngExt, SeedableRng};
 use tisphi::gpu::constitutive::ConstraintPass;
 use tisphi::gpu::grid::GpuGrid;
 use tisphi::gpu::{Gpu, Precision};
-use tisphi::materials::drucker_prager::DruckerPragerParameters;
+use tisphi::materials::soil::DruckerPragerParameters;
 use tisphi::materials::{DruckerPrager, Material};
 use tisphi::math::{Tensor, Vector};
 use tisphi::neighbour::CellGrid;
@@ -340,7 +340,15 @@ fn soil_rates_parity(p: Precision) {
         x_offset,
     );
     grid.build(&gpu).unwrap().unwrap();
-    let pass = RatesPass::new(&gpu, &dev, &sim.particles, &sim.physics, &grid, lower);
+    let pass = RatesPass::new(
+        &gpu,
+        &dev,
+        &sim.particles,
+        &sim.physics,
+        &grid,
+        lower,
+        sim.damping_rates(),
+    );
     let mut encoder = gpu.device().create_command_encoder(&Default::default());
     pass.encode(&mut encoder, tisphi::dynamics::Terms::All);
     gpu.queue().submit([encoder.finish()]);

@@ -3,9 +3,9 @@
 //! `t + dt`, the interval-averaged force, and bad calls answered with errors that name the
 //! problem.
 
+use tisphi::integrators::time_step::{LANDING_TOLERANCE, landing_step};
 use tisphi::rigid::Schedule;
 use tisphi::scenes::{build, parse_scene};
-use tisphi::world::{LANDING_TOLERANCE, landing_step};
 use tisphi::{World, WorldError, WorldOf};
 
 const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");

@@ -1,7 +1,7 @@
 """Compare a column-collapse run (final.csv, probes.csv) with the reference numbers.
 
 usage: python3 validation/column_collapse_check.py OUT_DIR [SPACING]
-References (../shared/reference/REFERENCES.md): final wall height 0.100 m, run-out ~0.32 m
+References (docs/REFERENCES.md): final wall height 0.100 m, run-out ~0.32 m
 (Lube et al. 2005) / 0.33-0.34 m (straight slope at phi), Rankine failure plane 55.95 deg,
 SPHinXsys mechanical energy 19.99 -> 13.79 J/m (31% dissipated).
 """

@@ -7,7 +7,7 @@ usage:
 
 Fronts come from the `front` column of OUT_DIR/probes.csv (largest x of water with water
 behind it), in the non-dimensional form Z = x / a, T = t sqrt(2 g / a) of the experiments,
-a the initial column width. Reference data: validation/data/ (copies of ../shared/reference/data/).
+a the initial column width. Reference data: validation/data/ (sources in docs/REFERENCES.md).
 """
 import csv, math, os, sys
 

@@ -1,24 +1,21 @@
-//! The right-hand side of the SPH equations: for every material particle, one pass over its
-//! neighbours accumulates the small named terms of [`equations`] (continuity, velocity gradient,
-//! momentum, artificial viscosity, XSPH, density diffusion, laminar viscosity); for soil the
-//! constitutive model then turns the velocity gradient into a stress rate. Each particle's rates
-//! come from the physics of its own material ([`granular`], [`water`]); all materials share the
-//! momentum equation, so soil, water and walls interact through the same stresses. Each pass
-//! writes only the outputs of its own particle, so it runs in parallel without locks and maps
-//! one-to-one onto a GPU compute kernel.
+//! The discrete SPH operators the material models are written in: the small named pair terms
+//! of [`equations`] (continuity, velocity gradient, momentum, artificial viscosity, XSPH,
+//! density diffusion, laminar viscosity), the per-particle inputs of the pair loops
+//! ([`PairInputs`]), the neighbours in SIMD lanes ([`lanes`]), the rates of a stress-carrying
+//! solid for any constitutive law in rate form ([`solid`]), and what one evaluation yields for
+//! one particle ([`ParticleRates`]). Each model (`crate::materials`) assembles its particles'
+//! rates from them; all models share the momentum equation, so soil, water and walls interact
+//! through the same stresses. Each rate writes only the outputs of its own particle, so a pass
+//! runs in parallel without locks and maps one-to-one onto a GPU compute kernel.
 
-pub mod boundary;
 pub mod equations;
-pub mod granular;
 pub mod lanes;
-pub mod water;
+pub mod solid;
 
 use crate::kernel::Kernel;
-use crate::materials::Material;
 use crate::math::{Tensor, Vector};
-use crate::neighbour::NeighbourList;
-use crate::particles::{Kind, Particles, Rates};
-use equations::ArtificialViscosity;
+use crate::particles::Particles;
+use equations::{ArtificialViscosity, MomentumSums};
 use rayon::prelude::*;
 
 /// delta-SPH density diffusion (Molteni & Colagrossi 2009) for water.
@@ -30,13 +27,11 @@ pub struct DensityDiffusion {
     pub hydrostatic_correction: bool,
 }
 
-/// Everything the right-hand side needs besides the particles.
+/// What the rates of a particle need besides the particles and its model.
 #[derive(Clone, Debug)]
 pub struct RatesContext<'a, const D: usize> {
     /// Smoothing kernel.
     pub kernel: &'a Kernel,
-    /// Materials, indexed by `Particles::material`.
-    pub materials: &'a [Material],
     /// Body force per unit mass.
     pub gravity: Vector<D>,
     /// Monaghan viscosity, if enabled.
@@ -165,84 +160,37 @@ impl<const D: usize> ParticleRates<D> {
     }
 }
 
-/// Fills `rates` for every material particle from the current state (wall values must already
-/// be extrapolated and `inputs` updated), and the acceleration of every rigid-body particle from
-/// the material ([`boundary`]); entries of other particles are zeroed. With
-/// [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
-pub fn material_rates<const D: usize>(
-    particles: &Particles<D>,
-    inputs: &PairInputs<D>,
-    neighbours: &NeighbourList<D>,
-    ctx: &RatesContext<'_, D>,
-    rates: &mut Rates<D>,
-    terms: Terms,
-) {
-    match terms {
-        Terms::All => rates_pass::<D, true, true>(particles, inputs, neighbours, ctx, rates),
-        Terms::Momentum => rates_pass::<D, true, false>(particles, inputs, neighbours, ctx, rates),
-        Terms::Kinematics => {
-            rates_pass::<D, false, true>(particles, inputs, neighbours, ctx, rates)
-        }
-    }
+/// The sums of the momentum equation at a boundary particle over its material neighbours, kept
+/// in the two forms the materials' own equations use: the stress form
+/// `sum m_f (sigma_b/rho_b^2 + sigma_f/rho_f^2 + Pi I) grad W` and the pressure form
+/// `sum m_f (p_f/rho_f^2 + Pi) grad W` (with its laminar viscosity), whose own-pressure part is
+/// `p_b/rho_b^2 sum m_f grad W`.
+#[derive(Clone, Copy, Debug)]
+pub struct BoundarySums<const D: usize> {
+    /// The stress form's sums.
+    pub stress: MomentumSums<D>,
+    /// `sum m_f grad W` of the pressure form.
+    pub mass_gradient: Vector<D>,
+    /// The pressure form's neighbour terms and viscosity.
+    pub pressure_terms: Vector<D>,
 }
 
-/// The neighbour pass, compiled once per combination of terms.
-fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
-    particles: &Particles<D>,
-    inputs: &PairInputs<D>,
-    neighbours: &NeighbourList<D>,
-    ctx: &RatesContext<'_, D>,
-    rates: &mut Rates<D>,
-) {
-    (
-        rates.x.par_iter_mut(),
-        rates.v.par_iter_mut(),
-        rates.rho.par_iter_mut(),
-        rates.sigma.par_iter_mut(),
-        rates.eps_eq.par_iter_mut(),
-        rates.eps_p.par_iter_mut(),
-        rates.rho_diffusion.par_iter_mut(),
-        rates.approach.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-        .for_each(
-            |(i, (dx, dv, drho, dsigma, deps, deps_p, drho_diffusion, approach))| {
-                let r = match (
-                    particles.kind[i],
-                    &ctx.materials[particles.material[i] as usize],
-                ) {
-                    (Kind::Soil, Material::Soil(soil)) => {
-                        granular::soil_rates::<D, MOMENTUM, KINEMATICS>(
-                            i, soil, particles, inputs, neighbours, ctx,
-                        )
-                    }
-                    (Kind::Water, Material::Water(water)) => {
-                        water::water_rates::<D, MOMENTUM, KINEMATICS, { lanes::LANES }>(
-                            i, water, particles, inputs, neighbours, ctx,
-                        )
-                    }
-                    (Kind::Rigid, _) if MOMENTUM => {
-                        let mut r = ParticleRates::zero();
-                        r.v =
-                            boundary::boundary_acceleration(i, particles, inputs, neighbours, ctx);
-                        r
-                    }
-                    _ => ParticleRates::zero(),
-                };
-                if MOMENTUM {
-                    *dv = r.v;
-                    *approach = r.approach;
-                }
-                if KINEMATICS {
-                    *dx = r.x;
-                    *drho = r.rho;
-                    *dsigma = r.sigma;
-                    *deps = r.eps_eq;
-                    *deps_p = r.eps_p;
-                    *drho_diffusion = r.rho_diffusion;
-                }
-            },
-        );
+impl<const D: usize> BoundarySums<D> {
+    /// Nothing summed.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        BoundarySums {
+            stress: MomentumSums::zero(),
+            mass_gradient: Vector::<D>::zeros(),
+            pressure_terms: Vector::<D>::zeros(),
+        }
+    }
+
+    /// The acceleration of the boundary particle whose inputs are `stress_over_rho2` and
+    /// `pressure_over_rho2`.
+    #[inline(always)]
+    pub fn acceleration(&self, stress_over_rho2: &Tensor, pressure_over_rho2: f64) -> Vector<D> {
+        self.stress.acceleration(stress_over_rho2) + self.pressure_terms
+            - self.mass_gradient * pressure_over_rho2
+    }
 }

@@ -1,55 +1,43 @@
 //! The constraint on the device, applied by the update kernel `shaders/update.wgsl`: for soil
-//! (`shaders/drucker_prager.wgsl`) the per-particle Drucker-Prager return mapping of
-//! [`DruckerPrager::return_mapping`] and, for the default soil density,
-//! [`DruckerPrager::density_at`]; for water (`shaders/water.wgsl`) the equation of state of
+//! (`materials/soil/shaders/drucker_prager.wgsl`) the per-particle Drucker-Prager return
+//! mapping of [`crate::materials::DruckerPrager::return_mapping`] and, for the default soil
+//! density, [`crate::materials::DruckerPrager::density_at`]; for water
+//! (`materials/water/shaders/water.wgsl`) the equation of state of
 //! [`crate::materials::Water::constrain`]; the material table the shaders read.
 
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::rates::{constants, u32_bytes};
-use crate::materials::{DruckerPrager, Material};
+use crate::materials::soil::shaders as soil_shaders;
+use crate::materials::water::shaders as water_shaders;
+use crate::materials::{MATERIAL_STRIDE, Material};
 use crate::particles::Particles;
 
-/// Reals per material in the device table.
-pub const MATERIAL_STRIDE: usize = 8;
-
-/// The material table of the shaders: per soil `alpha_phi`, `alpha_psi`, `k_c`, `G`, `K`,
-/// `rho_0`, per water `rho_0`, `B`, `gamma`, 1 if tension is allowed, `nu`; two entries left for
-/// the rate passes (wave speed, damping rate).
-pub fn material_table(materials: &[Material]) -> Vec<f64> {
+/// The material table of the shaders: each model's row ([`Material::device_row`]), its damping
+/// rate among them (`damping_rates`, one per material: [`crate::simulation::Simulation::damping_rates`]).
+/// A model without a device row is refused before this is built ([`unsupported_material`]).
+pub fn material_table(materials: &[Material], damping_rates: &[f64]) -> Vec<f64> {
     materials
         .iter()
-        .flat_map(|m| match m {
-            Material::Soil(DruckerPrager {
-                density,
-                shear_modulus,
-                bulk_modulus,
-                alpha_phi,
-                alpha_psi,
-                k_c,
-                ..
-            }) => [
-                *alpha_phi,
-                *alpha_psi,
-                *k_c,
-                *shear_modulus,
-                *bulk_modulus,
-                *density,
-                0.0,
-                0.0,
-            ],
-            Material::Water(w) => [
-                w.density,
-                w.stiffness,
-                w.exponent,
-                f64::from(u8::from(w.tension)),
-                w.viscosity,
-                0.0,
-                0.0,
-                0.0,
-            ],
+        .enumerate()
+        .flat_map(|(k, m)| {
+            m.device_row(damping_rates.get(k).copied().unwrap_or(0.0))
+                .unwrap_or([0.0; MATERIAL_STRIDE])
         })
         .collect()
+}
+
+/// Why the device cannot run these materials, if it cannot: a model without a device row.
+pub fn unsupported_material(materials: &[Material]) -> Option<String> {
+    materials
+        .iter()
+        .find(|m| m.device_row(0.0).is_none())
+        .map(|m| {
+            format!(
+                "the GPU backend does not run the material model `{}`",
+                m.name()
+            )
+        })
 }
 
 /// The source of the update kernel (`shaders/update.wgsl`) with the constraints it applies.
@@ -57,8 +45,8 @@ pub fn update_source<const D: usize>(particles: &DeviceParticles) -> String {
     format!(
         "{}\n{}\n{}\n{}",
         constants::<D>(particles),
-        include_str!("shaders/drucker_prager.wgsl"),
-        include_str!("shaders/water.wgsl"),
+        soil_shaders::CONSTITUTIVE,
+        water_shaders::EQUATION_OF_STATE,
         include_str!("shaders/update.wgsl")
     )
 }
@@ -103,7 +91,7 @@ impl<const D: usize> ConstraintPass<D> {
                 &gpu.storage("zero step", &p.encode(&[0.0])),
                 &gpu.storage("clock", &p.encode(&[0.0; 5])),
                 &device.kind_material,
-                &gpu.storage("materials", &p.encode(&material_table(materials))),
+                &gpu.storage("materials", &p.encode(&material_table(materials, &[]))),
                 &device.base,
                 &device.rates,
                 &device.state,

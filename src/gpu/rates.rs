@@ -1,17 +1,19 @@
 //! The right-hand side on the device: one pass per kind of particle present, each the same
 //! rates as its CPU counterpart, the neighbours found in the device cell list ([`GpuGrid`])
-//! instead of a Verlet list: soil (`shaders/soil_rates.wgsl`,
-//! [`crate::dynamics::granular::soil_rates`]), water (`shaders/water_rates.wgsl`,
-//! [`crate::dynamics::water::water_rates`]) and the particles of rigid bodies
-//! (`shaders/boundary_rates.wgsl`, [`crate::dynamics::boundary::boundary_acceleration`]).
+//! instead of a Verlet list: soil (`materials/soil/shaders/soil_rates.wgsl`, the soil's
+//! [`crate::materials::MaterialModel::rates`]), water (`materials/water/shaders/water_rates.wgsl`)
+//! and the particles of rigid bodies (`boundaries/shaders/boundary_rates.wgsl`,
+//! [`crate::boundaries::body_force::boundary_acceleration`]).
 
-use super::constitutive::{MATERIAL_STRIDE, material_table};
+use super::constitutive::material_table;
 use super::context::{Gpu, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
+use crate::boundaries::shaders as boundary_shaders;
 use crate::dynamics::Terms;
 use crate::kernel::KernelKind;
-use crate::materials::Material;
+use crate::materials::soil::shaders as soil_shaders;
+use crate::materials::water::shaders as water_shaders;
 use crate::math::Vector;
 use crate::particles::{Kind, Particles};
 use crate::simulation::Physics;
@@ -96,6 +98,7 @@ impl RatesPass {
         physics: &Physics<D>,
         grid: &GpuGrid,
         lower: Vector<D>,
+        damping_rates: &[f64],
     ) -> RatesPass {
         let p = gpu.precision;
         let (mut sizes, mut params) = search_parameters(particles, physics, grid, &lower);
@@ -121,34 +124,15 @@ impl RatesPass {
         params[12] = physics.xsph.unwrap_or(0.0);
         params[13] = diffusion.map_or(0.0, |d| d.delta);
         let params = gpu.storage("rate params", &p.encode(&params));
-        let mut table = material_table(&physics.materials);
-        let hh = physics.kernel.smoothing_length().powi(2);
-        for (k, m) in physics.materials.iter().enumerate() {
-            table[MATERIAL_STRIDE * k + 6] = m.wave_speed();
-            if let (Material::Soil(m), Some(xi)) = (m, physics.damping) {
-                table[MATERIAL_STRIDE * k + 7] = xi * (m.youngs_modulus / (m.density * hh)).sqrt();
-            }
-        }
+        let table = material_table(&physics.materials, damping_rates);
         let table = gpu.storage("rate materials", &p.encode(&table));
         let shared = include_str!("shaders/material_rates.wgsl");
         let mut pipelines = Vec::new();
         let mut binds = Vec::new();
         for (kind, entry, file) in [
-            (
-                Kind::Soil,
-                "soil_rates",
-                include_str!("shaders/soil_rates.wgsl"),
-            ),
-            (
-                Kind::Water,
-                "water_rates",
-                include_str!("shaders/water_rates.wgsl"),
-            ),
-            (
-                Kind::Rigid,
-                "boundary_rates",
-                include_str!("shaders/boundary_rates.wgsl"),
-            ),
+            (Kind::Soil, "soil_rates", soil_shaders::RATES),
+            (Kind::Water, "water_rates", water_shaders::RATES),
+            (Kind::Rigid, "boundary_rates", boundary_shaders::BODY_FORCE),
         ] {
             if !host.kind.contains(&kind) {
                 continue;

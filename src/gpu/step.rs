@@ -20,8 +20,7 @@
 //! step's `dt` between them (a few numbers per body) to advance the bodies, as the CPU does.
 
 use super::bodies::DeviceBodies;
-use super::constitutive::material_table;
-use super::constitutive::update_source;
+use super::constitutive::{material_table, unsupported_material, update_source};
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
@@ -30,19 +29,24 @@ use super::rates::{
 };
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
+use crate::boundaries::shaders as boundary_shaders;
 use crate::dynamics::Terms;
 use crate::integrators::time_step::TimeStepKind;
+use crate::integrators::time_step::{LANDING_TOLERANCE, landing_step};
 use crate::integrators::verlet::EULER_EVERY;
 use crate::integrators::{IntegratorKind, RateSlot, Stage, StageOps, VerletMemory, run_stages};
-use crate::materials::Material;
+use crate::materials::soil::SoilDensity;
+use crate::materials::soil::shaders as soil_shaders;
+use crate::materials::water::shaders as water_shaders;
 use crate::math::Vector;
 use crate::particles::Particles;
 use crate::simulation::{Simulation, StepError};
-use crate::stabilisation::SoilDensity;
-use crate::world::{LANDING_TOLERANCE, landing_step};
 
 /// What keeps a simulation off the device, if anything.
 pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
+    if let Some(why) = unsupported_material(&sim.physics.materials) {
+        return Some(why);
+    }
     if let Some(body) = sim.bodies.iter().find(|b| b.surface_friction.is_some()) {
         return Some(format!(
             "the GPU backend does not run frictional body surfaces (friction_angle of body `{}`) \
@@ -217,7 +221,10 @@ impl<const D: usize> GpuSimulation<D> {
         );
         let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
         let from_stress = physics.soil_density.from_stress() as u32;
-        let table = gpu.storage("materials", &p.encode(&material_table(&physics.materials)));
+        let table = gpu.storage(
+            "materials",
+            &p.encode(&material_table(&physics.materials, sim.damping_rates())),
+        );
         let clock = gpu.zeroed("clock", 7 * p.bytes() as u64);
         let bodies = (!sim.bodies.is_empty()).then(|| {
             let rates = match physics.integrator.body_rates() {
@@ -235,7 +242,15 @@ impl<const D: usize> GpuSimulation<D> {
             &search_params,
             &bodies,
         );
-        let rates = RatesPass::new(&gpu, &particles, &sim.particles, physics, &grid, lower);
+        let rates = RatesPass::new(
+            &gpu,
+            &particles,
+            &sim.particles,
+            physics,
+            &grid,
+            lower,
+            sim.damping_rates(),
+        );
 
         let updates = update_passes::<D>(&gpu, &particles, stages, &table, &clock, from_stress);
         let accumulates = accumulate_passes::<D>(&gpu, &particles, stages);
@@ -292,10 +307,7 @@ impl<const D: usize> GpuSimulation<D> {
         bodies: &Option<DeviceBodies<D>>,
     ) -> ComputePass {
         let physics = &sim.physics;
-        let water = physics.materials.iter().find_map(|m| match m {
-            Material::Water(w) => Some(*w),
-            Material::Soil(_) => None,
-        });
+        let water = physics.materials.iter().find_map(|m| m.as_water().copied());
         let mut sizes = search_sizes.to_vec();
         sizes.push((physics.wall_condition == WallCondition::FreeSlip) as u32);
         sizes.push(water.is_some() as u32);
@@ -329,8 +341,8 @@ impl<const D: usize> GpuSimulation<D> {
                 physics.kernel.kind(),
                 &format!(
                     "{}\n{}",
-                    include_str!("shaders/water.wgsl"),
-                    include_str!("shaders/walls.wgsl")
+                    water_shaders::EQUATION_OF_STATE,
+                    boundary_shaders::WALLS
                 ),
             ),
             "walls",
@@ -662,8 +674,8 @@ fn regularisation_passes<const D: usize>(
             sim.physics.kernel.kind(),
             &format!(
                 "{}\n{}",
-                include_str!("shaders/drucker_prager.wgsl"),
-                include_str!("shaders/regularise.wgsl")
+                soil_shaders::CONSTITUTIVE,
+                soil_shaders::REGULARISE
             ),
         ),
         "shepard_stress",

@@ -12,11 +12,42 @@
 //! The fixed step is the CFL step for the rest wave speed with the largest flow speed that the
 //! weakly compressible design allows, one tenth of it: `dt = C h / (1.1 c_0)`. It is what a
 //! constant-step code must choose to stay stable for the whole run.
+//!
+//! A run that must land on a given time (a frame, a control step of a co-simulation) shortens
+//! the steps before it by the rule of [`landing_step`].
 
 use crate::math::Vector;
 use crate::particles::Particles;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+
+/// How close to a target time, relative to the step, counts as on it (f64).
+pub const LANDING_TOLERANCE: f64 = 1e-9;
+
+/// The step towards a time `left` ahead when the stable step is `stable`: `None` if `left` is
+/// within `tolerance` of a step of zero (on the target already); else the step and whether it
+/// lands. A step that would pass the target is shortened to `left`, except that one within
+/// `tolerance` (relative) of the stable one is taken at the stable length, so that an interval of
+/// a whole number of fixed steps takes exactly those steps; and where between one and two stable
+/// steps are left, half of what is left is taken, so that the landing leaves no sliver of a step.
+pub fn landing_step(left: f64, stable: f64, tolerance: f64) -> Option<(f64, bool)> {
+    if left <= tolerance * stable {
+        return None;
+    }
+    if left > stable * (1.0 + tolerance) {
+        let step = if left < 2.0 * stable * (1.0 - tolerance) {
+            0.5 * left
+        } else {
+            stable
+        };
+        return Some((step, false));
+    }
+    if (left - stable).abs() <= tolerance * stable {
+        Some((stable, true))
+    } else {
+        Some((left, true))
+    }
+}
 
 /// How the time step is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -9,7 +9,7 @@
 //! For the material, body particles are a boundary like the dummy walls
 //! ([`crate::boundaries::extrapolation`]), extrapolated with the body's own velocity (no-slip) and
 //! acceleration; the force of the material on each body particle
-//! ([`crate::dynamics::boundary`]) is the exact reaction of the force that particle exerts.
+//! ([`crate::boundaries::body_force`]) is the exact reaction of the force that particle exerts.
 
 pub mod body;
 pub mod mesh;

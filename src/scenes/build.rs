@@ -119,11 +119,12 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             };
             // Water starts at the density its equation of state gives for its pressure, soil
             // whose density follows its stress at the density of its initial stress.
-            let density = match (material, block.initial_stress) {
-                (Material::Water(w), InitialStress::Hydrostatic) => w.density_at(-vertical),
-                (Material::Soil(m), _) if soil_density_from_stress => m.density_at(&sigma, 0.0),
-                _ => rest_density,
-            };
+            let density = material.initial_density(
+                &sigma,
+                vertical,
+                block.initial_stress == InitialStress::Hydrostatic,
+                soil_density_from_stress,
+            );
             particles.push(
                 material.kind(),
                 mi as u16,

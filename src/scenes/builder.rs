@@ -4,7 +4,7 @@
 //!
 //! ```
 //! use tisphi::boundaries::{Side, WallCondition};
-//! use tisphi::materials::drucker_prager::DruckerPragerParameters;
+//! use tisphi::materials::soil::DruckerPragerParameters;
 //! use tisphi::scenes::schema::{BlockSection, BodySection, Scene};
 //!
 //! let sand = DruckerPragerParameters {
@@ -39,7 +39,7 @@ use crate::gpu::Precision;
 use crate::integrators::IntegratorKind;
 use crate::integrators::time_step::TimeStepKind;
 use crate::kernel::KernelKind;
-use crate::materials::drucker_prager::DruckerPragerParameters;
+use crate::materials::soil::DruckerPragerParameters;
 use crate::materials::water::WaterParameters;
 use std::collections::BTreeMap;
 

@@ -5,9 +5,9 @@ use crate::boundaries::{Side, WallCondition};
 use crate::integrators::IntegratorKind;
 use crate::integrators::time_step::TimeStepKind;
 use crate::kernel::KernelKind;
-use crate::materials::drucker_prager::DruckerPragerParameters;
+use crate::materials::soil::DruckerPragerParameters;
+use crate::materials::soil::SoilDensity;
 use crate::materials::water::WaterParameters;
-use crate::stabilisation::SoilDensity;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -281,7 +281,7 @@ pub struct StabilisationSection {
 }
 
 /// `[stabilisation.soil_density]`: `method = "elastic_strain"` (default), `"continuity"`, or
-/// `"shepard"` with `every = N` (see [`crate::stabilisation::soil_density`]).
+/// `"shepard"` with `every = N` (see [`crate::materials::soil::density`]).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SoilDensitySection {

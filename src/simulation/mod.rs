@@ -9,6 +9,7 @@
 
 mod errors;
 mod passes;
+pub mod rates;
 
 pub use errors::{StepError, check_finite};
 pub use passes::{Buffer, Pass, STEP};
@@ -24,12 +25,12 @@ use crate::integrators::time_step::{
 use crate::integrators::{IntegratorBuffers, IntegratorKind, VerletMemory};
 use crate::kernel::Kernel;
 use crate::materials::Material;
+use crate::materials::soil::SoilDensity;
 use crate::math::{Tensor, Vector};
 use crate::neighbour::{CellGrid, NeighbourList};
 use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::rigid::RigidBody;
-use crate::stabilisation::SoilDensity;
 use errors::left_domain;
 
 /// Physical and numerical parameters of a run.
@@ -124,12 +125,7 @@ impl<const D: usize> Simulation<D> {
         let damping_rates = physics
             .materials
             .iter()
-            .map(|m| match (m, physics.damping) {
-                (Material::Soil(m), Some(xi)) => {
-                    xi * (m.youngs_modulus / (m.density * h * h)).sqrt()
-                }
-                _ => 0.0,
-            })
+            .map(|m| physics.damping.map_or(0.0, |xi| m.damping_rate(xi, h)))
             .collect();
         let wave_speed = physics
             .materials
@@ -139,10 +135,7 @@ impl<const D: usize> Simulation<D> {
         let viscosity = physics
             .materials
             .iter()
-            .map(|m| match m {
-                Material::Water(w) => w.viscosity,
-                Material::Soil(_) => 0.0,
-            })
+            .map(|m| m.viscosity())
             .fold(0.0, f64::max);
         let buffers = IntegratorBuffers::new(particles.len(), &particles.state, physics.integrator);
         let signals = StepSignals::default();
@@ -284,6 +277,11 @@ impl<const D: usize> Simulation<D> {
             approach,
             acceleration,
         };
+    }
+
+    /// The viscous damping rate of each material, 1/s (zero where there is none).
+    pub fn damping_rates(&self) -> &[f64] {
+        &self.damping_rates
     }
 
     /// The fastest wave speed of the materials at rest, m/s.

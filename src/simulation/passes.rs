@@ -6,21 +6,21 @@
 //! constraint) run inside [`Pass::Integrate`], from its stage table
 //! ([`crate::integrators::Stage`]).
 
+use super::rates::material_rates;
 use super::{Physics, Simulation, StepError, check_finite, left_domain};
 use crate::boundaries::collision::enforce_walls;
 use crate::boundaries::extrapolation::{
     BoundaryMotion, WallSetting, WallValues, extrapolate_walls,
 };
-use crate::dynamics::{PairInputs, RatesContext, Terms, material_rates};
+use crate::dynamics::{PairInputs, RatesContext, Terms};
 use crate::integrators::{CpuStages, IntegratorBuffers, IntegratorKind, ensure_len, run_stages};
-use crate::materials::Material;
+use crate::materials::soil::{
+    SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
+};
 use crate::math::{Tensor, Vector};
 use crate::neighbour::{CellGrid, NeighbourList};
 use crate::particles::{Kind, Particles, Rates};
 use crate::rigid::RigidBody;
-use crate::stabilisation::{
-    SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
-};
 use rayon::prelude::*;
 
 /// A buffer a pass reads or writes: a particle field, or a derived structure.
@@ -205,18 +205,10 @@ impl<const D: usize> Simulation<D> {
         let materials = &physics.materials;
         let density_from_stress = physics.soil_density.from_stress();
         let constrain =
-            |kind: Kind, material: u16, rho: &mut f64, sigma: &mut Tensor, eps_p: &mut f64| match (
-                kind,
-                &materials[material as usize],
-            ) {
-                (Kind::Soil, Material::Soil(m)) => {
-                    *eps_p += m.return_mapping(sigma);
-                    if density_from_stress {
-                        *rho = m.density_at(sigma, *eps_p);
-                    }
+            |kind: Kind, material: u16, rho: &mut f64, sigma: &mut Tensor, eps_p: &mut f64| {
+                if kind.is_material() {
+                    materials[material as usize].constrain(rho, sigma, eps_p, density_from_stress);
                 }
-                (Kind::Water, Material::Water(w)) => *sigma = w.constrain(rho),
-                _ => {}
             };
         run_stages(
             physics.integrator.stages(),
@@ -387,10 +379,7 @@ impl<const D: usize> RightHandSide<'_, D> {
             condition: physics.wall_condition,
             gravity: physics.gravity,
             rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
-            water: physics.materials.iter().find_map(|m| match m {
-                Material::Water(w) => Some(*w),
-                Material::Soil(_) => None,
-            }),
+            water: physics.materials.iter().find_map(|m| m.as_water().copied()),
         };
         let bodies = self.bodies;
         extrapolate_walls(
@@ -414,14 +403,21 @@ impl<const D: usize> RightHandSide<'_, D> {
         self.pair_inputs.update(p);
         let ctx = RatesContext {
             kernel: &physics.kernel,
-            materials: &physics.materials,
             gravity: physics.gravity,
             artificial_viscosity: physics.artificial_viscosity,
             damping: physics.damping.map(|_| self.damping_rates),
             xsph_epsilon: physics.xsph,
             density_diffusion: physics.density_diffusion,
         };
-        material_rates(p, self.pair_inputs, self.neighbours, &ctx, rates, terms);
+        material_rates(
+            p,
+            &physics.materials,
+            self.pair_inputs,
+            self.neighbours,
+            &ctx,
+            rates,
+            terms,
+        );
         Ok(())
     }
 }

@@ -1,11 +1,7 @@
-//! Stabilisation applied outside the right-hand side: the Shepard-filter stress regularisation
-//! of Nguyen et al. (2017), and the treatment of the soil density. (Artificial viscosity,
-//! viscous damping and XSPH are terms of the right-hand side, see
-//! [`crate::dynamics::equations`].)
+//! The Shepard filter ([`shepard_filter`]): a field of each soil particle replaced by its kernel
+//! average over its soil neighbours, which the soil's stress regularisation and its Shepard
+//! density re-initialisation use (`crate::materials::soil`). The other stabilisation terms
+//! (artificial viscosity, viscous damping, XSPH, density diffusion) are terms of the right-hand
+//! side ([`crate::dynamics::equations`]).
 
 pub mod shepard_filter;
-pub mod soil_density;
-pub mod stress_regularisation;
-
-pub use soil_density::{SoilDensity, densities_from_stress, shepard_density};
-pub use stress_regularisation::stress_regularisation;

@@ -1,5 +1,5 @@
 //! `tisphi import-tisphi`: a scene file of the original tiSPHi (JSON: Configuration, Materials,
-//! Blocks, Motions; `../shared/reference/tisphi-scenes/FORMAT.md`) converted to the equivalent
+//! Blocks, Motions; `crates/tisphi-cli/tests/fixtures/tisphi-scenes/FORMAT.md`) converted to the equivalent
 //! TOML scene. Every field it understands is mapped; the others are listed, with the reason,
 //! in the scene's header comment and on the terminal.
 //!

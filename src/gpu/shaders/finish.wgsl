@@ -3,7 +3,7 @@
 // resolution), and the next dt is the adaptive one of integrators/time_step.rs from the maxima
 // in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max), 0.125 h^2 / nu),
 // or the fixed one; with a target time set, the step that would pass it is shortened to land on
-// it (world.rs, `landing_step`, with the precision's LANDING_TOLERANCE). One workgroup.
+// it (integrators/time_step.rs, `landing_step`, with the precision's LANDING_TOLERANCE). One workgroup.
 
 // partial count, 1 if the step is fixed
 @group(0) @binding(0) var<storage, read> sizes: array<u32>;

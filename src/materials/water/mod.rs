@@ -1,4 +1,8 @@
-//! Weakly compressible water (Monaghan 1994; Batchelor's form of the Tait equation):
+//! Weakly compressible water (Monaghan 1994; Batchelor's form of the Tait equation), as one
+//! system: the equation of state and its constraint (this file), the rates of a water particle
+//! ([`rates`]: continuity with delta-SPH diffusion, momentum with laminar viscosity, XSPH), its
+//! reaction on a rigid body, and its device table and shaders (`shaders/`).
+//!
 //!
 //! `p = B ((rho / rho_0)^gamma - 1)` with `B = rho_0 c_0^2 / gamma`,
 //!
@@ -8,8 +12,24 @@
 //! variations near 1% (Monaghan 1994). Pressure enters the shared momentum equation as the
 //! isotropic stress `sigma = -p I`.
 
+mod rates;
+
+use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use crate::dynamics::equations::{laminar_viscosity, pressure_momentum};
+use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
+use crate::neighbour::NeighbourList;
+use crate::particles::{Kind, Particles};
 use serde::{Deserialize, Serialize};
+
+/// The device shaders of water: the equation of state (applied by the update kernel and the
+/// wall pass) and the rates pass.
+pub mod shaders {
+    /// `tait_pressure` and the constraint.
+    pub const EQUATION_OF_STATE: &str = include_str!("shaders/water.wgsl");
+    /// The `water_rates` pass.
+    pub const RATES: &str = include_str!("shaders/water_rates.wgsl");
+}
 
 /// Water constants as given in a scene (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,6 +133,109 @@ impl Water {
     pub fn stress(&self, rho: f64) -> Tensor {
         let p = self.pressure(rho);
         Tensor::identity() * -(if self.tension { p } else { p.max(0.0) })
+    }
+}
+
+impl MaterialModel for Water {
+    fn name(&self) -> &'static str {
+        "water"
+    }
+
+    fn kind(&self) -> Kind {
+        Kind::Water
+    }
+
+    fn density(&self) -> f64 {
+        self.density
+    }
+
+    fn wave_speed(&self) -> f64 {
+        self.sound_speed
+    }
+
+    fn viscosity(&self) -> f64 {
+        self.viscosity
+    }
+
+    #[inline(always)]
+    fn rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        i: usize,
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        neighbours: &NeighbourList<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> ParticleRates<D> {
+        rates::water_rates::<D, MOMENTUM, KINEMATICS, { crate::dynamics::lanes::LANES }>(
+            i, self, particles, inputs, neighbours, ctx,
+        )
+    }
+
+    /// The equation of state ([`Water::constrain`]).
+    #[inline(always)]
+    fn constrain(&self, rho: &mut f64, sigma: &mut Tensor, _eps_p: &mut f64, _from_stress: bool) {
+        *sigma = Water::constrain(self, rho);
+    }
+
+    /// The density of the hydrostatic pressure `-vertical` for a block at rest under gravity,
+    /// else the rest density.
+    fn initial_density(
+        &self,
+        _sigma: &Tensor,
+        vertical: f64,
+        hydrostatic: bool,
+        _from_stress: bool,
+    ) -> f64 {
+        if hydrostatic {
+            self.density_at(-vertical)
+        } else {
+            self.density
+        }
+    }
+
+    /// The pressure form of the momentum equation with the Monaghan viscosity at the water's
+    /// sound speed and the laminar viscosity, kept apart from the stress sums as the water
+    /// particle's own equation keeps them.
+    #[inline(always)]
+    fn add_reaction<const D: usize>(
+        &self,
+        pair: &BoundaryPair<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+        sums: &mut BoundarySums<D>,
+    ) {
+        let pi = ctx.artificial_viscosity.map_or(0.0, |av| {
+            av.pi(pair.approach, self.sound_speed, pair.inv_rho_bf)
+        });
+        let mg = pair.grad_w * pair.m_f;
+        let neighbour = &inputs.packed[pair.f];
+        sums.mass_gradient += mg;
+        sums.pressure_terms += pressure_momentum(neighbour.pressure_over_rho2, pi, &mg);
+        if self.viscosity > 0.0 {
+            sums.pressure_terms += laminar_viscosity(
+                pair.m_f,
+                pair.inv_rho_b,
+                neighbour.volume,
+                &pair.v_bf,
+                pair.factor,
+                pair.r2,
+                pair.inv_r2,
+            ) * self.viscosity;
+        }
+    }
+
+    /// `rho_0`, `B`, `gamma`, 1 if tension is allowed, `nu`, unused, the sound speed, unused.
+    fn device_row(&self, _damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
+        Some([
+            self.density,
+            self.stiffness,
+            self.exponent,
+            f64::from(u8::from(self.tension)),
+            self.viscosity,
+            0.0,
+            self.sound_speed,
+            0.0,
+        ])
     }
 }
 

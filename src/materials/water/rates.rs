@@ -13,26 +13,26 @@
 //!
 //! The neighbours are taken in lanes, every term computed for all of them without a branch, so
 //! that on a processor with AVX-512 the pair loop runs on SIMD registers (see
-//! [`lanes`](super::lanes)).
+//! [`lanes`](crate::dynamics::lanes)).
 //!
-//! [`Water::stress`]: crate::materials::Water::stress
+//! [`Water::stress`]: super::Water::stress
 //!
-//! [`equations::density_diffusion`]: super::equations::density_diffusion
+//! [`equations::density_diffusion`]: crate::dynamics::equations::density_diffusion
 
-use super::equations::{
+use super::Water;
+use crate::dynamics::equations::{
     ArtificialViscosity, approach_rate, density_diffusion, laminar_viscosity, pressure_momentum,
     regularised_inverse_square, xsph,
 };
-use super::lanes::{LaneVectors, lanes_of, sum_lanes};
-use super::{PairInputs, ParticleRates, RatesContext};
+use crate::dynamics::lanes::{LaneVectors, lanes_of, sum_lanes};
+use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::kernel::KernelKind;
-use crate::materials::Water;
 use crate::math::Vector;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 
 /// Rates of water particle `i` of material `water`, with the neighbours taken `L` at a time
-/// (any `L` gives the same rates to rounding; the passes use [`LANES`](super::lanes::LANES)); only the momentum or
+/// (any `L` gives the same rates to rounding; the passes use [`LANES`](crate::dynamics::lanes::LANES)); only the momentum or
 /// kinematic parts when the other flag is off.
 #[inline(always)]
 pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const L: usize>(
@@ -180,7 +180,6 @@ mod tests {
     use crate::dynamics::DensityDiffusion;
     use crate::dynamics::equations::ArtificialViscosity;
     use crate::kernel::Kernel;
-    use crate::materials::Material;
     use crate::materials::water::WaterParameters;
     use crate::math::Tensor;
     use crate::neighbour::CellGrid;
@@ -245,10 +244,8 @@ mod tests {
             .unwrap();
         let mut inputs = PairInputs::default();
         inputs.update(&particles);
-        let materials = [Material::Water(water)];
         let ctx = RatesContext {
             kernel: &kernel,
-            materials: &materials,
             gravity: Vector::<2>::new(0.0, -9.81),
             artificial_viscosity: Some(ArtificialViscosity {
                 alpha: 0.1,

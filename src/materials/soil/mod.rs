@@ -1,4 +1,8 @@
-//! Elastic-perfectly-plastic Drucker-Prager soil (Bui et al. 2008; Bui & Nguyen 2021).
+//! Elastic-perfectly-plastic Drucker-Prager soil (Bui et al. 2008; Bui & Nguyen 2021), as one
+//! system: the model and its return mapping (this file), the rates of a soil particle
+//! ([`rates`]: velocity gradient, continuity, momentum, the stress rate), what sets its density
+//! ([`density`]), the stress regularisation ([`regularisation`]), its reaction on a rigid body
+//! and its device table and shaders (`shaders/`: the return mapping, the rates, the filter).
 //!
 //! Yield function `f = alpha_phi I1 + sqrt(J2) - k_c` with, for plane strain matched to
 //! Mohr-Coulomb, `alpha_phi = tan(phi)/sqrt(9 + 12 tan^2 phi)` and
@@ -6,9 +10,31 @@
 //! `g = alpha_psi I1 + sqrt(J2)`, `alpha_psi` defined as `alpha_phi` with the dilatancy angle.
 //! Stresses are negative in compression.
 
+pub mod density;
+pub mod regularisation;
+
+pub use density::{SoilDensity, densities_from_stress, shepard_density};
+pub use regularisation::stress_regularisation;
+
 use super::invariants::{deviatoric, equivalent_strain, first_invariant};
+use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
+use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
+use crate::neighbour::NeighbourList;
+use crate::particles::{Kind, Particles};
 use serde::{Deserialize, Serialize};
+
+/// The device shaders of the soil: the return mapping and the density of the stress (applied
+/// by the update kernel and the stress filter), the rates pass, and the Shepard stress filter.
+pub mod shaders {
+    /// `return_mapping` and `soil_density`.
+    pub const CONSTITUTIVE: &str = include_str!("shaders/drucker_prager.wgsl");
+    /// The `soil_rates` pass.
+    pub const RATES: &str = include_str!("shaders/soil_rates.wgsl");
+    /// The `shepard_stress` pass.
+    pub const REGULARISE: &str = include_str!("shaders/regularise.wgsl");
+}
 
 /// Material constants as given in a scene (SI units, angles in degrees).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -47,41 +73,6 @@ pub struct DruckerPrager {
     pub alpha_psi: f64,
     /// Cohesion term of the yield function.
     pub k_c: f64,
-}
-
-/// What the constitutive update returns for one particle.
-#[derive(Clone, Copy, Debug)]
-pub struct StressRate {
-    /// Jaumann-objective stress rate `d sigma / dt`.
-    pub rate: Tensor,
-    /// Plastic multiplier rate `lambda_dot >= 0`.
-    pub plastic_multiplier: f64,
-    /// Equivalent total strain rate `sqrt(2/3 e_dot:e_dot)`.
-    pub equivalent_strain_rate: f64,
-    /// Equivalent plastic strain rate (`lambda_dot / sqrt 3` for this potential).
-    pub equivalent_plastic_strain_rate: f64,
-}
-
-/// The co-rotational part of the Jaumann stress rate, `w sigma - sigma w`, for a spin `w` that
-/// vanishes outside its leading `D x D` block.
-#[inline(always)]
-pub fn jaumann_term<const D: usize>(sigma: &Tensor, w: &Tensor) -> Tensor {
-    let mut out = Tensor::zeros();
-    for i in 0..3 {
-        for j in 0..3 {
-            let mut v = 0.0;
-            for k in 0..D {
-                if i < D {
-                    v += w[(i, k)] * sigma[(k, j)];
-                }
-                if j < D {
-                    v -= sigma[(i, k)] * w[(k, j)];
-                }
-            }
-            out[(i, j)] = v;
-        }
-    }
-    out
 }
 
 /// Friction-type coefficient `tan(a)/sqrt(9 + 12 tan^2 a)` of an angle given in degrees.
@@ -222,6 +213,124 @@ impl DruckerPrager {
         } else {
             0.0
         }
+    }
+}
+
+impl StressRateLaw for DruckerPrager {
+    #[inline(always)]
+    fn stress_rate<const D: usize>(&self, sigma: &Tensor, d: &Tensor, w: &Tensor) -> StressRate {
+        DruckerPrager::stress_rate::<D>(self, sigma, d, w)
+    }
+
+    #[inline(always)]
+    fn signal_speed(&self) -> f64 {
+        DruckerPrager::wave_speed(self)
+    }
+}
+
+impl MaterialModel for DruckerPrager {
+    fn name(&self) -> &'static str {
+        "drucker_prager"
+    }
+
+    fn kind(&self) -> Kind {
+        Kind::Soil
+    }
+
+    fn density(&self) -> f64 {
+        self.density
+    }
+
+    fn wave_speed(&self) -> f64 {
+        DruckerPrager::wave_speed(self)
+    }
+
+    /// `mu = xi sqrt(E / (rho_0 h^2))` (Nguyen et al. 2017).
+    fn damping_rate(&self, xi: f64, h: f64) -> f64 {
+        xi * (self.youngs_modulus / (self.density * h * h)).sqrt()
+    }
+
+    #[inline(always)]
+    fn rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        i: usize,
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        neighbours: &NeighbourList<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> ParticleRates<D> {
+        solid_rates::<D, MOMENTUM, KINEMATICS>(i, self, particles, inputs, neighbours, ctx)
+    }
+
+    /// The return mapping, then (by default) the density of the returned stress.
+    #[inline(always)]
+    fn constrain(
+        &self,
+        rho: &mut f64,
+        sigma: &mut Tensor,
+        eps_p: &mut f64,
+        density_from_stress: bool,
+    ) {
+        *eps_p += self.return_mapping(sigma);
+        if density_from_stress {
+            *rho = self.density_at(sigma, *eps_p);
+        }
+    }
+
+    #[inline(always)]
+    fn density_of_stress(&self, sigma: &Tensor, eps_p: f64) -> Option<f64> {
+        Some(self.density_at(sigma, eps_p))
+    }
+
+    /// The density of the initial stress where the density follows the stress, else the rest
+    /// density.
+    fn initial_density(
+        &self,
+        sigma: &Tensor,
+        _vertical: f64,
+        _hydrostatic: bool,
+        from_stress: bool,
+    ) -> f64 {
+        if from_stress {
+            self.density_at(sigma, 0.0)
+        } else {
+            self.density
+        }
+    }
+
+    /// The stress form of the momentum equation, with the soil's wave speed in the artificial
+    /// viscosity.
+    #[inline(always)]
+    fn add_reaction<const D: usize>(
+        &self,
+        pair: &BoundaryPair<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+        sums: &mut BoundarySums<D>,
+    ) {
+        let pi = ctx.artificial_viscosity.map_or(0.0, |av| {
+            av.pi(
+                pair.approach,
+                DruckerPrager::wave_speed(self),
+                pair.inv_rho_bf,
+            )
+        });
+        sums.stress
+            .add(pair.m_f, &inputs.stress_over_rho2[pair.f], pi, &pair.grad_w);
+    }
+
+    /// `alpha_phi`, `alpha_psi`, `k_c`, `G`, `K`, `rho_0`, the wave speed, the damping rate.
+    fn device_row(&self, damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
+        Some([
+            self.alpha_phi,
+            self.alpha_psi,
+            self.k_c,
+            self.shear_modulus,
+            self.bulk_modulus,
+            self.density,
+            DruckerPrager::wave_speed(self),
+            damping_rate,
+        ])
     }
 }
 

@@ -2,11 +2,11 @@
 //! `sigma_i <- sum_j sigma_j V_j W_ij / sum_j V_j W_ij` over the soil particles `j` of the same
 //! material, applied every few steps to remove short-wavelength stress noise under large shear.
 
-use super::shepard_filter::shepard_filter;
 use crate::kernel::Kernel;
 use crate::math::Tensor;
 use crate::neighbour::NeighbourList;
 use crate::particles::Particles;
+use crate::stabilisation::shepard_filter::shepard_filter;
 
 /// Replaces the stress of every soil particle by its Shepard-filtered value; `buffer` is reused.
 pub fn stress_regularisation<const D: usize>(

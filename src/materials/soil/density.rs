@@ -15,18 +15,18 @@
 //!   order re-initialisation of DualSPHysics and of Chrono's CRM);
 //! - [`SoilDensity::ElasticStrain`] (the default): the density follows from the stress the
 //!   constitutive model carries, `rho = rho_0 exp(-(I1/(3K) + eps_v^p))`
-//!   ([`crate::materials::DruckerPrager::density_at`]), set wherever the stress is projected
+//!   ([`super::DruckerPrager::density_at`]), set wherever the stress is projected
 //!   onto the yield surface. The particle's volume is then that of its grain skeleton under its
 //!   own stress: exact where the continuity equation and the elastic law integrate the same
 //!   velocity divergence, and bounded where they part, since the stress of cohesionless sand is
 //!   bounded by the yield surface and its tension cut-off (a separated grain has zero stress and
 //!   so its rest density).
 
-use super::shepard_filter::shepard_filter;
 use crate::kernel::Kernel;
 use crate::materials::Material;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::stabilisation::shepard_filter::shepard_filter;
 use rayon::prelude::*;
 
 /// The treatment of the soil density (scene: `[stabilisation.soil_density]`).
@@ -51,9 +51,9 @@ impl SoilDensity {
     }
 }
 
-/// Sets the density of every soil particle from its stress and plastic strain
-/// ([`crate::materials::DruckerPrager::density_at`]); used after a pass that changes the stress outside the
-/// integrator (the stress regularisation).
+/// Sets the density of every soil particle from its stress and plastic strain where its model
+/// says how ([`crate::materials::MaterialModel::density_of_stress`]); used after a pass that
+/// changes the stress outside the integrator (the stress regularisation).
 pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, materials: &[Material]) {
     let (kinds, material) = (&particles.kind, &particles.material);
     let s = &mut particles.state;
@@ -63,9 +63,10 @@ pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, mater
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (rho, sigma, eps_p))| {
             if kinds[i] == Kind::Soil
-                && let Material::Soil(m) = &materials[material[i] as usize]
+                && let Some(density) =
+                    materials[material[i] as usize].density_of_stress(sigma, *eps_p)
             {
-                *rho = m.density_at(sigma, *eps_p);
+                *rho = density;
             }
         });
 }

@@ -1,23 +1,68 @@
-//! The granular (Drucker-Prager) rates of one soil particle, from one pass over its neighbours:
-//! velocity gradient (paper eq. 4), continuity (eq. 5), momentum with artificial viscosity
-//! (eq. 6), XSPH among soil particles, and the stress rate of the constitutive model.
+//! The rates of one particle of a stress-carrying solid (soil, or any model whose stress
+//! follows a rate law), from one pass over its neighbours: velocity gradient (paper eq. 4),
+//! continuity (eq. 5), momentum with artificial viscosity (eq. 6), XSPH among soil particles,
+//! viscous damping, and the stress rate of the model's constitutive law ([`StressRateLaw`]).
 
 use super::equations::{
     MomentumSums, approach_rate, continuity, regularised_inverse_square, velocity_gradient,
     viscous_damping, xsph,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
-use crate::materials::DruckerPrager;
-use crate::math::{Matrix, Vector, embed};
+use crate::math::{Matrix, Tensor, Vector, embed};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 
-/// Rates of soil particle `i` of material `material`; only the momentum or kinematic parts
-/// when the other flag is off.
+/// What a constitutive law gives for one particle.
+#[derive(Clone, Copy, Debug)]
+pub struct StressRate {
+    /// Jaumann-objective stress rate `d sigma / dt`.
+    pub rate: Tensor,
+    /// Plastic multiplier rate `lambda_dot >= 0` (0 for an elastic law).
+    pub plastic_multiplier: f64,
+    /// Equivalent total strain rate `sqrt(2/3 e_dot:e_dot)`.
+    pub equivalent_strain_rate: f64,
+    /// Equivalent plastic strain rate.
+    pub equivalent_plastic_strain_rate: f64,
+}
+
+/// A constitutive law in rate form: the stress rate of a particle of stress `sigma`, strain
+/// rate `d` and spin `w` (`D` the dimension of the flow: `w` vanishes outside its leading
+/// `D x D` block).
+pub trait StressRateLaw {
+    /// The stress rate.
+    fn stress_rate<const D: usize>(&self, sigma: &Tensor, d: &Tensor, w: &Tensor) -> StressRate;
+    /// The fastest signal speed (P waves), m/s, of the artificial viscosity.
+    fn signal_speed(&self) -> f64;
+}
+
+/// The co-rotational part of the Jaumann stress rate, `w sigma - sigma w`, for a spin `w` that
+/// vanishes outside its leading `D x D` block.
 #[inline(always)]
-pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+pub fn jaumann_term<const D: usize>(sigma: &Tensor, w: &Tensor) -> Tensor {
+    let mut out = Tensor::zeros();
+    for i in 0..3 {
+        for j in 0..3 {
+            let mut v = 0.0;
+            for k in 0..D {
+                if i < D {
+                    v += w[(i, k)] * sigma[(k, j)];
+                }
+                if j < D {
+                    v -= sigma[(i, k)] * w[(k, j)];
+                }
+            }
+            out[(i, j)] = v;
+        }
+    }
+    out
+}
+
+/// Rates of solid particle `i` of constitutive law `material`; only the momentum or kinematic
+/// parts when the other flag is off.
+#[inline(always)]
+pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     i: usize,
-    material: &DruckerPrager,
+    material: &impl StressRateLaw,
     particles: &Particles<D>,
     inputs: &PairInputs<D>,
     neighbours: &NeighbourList<D>,
@@ -25,7 +70,7 @@ pub fn soil_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
 ) -> ParticleRates<D> {
     let s = &particles.state;
     let h = ctx.kernel.smoothing_length();
-    let c = material.wave_speed();
+    let c = material.signal_speed();
     let (vi, rho_i) = (s.v[i], s.rho[i]);
     let mut grad_v = Matrix::<D>::zeros();
     let mut momentum = MomentumSums::<D>::zero();
