@@ -87,10 +87,19 @@ pub struct BodyReading {
 /// The names of the six degrees of freedom, as in scene files.
 const DOF_NAMES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
+/// Where a world's steps run: both backends walk the passes of [`crate::simulation::STEP`]
+/// ([`crate::simulation::run_step`]).
+pub enum Backend<const D: usize> {
+    /// On the host, on the world's simulation itself.
+    Cpu,
+    /// On a device, its state read back into the world's simulation when asked.
+    Device(GpuSimulation<D>),
+}
+
 /// A simulation in `D` dimensions with the facade's commands and readings.
 pub struct WorldOf<const D: usize> {
     sim: Simulation<D>,
-    device: Option<GpuSimulation<D>>,
+    backend: Backend<D>,
     /// Per body, the force and moment impulse summed over the current interval.
     impulse: Vec<(Vector<D>, Vector3<f64>)>,
     /// Per body, the mean force and moment over the last interval.
@@ -104,7 +113,7 @@ impl<const D: usize> WorldOf<D> {
         let bodies = sim.bodies.len();
         WorldOf {
             sim,
-            device: None,
+            backend: Backend::Cpu,
             impulse: vec![zero; bodies],
             mean: vec![zero; bodies],
         }
@@ -132,13 +141,21 @@ impl<const D: usize> WorldOf<D> {
         let gpu = crate::gpu::Gpu::new(precision).map_err(|e| WorldError::Gpu(e.to_string()))?;
         let device =
             GpuSimulation::new(gpu, &self.sim).map_err(|e| WorldError::Gpu(e.to_string()))?;
-        self.device = Some(device);
+        self.backend = Backend::Device(device);
         Ok(())
     }
 
-    /// The device's description, if the steps run on one.
+    /// The backend the steps run on.
+    pub fn backend(&self) -> &Backend<D> {
+        &self.backend
+    }
+
+    /// The device, if the steps run on one.
     pub fn device(&self) -> Option<&GpuSimulation<D>> {
-        self.device.as_ref()
+        match &self.backend {
+            Backend::Cpu => None,
+            Backend::Device(device) => Some(device),
+        }
     }
 
     /// The simulation (on the device backend, as of the last read-back).
@@ -163,11 +180,11 @@ impl<const D: usize> WorldOf<D> {
 
     /// An error for a command the device backend does not take (it would not reach the device).
     fn cpu_only(&self, what: &str) -> Result<(), WorldError> {
-        match self.device {
-            Some(_) => Err(WorldError::Gpu(format!(
+        match self.backend {
+            Backend::Device(_) => Err(WorldError::Gpu(format!(
                 "body {what} are taken on the CPU backend only"
             ))),
-            None => Ok(()),
+            Backend::Cpu => Ok(()),
         }
     }
 
@@ -184,8 +201,8 @@ impl<const D: usize> WorldOf<D> {
     /// back once at the end. Returns whether `until` is reached (`false`: `max_steps` ran out
     /// first). The interval averages are not kept (see [`WorldOf::advance`]).
     pub fn advance_to(&mut self, until: f64, max_steps: u64) -> Result<bool, WorldError> {
-        match &mut self.device {
-            None => {
+        match &mut self.backend {
+            Backend::Cpu => {
                 for _ in 0..max_steps {
                     match self.step_towards(until)? {
                         Landing::There => return Ok(true),
@@ -196,7 +213,7 @@ impl<const D: usize> WorldOf<D> {
                 let stable = self.sim.stable_time_step();
                 Ok(landing_step(until - self.sim.time, stable, LANDING_TOLERANCE).is_none())
             }
-            Some(device) => {
+            Backend::Device(device) => {
                 let stepped = device
                     .advance_until(until, max_steps, DEVICE_BATCH)
                     .map_err(|e| StepError::Device(e.to_string()))
@@ -231,7 +248,7 @@ impl<const D: usize> WorldOf<D> {
                 "advance(dt) needs a positive, finite dt, not {dt}"
             )));
         }
-        if self.device.is_some() {
+        if let Backend::Device(_) = self.backend {
             return Err(WorldError::Gpu(
                 "advance(dt) with its interval averages runs on the CPU backend only (the GPU \
                  backend runs whole scenes: `tisphi run --backend gpu`)"

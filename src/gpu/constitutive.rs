@@ -15,7 +15,8 @@ use crate::particles::Particles;
 
 /// The material table of the shaders: each model's row ([`Material::device_row`]), its damping
 /// rate among them (`damping_rates`, one per material: [`crate::simulation::Simulation::damping_rates`]).
-/// A model without a device row is refused before this is built ([`unsupported_material`]).
+/// A model without a device row is refused before this is built
+/// ([`crate::simulation::Pass::refusal`]).
 pub fn material_table(materials: &[Material], damping_rates: &[f64]) -> Vec<f64> {
     materials
         .iter()
@@ -25,19 +26,6 @@ pub fn material_table(materials: &[Material], damping_rates: &[f64]) -> Vec<f64>
                 .unwrap_or([0.0; MATERIAL_STRIDE])
         })
         .collect()
-}
-
-/// Why the device cannot run these materials, if it cannot: a model without a device row.
-pub fn unsupported_material(materials: &[Material]) -> Option<String> {
-    materials
-        .iter()
-        .find(|m| m.device_row(0.0).is_none())
-        .map(|m| {
-            format!(
-                "the GPU backend does not run the material model `{}`",
-                m.name()
-            )
-        })
 }
 
 /// The source of the update kernel (`shaders/update.wgsl`) with the constraints it applies.

@@ -20,7 +20,7 @@
 //! step's `dt` between them (a few numbers per body) to advance the bodies, as the CPU does.
 
 use super::bodies::DeviceBodies;
-use super::constitutive::{material_table, unsupported_material, update_source};
+use super::constitutive::{material_table, update_source};
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
@@ -35,35 +35,11 @@ use crate::integrators::time_step::TimeStepKind;
 use crate::integrators::time_step::{LANDING_TOLERANCE, landing_step};
 use crate::integrators::verlet::EULER_EVERY;
 use crate::integrators::{IntegratorKind, RateSlot, Stage, StageOps, VerletMemory, run_stages};
-use crate::materials::soil::SoilDensity;
 use crate::materials::soil::shaders as soil_shaders;
 use crate::materials::water::shaders as water_shaders;
 use crate::math::Vector;
 use crate::particles::Particles;
-use crate::simulation::{Simulation, StepError};
-
-/// What keeps a simulation off the device, if anything.
-pub fn unsupported<const D: usize>(sim: &Simulation<D>) -> Option<String> {
-    if let Some(why) = unsupported_material(&sim.physics.materials) {
-        return Some(why);
-    }
-    if let Some(body) = sim.bodies.iter().find(|b| b.surface_friction.is_some()) {
-        return Some(format!(
-            "the GPU backend does not run frictional body surfaces (friction_angle of body `{}`) \
-             yet; rough (no-slip) bodies run",
-            body.name
-        ));
-    }
-    match sim.physics.soil_density {
-        SoilDensity::Shepard { .. } => Some(
-            "the GPU backend does not run soil_density \"shepard\" (the periodic Shepard \
-             re-initialisation of the soil density) yet; \"elastic_strain\" (the default) and \
-             \"continuity\" run"
-                .to_string(),
-        ),
-        SoilDensity::Continuity | SoilDensity::ElasticStrain => None,
-    }
-}
+use crate::simulation::{BackendKind, Simulation, StepBackend, StepError, refusal, run_step};
 
 /// An update of the stage tables, one compute pipeline each (`shaders/update.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -186,7 +162,7 @@ impl<const D: usize> GpuSimulation<D> {
     /// Uploads `sim` (its particles, bodies, clock, next time step and the Verlet scheme's
     /// memory) to the device.
     pub fn new(gpu: Gpu, sim: &Simulation<D>) -> Result<GpuSimulation<D>, GpuError> {
-        if let Some(why) = unsupported(sim) {
+        if let Some(why) = refusal(BackendKind::Device, sim) {
             return Err(GpuError::Unsupported(why));
         }
         let physics = &sim.physics;
@@ -372,25 +348,18 @@ impl<const D: usize> GpuSimulation<D> {
         self.particles.bytes() + self.grid.bytes() + self.filtered_bytes
     }
 
-    /// Records and submits `count` steps. Without rigid bodies nothing is read back; with them
-    /// each step reads the bodies' force sums and the step's `dt` (a few numbers per body).
+    /// Records and submits `count` steps, each the passes of [`crate::simulation::STEP`] as the
+    /// device takes them ([`crate::simulation::Pass::on`]). Without rigid bodies nothing is read
+    /// back; with them each step reads the bodies' force sums and the step's `dt` (a few numbers
+    /// per body).
     pub fn advance_steps(&mut self, count: u64) -> Result<(), GpuError> {
-        let real = self.gpu.precision.bytes() as u64;
-        let mut encoder = self.gpu.encoder();
+        let encoder = self.gpu.encoder();
+        let mut step = DeviceStep { sim: self, encoder };
         for _ in 0..count {
-            self.encode_integration(&mut encoder);
-            if let Some(bodies) = &mut self.bodies {
-                bodies.encode_sums(&mut encoder, real);
-                self.gpu.submit(encoder);
-                bodies.advance(&self.gpu, &mut self.mirror, &self.gravity, &self.walls_box)?;
-                encoder = self.gpu.encoder();
-                bodies.encode_place(&mut encoder);
-            }
-            self.signals.encode(&mut encoder);
-            self.finish.encode_one(&mut encoder);
-            self.steps += 1;
+            run_step(&mut step, f64::INFINITY)?;
         }
-        self.gpu.submit(encoder);
+        let DeviceStep { sim, encoder } = step;
+        sim.gpu.submit(encoder);
         Ok(())
     }
 
@@ -470,8 +439,8 @@ impl<const D: usize> GpuSimulation<D> {
         Ok(rates)
     }
 
-    /// Records the stress regularisation (when due) and the integrator's stage table.
-    fn encode_integration(&mut self, encoder: &mut wgpu::CommandEncoder) {
+    /// Records the stress regularisation, when due.
+    fn encode_regularisation(&self, encoder: &mut wgpu::CommandEncoder) {
         if let Some(every) = self.regularisation_every
             && self.steps > 0
             && self.steps.is_multiple_of(every.max(1))
@@ -480,6 +449,10 @@ impl<const D: usize> GpuSimulation<D> {
             self.shepard.encode(encoder);
             self.apply_filtered.encode(encoder);
         }
+    }
+
+    /// Records the integrator's stage table.
+    fn encode_integration(&mut self, encoder: &mut wgpu::CommandEncoder) {
         let euler = self.verlet_steps.is_multiple_of(EULER_EVERY);
         let stages = self.integrator.stages();
         if stages.contains(&Stage::VerletUpdate) {
@@ -812,6 +785,75 @@ fn keep_where<T: Copy>(values: &[T], keep: &[bool]) -> Vec<T> {
 /// The kind code of a particle removed on the device (signals.wgsl).
 const REMOVED: u32 = 255;
 
+/// One step's passes recorded into a command encoder, submitted where the host must read
+/// (the bodies' force sums).
+struct DeviceStep<'a, const D: usize> {
+    sim: &'a mut GpuSimulation<D>,
+    encoder: wgpu::CommandEncoder,
+}
+
+impl<const D: usize> StepBackend for DeviceStep<'_, D> {
+    type Error = GpuError;
+
+    fn kind(&self) -> BackendKind {
+        BackendKind::Device
+    }
+
+    fn reorder(&mut self) -> Result<(), GpuError> {
+        Ok(())
+    }
+
+    fn regularise_stress(&mut self) -> Result<(), GpuError> {
+        self.sim.encode_regularisation(&mut self.encoder);
+        Ok(())
+    }
+
+    /// Refused before the upload ([`crate::simulation::Pass::refusal`]) where it would act.
+    fn shepard_density(&mut self) -> Result<(), GpuError> {
+        Ok(())
+    }
+
+    /// The device keeps its `dt` in its clock, set by the last step's end ([`Pass::Check`]).
+    ///
+    /// [`Pass::Check`]: crate::simulation::Pass::Check
+    fn time_step(&mut self, _max_dt: f64) -> f64 {
+        0.0
+    }
+
+    fn integrate(&mut self, _dt: f64) -> Result<(), GpuError> {
+        self.sim.encode_integration(&mut self.encoder);
+        Ok(())
+    }
+
+    /// The bodies' force sums on the device, their update on the host, their particles placed
+    /// on the device.
+    fn move_bodies(&mut self, _dt: f64) -> Result<(), GpuError> {
+        let sim = &mut *self.sim;
+        let Some(bodies) = &mut sim.bodies else {
+            return Ok(());
+        };
+        bodies.encode_sums(&mut self.encoder, sim.gpu.precision.bytes() as u64);
+        let encoder = std::mem::replace(&mut self.encoder, sim.gpu.encoder());
+        sim.gpu.submit(encoder);
+        bodies.advance(&sim.gpu, &mut sim.mirror, &sim.gravity, &sim.walls_box)?;
+        bodies.encode_place(&mut self.encoder);
+        Ok(())
+    }
+
+    fn wall_backstop(&mut self) {}
+
+    fn escape(&mut self) {}
+
+    /// The backstop, the removal beyond open faces, the finiteness check and the reduction of
+    /// the step's maxima (`signals.wgsl`), then the clock and the next `dt` (`finish.wgsl`).
+    fn check(&mut self, _dt: f64) -> Result<(), GpuError> {
+        self.sim.signals.encode(&mut self.encoder);
+        self.sim.finish.encode_one(&mut self.encoder);
+        self.sim.steps += 1;
+        Ok(())
+    }
+}
+
 /// The stage operations as compute passes recorded into one command encoder.
 struct DeviceStages<'a, const D: usize> {
     sim: &'a GpuSimulation<D>,
@@ -879,8 +921,8 @@ impl<const D: usize> StageOps for DeviceStages<'_, D> {
 
 #[cfg(test)]
 mod tests {
-    use super::unsupported;
     use crate::scenes::{build, parse_scene};
+    use crate::simulation::{BackendKind, refusal};
 
     #[test]
     fn a_frictional_body_surface_is_refused_by_name_and_a_rough_one_runs() {
@@ -890,10 +932,17 @@ mod tests {
         ))
         .unwrap();
         let rough = parse_scene(&text, &["simulation.spacing=0.004".to_string()]).unwrap();
-        assert_eq!(unsupported(&build::<2>(&rough).simulation), None);
+        let device = BackendKind::Device;
+        assert_eq!(refusal(device, &build::<2>(&rough).simulation), None);
+        assert_eq!(
+            refusal(BackendKind::Cpu, &build::<2>(&rough).simulation),
+            None
+        );
         let smooth = text.replacen("[[bodies]]\n", "[[bodies]]\nfriction_angle = 10.0\n", 1);
         let smooth = parse_scene(&smooth, &["simulation.spacing=0.004".to_string()]).unwrap();
-        let why = unsupported(&build::<2>(&smooth).simulation).expect("refused");
+        let sim = build::<2>(&smooth).simulation;
+        let why = refusal(device, &sim).expect("refused");
         assert!(why.contains("friction_angle of body `plate`"), "{why}");
+        assert_eq!(refusal(BackendKind::Cpu, &sim), None);
     }
 }

@@ -12,7 +12,7 @@ mod passes;
 pub mod rates;
 
 pub use errors::{StepError, check_finite};
-pub use passes::{Buffer, Pass, STEP};
+pub use passes::{BackendKind, Buffer, Execution, Pass, STEP, StepBackend, refusal, run_step};
 
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
@@ -339,7 +339,7 @@ impl<const D: usize> Simulation<D> {
             .map_err(|e| left_domain(particles, e.index))
     }
 
-    /// Advances by one CFL-limited step: the passes of [`STEP`] in order.
+    /// Advances by one CFL-limited step: the passes of [`STEP`] in order ([`run_step`]).
     pub fn step(&mut self) -> Result<(), StepError> {
         self.step_at_most(f64::INFINITY)
     }
@@ -347,20 +347,6 @@ impl<const D: usize> Simulation<D> {
     /// Advances by one step of the stable length or `max_dt`, whichever is shorter (a caller
     /// landing on a given time shortens the last step).
     pub fn step_at_most(&mut self, max_dt: f64) -> Result<(), StepError> {
-        let mut dt = 0.0;
-        for pass in STEP {
-            match pass {
-                Pass::Reorder => self.reorder()?,
-                Pass::RegulariseStress => self.regularise_stress()?,
-                Pass::ShepardDensity => self.reinitialise_density()?,
-                Pass::TimeStep => dt = self.stable_time_step().min(max_dt),
-                Pass::Integrate => self.integrate(dt)?,
-                Pass::MoveBodies => self.move_bodies(dt),
-                Pass::WallBackstop => self.wall_backstop(),
-                Pass::Escape => self.remove_escaped(),
-                Pass::Check => self.finish_step(dt)?,
-            }
-        }
-        Ok(())
+        run_step(self, max_dt)
     }
 }

@@ -1,10 +1,13 @@
-//! The time step as a list of named passes over declared buffers.
+//! The time step as a list of named passes over declared buffers, and the table of what each
+//! backend does with each pass.
 //!
 //! [`STEP`] is the order of the passes of one step; each [`Pass`] declares the buffers it reads
 //! and writes ([`Pass::reads`], [`Pass::writes`]), which is what a backend needs to schedule it
 //! and what a reader needs to follow the data. The integrator's own stages (rates, updates,
 //! constraint) run inside [`Pass::Integrate`], from its stage table
-//! ([`crate::integrators::Stage`]).
+//! ([`crate::integrators::Stage`]). Both backends walk [`STEP`] through one trait
+//! ([`StepBackend`], [`run_step`]); [`Pass::on`] says how a backend takes each pass and
+//! [`Pass::refusal`] is the one place that says what a backend cannot run.
 
 use super::rates::material_rates;
 use super::{Physics, Simulation, StepError, check_finite, left_domain};
@@ -128,6 +131,181 @@ impl Pass {
             Pass::Escape => &[State, Attributes, Integrator, Neighbours, Clock],
             Pass::Check => &[Clock],
         }
+    }
+}
+
+/// The backends that walk [`STEP`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendKind {
+    /// Parallel loops over the host's particle arrays (f64).
+    Cpu,
+    /// Compute shaders over device-resident buffers (`crate::gpu`, f32 or f64).
+    Device,
+}
+
+/// How a backend takes a pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Execution {
+    /// The backend runs the pass in its place in [`STEP`].
+    Runs,
+    /// The backend does the pass's work within another pass (one kernel doing both).
+    Within(Pass),
+    /// The backend has no need of the pass.
+    NotNeeded,
+}
+
+impl Pass {
+    /// How `backend` takes the pass. The device rebuilds its cell list at every rate evaluation
+    /// (no reordering); its end-of-step kernels put back, remove and check the particles in one
+    /// pass and compute the next time step from the maxima they reduce.
+    pub fn on(self, backend: BackendKind) -> Execution {
+        match (backend, self) {
+            (BackendKind::Cpu, _) => Execution::Runs,
+            (BackendKind::Device, Pass::Reorder) => Execution::NotNeeded,
+            (BackendKind::Device, Pass::TimeStep | Pass::WallBackstop | Pass::Escape) => {
+                Execution::Within(Pass::Check)
+            }
+            (BackendKind::Device, _) => Execution::Runs,
+        }
+    }
+
+    /// Why `backend` cannot run the pass as `sim` needs it, if it cannot: the message a user
+    /// sees.
+    pub fn refusal<const D: usize>(
+        self,
+        backend: BackendKind,
+        sim: &Simulation<D>,
+    ) -> Option<String> {
+        let physics = &sim.physics;
+        match (backend, self) {
+            (BackendKind::Device, Pass::ShepardDensity) => {
+                matches!(physics.soil_density, SoilDensity::Shepard { .. }).then(|| {
+                    "the GPU backend does not run soil_density \"shepard\" (the periodic Shepard \
+                     re-initialisation of the soil density) yet; \"elastic_strain\" (the default) \
+                     and \"continuity\" run"
+                        .to_string()
+                })
+            }
+            (BackendKind::Device, Pass::Integrate) => {
+                if let Some(body) = sim.bodies.iter().find(|b| b.surface_friction.is_some()) {
+                    return Some(format!(
+                        "the GPU backend does not run frictional body surfaces (friction_angle of \
+                         body `{}`) yet; rough (no-slip) bodies run",
+                        body.name
+                    ));
+                }
+                physics
+                    .materials
+                    .iter()
+                    .find(|m| m.device_row(0.0).is_none())
+                    .map(|m| {
+                        format!(
+                            "the GPU backend does not run the material model `{}`",
+                            m.name()
+                        )
+                    })
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Why `backend` cannot run a step of `sim`, if it cannot: the first refusal of [`STEP`].
+pub fn refusal<const D: usize>(backend: BackendKind, sim: &Simulation<D>) -> Option<String> {
+    STEP.iter().find_map(|pass| pass.refusal(backend, sim))
+}
+
+/// The work of each pass of [`STEP`], as a backend does it.
+pub trait StepBackend {
+    /// Error of a pass.
+    type Error;
+    /// Which backend this is.
+    fn kind(&self) -> BackendKind;
+    /// [`Pass::Reorder`].
+    fn reorder(&mut self) -> Result<(), Self::Error>;
+    /// [`Pass::RegulariseStress`].
+    fn regularise_stress(&mut self) -> Result<(), Self::Error>;
+    /// [`Pass::ShepardDensity`].
+    fn shepard_density(&mut self) -> Result<(), Self::Error>;
+    /// [`Pass::TimeStep`]: the step's length, at most `max_dt`.
+    fn time_step(&mut self, max_dt: f64) -> f64;
+    /// [`Pass::Integrate`].
+    fn integrate(&mut self, dt: f64) -> Result<(), Self::Error>;
+    /// [`Pass::MoveBodies`].
+    fn move_bodies(&mut self, dt: f64) -> Result<(), Self::Error>;
+    /// [`Pass::WallBackstop`].
+    fn wall_backstop(&mut self);
+    /// [`Pass::Escape`].
+    fn escape(&mut self);
+    /// [`Pass::Check`].
+    fn check(&mut self, dt: f64) -> Result<(), Self::Error>;
+}
+
+/// One step on `backend`: the passes of [`STEP`] in order, each that the backend runs in its
+/// place ([`Pass::on`]); a step of the stable length or `max_dt`, whichever is shorter.
+pub fn run_step<B: StepBackend>(backend: &mut B, max_dt: f64) -> Result<(), B::Error> {
+    let mut dt = 0.0;
+    for pass in STEP {
+        if pass.on(backend.kind()) != Execution::Runs {
+            continue;
+        }
+        match pass {
+            Pass::Reorder => backend.reorder()?,
+            Pass::RegulariseStress => backend.regularise_stress()?,
+            Pass::ShepardDensity => backend.shepard_density()?,
+            Pass::TimeStep => dt = backend.time_step(max_dt),
+            Pass::Integrate => backend.integrate(dt)?,
+            Pass::MoveBodies => backend.move_bodies(dt)?,
+            Pass::WallBackstop => backend.wall_backstop(),
+            Pass::Escape => backend.escape(),
+            Pass::Check => backend.check(dt)?,
+        }
+    }
+    Ok(())
+}
+
+impl<const D: usize> StepBackend for Simulation<D> {
+    type Error = StepError;
+
+    fn kind(&self) -> BackendKind {
+        BackendKind::Cpu
+    }
+
+    fn reorder(&mut self) -> Result<(), StepError> {
+        Simulation::reorder(self)
+    }
+
+    fn regularise_stress(&mut self) -> Result<(), StepError> {
+        Simulation::regularise_stress(self)
+    }
+
+    fn shepard_density(&mut self) -> Result<(), StepError> {
+        self.reinitialise_density()
+    }
+
+    fn time_step(&mut self, max_dt: f64) -> f64 {
+        self.stable_time_step().min(max_dt)
+    }
+
+    fn integrate(&mut self, dt: f64) -> Result<(), StepError> {
+        Simulation::integrate(self, dt)
+    }
+
+    fn move_bodies(&mut self, dt: f64) -> Result<(), StepError> {
+        Simulation::move_bodies(self, dt);
+        Ok(())
+    }
+
+    fn wall_backstop(&mut self) {
+        Simulation::wall_backstop(self)
+    }
+
+    fn escape(&mut self) {
+        self.remove_escaped()
+    }
+
+    fn check(&mut self, dt: f64) -> Result<(), StepError> {
+        self.finish_step(dt)
     }
 }
 

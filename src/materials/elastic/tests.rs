@@ -6,8 +6,8 @@ use crate::simulation::Simulation;
 
 /// The box of `scenes/hydrostatic.toml` (0.1 m of sand between free-slip walls, loaded by
 /// gravity from zero stress, damped) with its sand replaced by a linear elastic solid of the
-/// same density and moduli, at dx = 0.01 m.
-fn elastic_box() -> Simulation<2> {
+/// same density and moduli, at dx = 0.01 m, at its start.
+fn elastic_box_unstepped() -> Simulation<2> {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenes/hydrostatic.toml"
@@ -17,13 +17,18 @@ fn elastic_box() -> Simulation<2> {
     let sand = build::<2>(&scene).simulation;
     let mut physics = sand.physics.clone();
     physics.materials = vec![Material::Elastic(LinearElastic::new(2040.0, 5.84e6, 0.3))];
-    let mut sim = Simulation::new(
+    Simulation::new(
         physics,
         sand.particles.clone(),
         sand.region.0,
         sand.region.1,
-    );
-    while sim.time < scene.simulation.end_time {
+    )
+}
+
+/// [`elastic_box_unstepped`] run to the scene's end time, 2 s.
+fn elastic_box() -> Simulation<2> {
+    let mut sim = elastic_box_unstepped();
+    while sim.time < 2.0 {
         sim.step().unwrap();
     }
     sim
@@ -74,12 +79,12 @@ fn an_elastic_layer_settles_in_plane_strain_under_its_weight() {
         "sxx/syy {ratio}, elastic {elastic}"
     );
 }
-/// The device backend refuses a model it has no shaders for, naming it.
+/// The device backend refuses a model it has no shaders for, naming it; the CPU runs it.
 #[test]
 fn the_device_refuses_the_elastic_model_by_name() {
-    let why = crate::gpu::constitutive::unsupported_material(&[Material::Elastic(
-        LinearElastic::new(2040.0, 5.84e6, 0.3),
-    )])
-    .expect("refused");
+    use crate::simulation::{BackendKind, refusal};
+    let sim = elastic_box_unstepped();
+    let why = refusal(BackendKind::Device, &sim).expect("refused");
     assert!(why.contains("linear_elastic"), "{why}");
+    assert_eq!(refusal(BackendKind::Cpu, &sim), None);
 }
