@@ -5,8 +5,9 @@
 //! relative 1e-5 of the scale (a handful of f32 roundings, 6e-8 each). Cell lists are integers
 //! and must agree exactly.
 //!
-//! Where no adapter is found the tests print why and pass, unless `TISPHI_REQUIRE_GPU=1` (set by
-//! `.ci/run`, which installs lavapipe), when they fail.
+//! They run where the build expects an adapter (the cfg `tisphi_gpu` of `build.rs`: a Vulkan
+//! driver manifest such as Mesa's lavapipe, macOS, Windows, or `TISPHI_GPU_TESTS=1`), and fail
+//! there if none is found; elsewhere `cargo test` reports them as ignored, with the reason.
 
 use rand::{RngExt, SeedableRng};
 use tisphi::gpu::constitutive::ConstraintPass;
@@ -18,19 +19,17 @@ use tisphi::math::{Tensor, Vector};
 use tisphi::neighbour::CellGrid;
 use tisphi::particles::{Kind, Particles};
 
-fn gpu(precision: Precision) -> Option<Gpu> {
+/// The device of `precision`; a test that calls it fails, saying why, where there is none.
+fn gpu(precision: Precision) -> Gpu {
     match Gpu::new(precision) {
         Ok(g) => {
             eprintln!("GPU tests ({precision:?}) on {}", g.adapter);
-            Some(g)
+            g
         }
-        Err(e) => {
-            if std::env::var("TISPHI_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("TISPHI_REQUIRE_GPU=1, but {e}");
-            }
-            eprintln!("GPU test skipped: {e}");
-            None
-        }
+        Err(e) => panic!(
+            "{e} (the build expected an adapter; TISPHI_GPU_TESTS=0 reports these tests as \
+             ignored instead)"
+        ),
     }
 }
 
@@ -69,7 +68,7 @@ fn positions<const D: usize>(
 }
 
 fn grid_parity<const D: usize>(p: Precision) {
-    let Some(gpu) = gpu(p) else { return };
+    let gpu = gpu(p);
     let (extent, cell) = (1.0, 0.013);
     for (n, seed) in [(1usize, 1u64), (1000, 2), (60_000, 3)] {
         let x = positions::<D>(p, n, extent, cell, seed);
@@ -129,21 +128,37 @@ fn gpu_positions(gpu: &Gpu, flat: &[f64]) -> wgpu::Buffer {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn grid_2d_f64() {
     grid_parity::<2>(Precision::F64);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn grid_3d_f64() {
     grid_parity::<3>(Precision::F64);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn grid_2d_f32() {
     grid_parity::<2>(Precision::F32);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn grid_3d_f32() {
     grid_parity::<3>(Precision::F32);
 }
@@ -153,7 +168,7 @@ fn grid_3d_f32() {
 /// them, half below the rest density, which take the stress of the equation of state (without
 /// tension: the density floored at rest).
 fn constraint_parity(p: Precision) {
-    let Some(gpu) = gpu(p) else { return };
+    let gpu = gpu(p);
     let sand = DruckerPrager::new(&DruckerPragerParameters {
         density: 2040.0,
         youngs_modulus: 5.84e6,
@@ -282,11 +297,19 @@ fn constraint_parity(p: Precision) {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn constraint_f64() {
     constraint_parity(Precision::F64);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn constraint_f32() {
     constraint_parity(Precision::F32);
 }
@@ -308,7 +331,7 @@ fn soil_rates_parity(p: Precision) {
     use tisphi::gpu::device::DeviceParticles;
     use tisphi::gpu::rates::{RatesPass, cell_size};
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(p) else { return };
+    let gpu = gpu(p);
     let scene = parse_scene(
         include_str!("../scenes/column_collapse.toml"),
         &["simulation.spacing=0.004".into()],
@@ -466,25 +489,26 @@ fn soil_rates_parity(p: Precision) {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn soil_rates_f64() {
     soil_rates_parity(Precision::F64);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn soil_rates_f32() {
     soil_rates_parity(Precision::F32);
 }
 
 /// Whole leap-frog steps of the coarse column collapse on the device against the CPU from the
 /// same start (see [`whole_scene_steps`]).
-fn whole_steps(
-    p: Precision,
-    integrator: &str,
-    kernel: &str,
-    steps: u64,
-    tol: f64,
-    min_moving: usize,
-) {
+fn whole_steps(p: Precision, integrator: &str, kernel: &str, steps: u64, tol: f64, moving: Moving) {
     let dx = 0.008;
     whole_scene_steps(
         p,
@@ -496,9 +520,14 @@ fn whole_steps(
         ],
         steps,
         tol,
-        min_moving,
+        moving,
     );
 }
+
+/// How much of the material must be in motion at the end of a comparison, so that it compares
+/// a flow and not a state at rest: at least `0` particles faster than `1` m/s.
+#[derive(Clone, Copy, Debug)]
+struct Moving(usize, f64);
 
 /// `steps` whole steps of a scene on the device against the CPU from the same start, the
 /// material particles compared by identity (the CPU reorders them by cell, the device does not),
@@ -511,11 +540,11 @@ fn whole_scene_steps(
     overrides: &[String],
     steps: u64,
     tol: f64,
-    min_moving: usize,
+    min_moving: Moving,
 ) {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(p) else { return };
+    let gpu = gpu(p);
     let scene = parse_scene(source, overrides).unwrap();
     let dx = scene.simulation.spacing;
     let mut cpu = build::<2>(&scene).simulation;
@@ -549,7 +578,7 @@ fn whole_scene_steps(
         worst_x = worst_x.max(dxi / dx);
         let ds = (cpu.particles.state.sigma[i] - on_device.particles.state.sigma[j]).norm();
         worst_sigma = worst_sigma.max(ds / sigma_scale);
-        if cpu.particles.state.v[i].norm() > 0.05 {
+        if cpu.particles.state.v[i].norm() > min_moving.1 {
             moving += 1;
         }
     }
@@ -570,22 +599,47 @@ fn whole_scene_steps(
         assert!(*scale > 0.0, "the body feels the material");
     }
     eprintln!(
-        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than 0.05 m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
-        cpu.time, on_device.time
+        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than {} m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
+        cpu.time, on_device.time, min_moving.1
     );
-    assert!(moving >= min_moving, "the material is moving");
+    assert!(
+        moving >= min_moving.0,
+        "{moving} particles moving, not {min_moving:?}"
+    );
     assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol && bodies_agree);
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_steps_f64() {
-    whole_steps(Precision::F64, "leap_frog", "wendland_c2", 1000, 1e-12, 50);
+    whole_steps(
+        Precision::F64,
+        "leap_frog",
+        "wendland_c2",
+        1000,
+        1e-12,
+        Moving(50, 0.05),
+    );
 }
 
 /// The cubic spline in every neighbour pass (soil rates, walls, regularisation).
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_steps_cubic_spline_f64() {
-    whole_steps(Precision::F64, "leap_frog", "cubic_spline", 500, 1e-12, 0);
+    whole_steps(
+        Precision::F64,
+        "leap_frog",
+        "cubic_spline",
+        500,
+        1e-12,
+        Moving(50, 0.05),
+    );
 }
 
 /// RK4 over the first 120 steps (the collapse starting). Beyond them the RK4 run amplifies any
@@ -594,23 +648,47 @@ fn whole_steps_cubic_spline_f64() {
 /// device differs from the CPU by as much (1.2e-3), so a longer comparison measures that
 /// sensitivity, not the device.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_rk4_steps_f64() {
-    whole_steps(Precision::F64, "rk4", "wendland_c2", 120, 1e-12, 0);
+    whole_steps(
+        Precision::F64,
+        "rk4",
+        "wendland_c2",
+        120,
+        1e-12,
+        Moving(50, 0.01),
+    );
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_steps_f32() {
-    whole_steps(Precision::F32, "leap_frog", "wendland_c2", 1000, 1e-3, 50);
+    whole_steps(
+        Precision::F32,
+        "leap_frog",
+        "wendland_c2",
+        1000,
+        1e-3,
+        Moving(50, 0.05),
+    );
 }
 
 /// A scene the device passes do not cover is refused with a message naming what is missing.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn unsupported_scenes_are_refused_by_name() {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(Precision::F32) else {
-        return;
-    };
+    let gpu = gpu(Precision::F32);
     let scene = parse_scene(
         include_str!("../scenes/column_collapse.toml"),
         &[
@@ -631,12 +709,14 @@ fn unsupported_scenes_are_refused_by_name() {
 /// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is
 /// removed at the end of its step, counted, and left out of what comes back; the others go on.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(Precision::F64) else {
-        return;
-    };
+    let gpu = gpu(Precision::F64);
     let scene = parse_scene(
         include_str!("../scenes/hydrostatic.toml"),
         &["simulation.spacing=0.01".into()],
@@ -668,12 +748,14 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
 /// Whole leap-frog steps of a coarse 3D column on the device against the CPU (f64), particles
 /// compared by identity.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_steps_3d_f64() {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(Precision::F64) else {
-        return;
-    };
+    let gpu = gpu(Precision::F64);
     let dx = 0.01;
     let scene = parse_scene(
         include_str!("../scenes/column_collapse_3d.toml"),
@@ -710,6 +792,10 @@ fn whole_steps_3d_f64() {
 
 /// Symplectic Euler (a momentum and a kinematic evaluation per step) on the device.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_symplectic_euler_steps_f64() {
     whole_steps(
         Precision::F64,
@@ -717,7 +803,7 @@ fn whole_symplectic_euler_steps_f64() {
         "wendland_c2",
         1000,
         1e-12,
-        50,
+        Moving(50, 0.05),
     );
 }
 
@@ -725,6 +811,10 @@ fn whole_symplectic_euler_steps_f64() {
 /// artificial and laminar viscosity; free-slip walls with the water's pressure; the Verlet scheme
 /// with its Euler steps every 40) at a coarse spacing, as the surge starts.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_dam_break_steps_f64() {
     whole_scene_steps(
         Precision::F64,
@@ -732,11 +822,15 @@ fn whole_dam_break_steps_f64() {
         &["simulation.spacing=0.05".into()],
         400,
         1e-12,
-        50,
+        Moving(500, 0.05),
     );
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_dam_break_steps_f32() {
     whole_scene_steps(
         Precision::F32,
@@ -744,7 +838,7 @@ fn whole_dam_break_steps_f32() {
         &["simulation.spacing=0.05".into()],
         400,
         1e-3,
-        50,
+        Moving(500, 0.05),
     );
 }
 
@@ -752,6 +846,10 @@ fn whole_dam_break_steps_f32() {
 /// particles, the body's force from its particles, its update on the host and its particles
 /// placed on the device) at a coarse spacing, the plate starting to move.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_plate_drag_steps_f64() {
     whole_scene_steps(
         Precision::F64,
@@ -759,13 +857,17 @@ fn whole_plate_drag_steps_f64() {
         &["simulation.spacing=0.002".into()],
         300,
         1e-12,
-        0,
+        Moving(100, 0.05),
     );
 }
 
 /// A free body (the cylinder dropped onto sand: its weight, the ground's force and moment,
 /// Newton-Euler and shape matching) as it lands, released 1 mm above the sand.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn whole_cylinder_drop_steps_f64() {
     let scene = include_str!("../scenes/cylinder_drop.toml");
     assert!(scene.contains("centre = [0.15, 0.16]"));
@@ -775,7 +877,7 @@ fn whole_cylinder_drop_steps_f64() {
         &["simulation.spacing=0.004".into()],
         1200,
         1e-12,
-        0,
+        Moving(10, 0.05),
     );
 }
 
@@ -795,7 +897,7 @@ fn rates_and_boundary_parity(
     use tisphi::gpu::layout::StateLayout;
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
-    let Some(gpu) = gpu(p) else { return };
+    let gpu = gpu(p);
     let scene = parse_scene(source, overrides).unwrap();
     let mut sim = build::<2>(&scene).simulation;
     for _ in 0..steps {
@@ -925,6 +1027,10 @@ fn rates_and_boundary_parity(
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn water_rates_f64() {
     rates_and_boundary_parity(
         Precision::F64,
@@ -938,6 +1044,10 @@ fn water_rates_f64() {
 
 /// With a viscosity large enough that the laminar term matters.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn viscous_water_rates_f64() {
     rates_and_boundary_parity(
         Precision::F64,
@@ -954,6 +1064,10 @@ fn viscous_water_rates_f64() {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn water_rates_f32() {
     rates_and_boundary_parity(
         Precision::F32,
@@ -966,6 +1080,10 @@ fn water_rates_f32() {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn body_rates_f64() {
     rates_and_boundary_parity(
         Precision::F64,
@@ -978,6 +1096,10 @@ fn body_rates_f64() {
 }
 
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn body_rates_f32() {
     rates_and_boundary_parity(
         Precision::F32,
@@ -993,6 +1115,10 @@ fn body_rates_f32() {
 /// rather than the CFL condition (2.4e-4 s): the device's next dt is the CPU's. Leap-frog, as
 /// the Verlet scheme's two-step rule amplifies so strong a diffusion (integrators/verlet.rs).
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn viscous_time_step_f64() {
     whole_scene_steps(
         Precision::F64,
@@ -1004,7 +1130,7 @@ fn viscous_time_step_f64() {
         ],
         100,
         1e-12,
-        0,
+        Moving(200, 0.05),
     );
 }
 
@@ -1013,12 +1139,14 @@ fn viscous_time_step_f64() {
 /// at the step at which the CPU takes each sample, reading only its clock in between), with the
 /// same values to rounding.
 #[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+)]
 fn a_device_run_samples_at_the_cpu_steps() {
     use tisphi::runner::{Backend, RunOptions, run_scene};
     use tisphi::scenes::parse_scene;
-    if gpu(Precision::F64).is_none() {
-        return;
-    }
+    gpu(Precision::F64);
     let text = include_str!("../scenes/cylinder_drop.toml");
     let scene = parse_scene(
         &text.replace("centre = [0.15, 0.16]", "centre = [0.15, 0.123]"),

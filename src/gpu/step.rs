@@ -272,7 +272,7 @@ impl<const D: usize> GpuSimulation<D> {
         })
     }
 
-    /// The boundary pass (`shaders/walls.wgsl`).
+    /// The boundary pass (`boundaries/shaders/walls.wgsl`).
     fn walls_pass(
         gpu: &Gpu,
         sim: &Simulation<D>,
@@ -624,7 +624,7 @@ fn accumulate_passes<const D: usize>(
         .collect()
 }
 
-/// The Shepard stress filter (`shaders/regularise.wgsl`) and its application
+/// The Shepard stress filter (`materials/soil/shaders/regularise.wgsl`) and its application
 /// (`shaders/apply_filtered.wgsl`), and the bytes of their work buffer.
 fn regularisation_passes<const D: usize>(
     gpu: &Gpu,

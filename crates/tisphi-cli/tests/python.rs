@@ -1,20 +1,21 @@
 //! The Python package's tests (`crates/tisphi-python/tests`, pytest), run by `cargo test` with
 //! the Python named by `TISPHI_PYTHON`, in which the package is installed (`.ci/run` builds it
 //! in a virtual environment). They compare the package with `tisphi run` of this build
-//! (`TISPHI_BIN`). Without `TISPHI_PYTHON` the test says why and passes, unless
-//! `TISPHI_REQUIRE_PYTHON=1` (set by `.ci/run`), when it fails.
+//! (`TISPHI_BIN`). Without `TISPHI_PYTHON` when it was built (the cfg `tisphi_python` of
+//! `build.rs`) `cargo test` reports the test as ignored; `TISPHI_REQUIRE_PYTHON=1` (set by
+//! `.ci/run`) makes it run, and fail without a Python.
 
 #[test]
+#[cfg_attr(
+    not(tisphi_python),
+    ignore = "set TISPHI_PYTHON to a Python with the package installed (see build.rs)"
+)]
 fn python_package_tests_pass() {
     let Ok(python) = std::env::var("TISPHI_PYTHON") else {
-        if std::env::var("TISPHI_REQUIRE_PYTHON").as_deref() == Ok("1") {
-            panic!("TISPHI_REQUIRE_PYTHON=1, but TISPHI_PYTHON does not name a Python");
-        }
-        eprintln!(
-            "Python tests skipped: set TISPHI_PYTHON to a Python with the package installed \
+        panic!(
+            "TISPHI_PYTHON does not name a Python with the package installed \
              (pip install ./crates/tisphi-python)"
         );
-        return;
     };
     let tests = concat!(env!("CARGO_MANIFEST_DIR"), "/../tisphi-python/tests");
     let out = std::process::Command::new(&python)

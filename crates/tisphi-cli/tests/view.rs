@@ -1,7 +1,8 @@
 //! `tisphi run --view` under a virtual X server (Xvfb): the window shows the run (its last
 //! picture is saved and is not blank) and the results are those of a run without the view, bit
-//! for bit; without a display the run goes on without it. Skipped where Xvfb is missing, unless
-//! TISPHI_REQUIRE_XVFB=1 (as in .ci/run).
+//! for bit; without a display the run goes on without it. Reported as ignored where Xvfb was not
+//! on the PATH at build time (the cfg `tisphi_xvfb` of `build.rs`), unless TISPHI_REQUIRE_XVFB=1
+//! (as in .ci/run), under which it runs and fails without Xvfb.
 
 mod common;
 
@@ -34,20 +35,14 @@ fn run(out: &std::path::Path, display: Option<&str>, view: &[&str]) -> std::proc
 }
 
 #[test]
+#[cfg_attr(not(tisphi_xvfb), ignore = "no Xvfb on the PATH (see build.rs)")]
 fn the_live_view_shows_the_run_and_leaves_its_results_unchanged() {
     let xvfb = Command::new("Xvfb")
         .arg("-help")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .status();
-    if xvfb.is_err() {
-        assert!(
-            std::env::var("TISPHI_REQUIRE_XVFB").as_deref() != Ok("1"),
-            "Xvfb is required (TISPHI_REQUIRE_XVFB=1) but not installed"
-        );
-        eprintln!("skipped: no Xvfb");
-        return;
-    }
+    assert!(xvfb.is_ok(), "Xvfb cannot be run: {xvfb:?}");
     let display = format!(":{}", 90 + std::process::id() % 100);
     let mut server = Command::new("Xvfb")
         .args([display.as_str(), "-screen", "0", "1400x900x24"])

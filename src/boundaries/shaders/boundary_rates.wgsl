@@ -1,4 +1,4 @@
-// The acceleration of a rigid-body particle from its material neighbours (dynamics/boundary.rs):
+// The acceleration of a rigid-body particle from its material neighbours (boundaries/body_force.rs):
 // the momentum equation at the boundary particle, each pair written as the material particle's
 // own equation writes it (stress form with the soil's wave speed for soil; pressure form with
 // c_0 and the laminar viscosity for water), so that m_b a_b is the exact reaction of what the

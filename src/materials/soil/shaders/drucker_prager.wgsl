@@ -1,4 +1,4 @@
-// The Drucker-Prager constraint (see materials/drucker_prager.rs), shared by the passes that
+// The Drucker-Prager constraint (see materials/soil/mod.rs), shared by the passes that
 // update the soil stress: the return mapping of Bui et al. (2008) (tension cap to the apex of the
 // cone, then radial scaling of the deviatoric stress onto the yield surface), and the density of
 // the grain skeleton under the returned stress, rho = rho_0 exp(-(I1 / 3K + 3 sqrt(3) alpha_psi

@@ -1,5 +1,5 @@
-// The right-hand side of the soil (see dynamics/granular.rs and dynamics/equations.rs): one
-// invocation per particle sums over its neighbours, found in the cells of the counting-sort
+// The right-hand side of the soil (see dynamics/solid.rs, materials/soil/mod.rs and
+// dynamics/equations.rs): one invocation per particle sums over its neighbours, found in the cells of the counting-sort
 // grid, the velocity gradient, the momentum terms with Monaghan's artificial viscosity, the
 // XSPH correction and the largest pair approach rate; the Drucker-Prager model of Bui et al.
 // (2008) then turns the strain rate and spin into the stress rate. The bindings and accessors

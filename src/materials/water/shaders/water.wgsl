@@ -1,4 +1,4 @@
-// The Tait equation of state of weakly compressible water (materials/water.rs), from a material
+// The Tait equation of state of weakly compressible water (materials/water/mod.rs), from a material
 // entry of the table: rho_0, B = rho_0 c_0^2 / gamma, gamma, 1 if tension is allowed.
 
 // p(rho) = B ((rho / rho_0)^gamma - 1), by multiplication for gamma = 7 (as on the CPU).

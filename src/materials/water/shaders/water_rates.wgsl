@@ -1,4 +1,4 @@
-// The weakly compressible rates of the water (dynamics/water.rs): one invocation per particle
+// The weakly compressible rates of the water (materials/water/rates.rs): one invocation per particle
 // sums over its neighbours the continuity equation with delta-SPH density diffusion among the
 // water particles (with the hydrostatic correction if enabled), the momentum equation in
 // pressure form with Monaghan's artificial viscosity and the laminar viscosity of Morris et al.
