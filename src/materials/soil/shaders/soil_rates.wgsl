@@ -1,9 +1,9 @@
 // The right-hand side of the soil (see dynamics/solid.rs, materials/soil/mod.rs and
-// dynamics/equations.rs): one invocation per particle sums over its neighbours, found in the cells of the counting-sort
-// grid, the velocity gradient, the momentum terms with Monaghan's artificial viscosity, the
-// XSPH correction and the largest pair approach rate; the Drucker-Prager model of Bui et al.
-// (2008) then turns the strain rate and spin into the stress rate. The bindings and accessors
-// are those of material_rates.wgsl.
+// dynamics/equations.rs): one invocation per particle sums over its neighbours, found in the
+// cells of the counting-sort grid, the velocity gradient, the momentum terms with Monaghan's
+// artificial viscosity, the XSPH correction and the largest pair approach rate; the
+// Drucker-Prager model of Bui et al. (2008) then turns the strain rate and spin into the stress
+// rate. The bindings and accessors are those of material_rates.wgsl.
 
 const SQRT3: real = 1.7320508075688772;
 
