@@ -2,7 +2,7 @@
 //! initial stress and the physics parameters.
 
 use super::bodies::{body_motion, body_shape};
-use super::schema::{InitialStress, MaterialSection, Scene};
+use super::schema::{BlockSection, InitialStress, MaterialSection, Scene};
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
 use crate::dynamics::DensityDiffusion;
@@ -37,35 +37,18 @@ pub fn gravity_of<const D: usize>(scene: &Scene) -> Vector<D> {
     }
 }
 
-/// Builds the simulation for a validated scene of dimension `D`.
+/// Builds the simulation for a validated scene of dimension `D`: the materials, the particles of
+/// the blocks, the bodies and the dummy walls (in this order, which fixes their indices), the
+/// physics parameters and the neighbour grid.
 pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
     assert_eq!(scene.simulation.dimension, D, "scene dimension mismatch");
     let sim = &scene.simulation;
     let dx = sim.spacing;
     let kernel = Kernel::new(sim.kernel, sim.smoothing_ratio * dx, D);
-    let names: Vec<&String> = scene.materials.keys().collect();
-    let materials: Vec<Material> = scene
-        .materials
-        .values()
-        .map(|m| match m {
-            MaterialSection::DruckerPrager(p) => Material::Soil(DruckerPrager::new(p)),
-            MaterialSection::Water(p) => Material::Water(Water::new(p)),
-        })
-        .collect();
-    let friction: Vec<f64> = scene
-        .materials
-        .values()
-        .map(|m| match m {
-            MaterialSection::DruckerPrager(p) => p.friction_angle,
-            MaterialSection::Water(_) => 0.0,
-        })
-        .collect();
+    let materials = materials_of(scene);
     let gravity = gravity_of::<D>(scene);
-    let g = gravity.norm();
     let lower = vector_from_slice::<D>(&scene.domain.min).expect("validated");
     let upper = vector_from_slice::<D>(&scene.domain.max).expect("validated");
-    let volume = dx.powi(D as i32);
-
     let shapes: Vec<Shape<D>> = scene
         .bodies
         .iter()
@@ -73,12 +56,120 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .map(|(i, b)| body_shape::<D>(i, b).expect("validated"))
         .collect();
     let mut particles = Particles::<D>::default();
+    fill_blocks(
+        scene,
+        &materials,
+        &shapes,
+        &lower,
+        gravity.norm(),
+        &mut particles,
+    );
+    let rest_density = materials.first().map_or(1000.0, Material::density);
+    let bodies = add_bodies(scene, &shapes, &lower, rest_density, &mut particles);
+    let layers = scene
+        .walls
+        .layers
+        .unwrap_or_else(|| layers_for_support(kernel.support_radius(), dx));
+    add_walls(scene, &lower, &upper, layers, rest_density, &mut particles);
+    // The grid covers the domain, the wall layers and a margin of one support radius. A material
+    // particle beyond an open face of the domain is removed at the end of its step
+    // (`Pass::Escape`), inside the margin; one beyond the grid has left in a single step, which
+    // only a numerical failure does, and the run stops.
+    let margin = (layers as f64 + 1.0) * dx + kernel.support_radius();
+    let mut grid_lower = lower;
+    let mut grid_upper = upper;
+    for a in 0..D {
+        grid_lower[a] -= margin;
+        grid_upper[a] += margin;
+    }
+    let physics = physics_of(scene, kernel, materials, gravity, (lower, upper));
+    let mut simulation = Simulation::new(physics, particles, grid_lower, grid_upper);
+    simulation.set_bodies(bodies);
+    SceneSetup {
+        simulation,
+        domain: (lower, upper),
+        wall_layers: layers,
+    }
+}
+
+/// The materials of the scene, in the order of their names (a particle's material index).
+fn materials_of(scene: &Scene) -> Vec<Material> {
+    scene
+        .materials
+        .values()
+        .map(|m| match m {
+            MaterialSection::DruckerPrager(p) => Material::Soil(DruckerPrager::new(p)),
+            MaterialSection::Water(p) => Material::Water(Water::new(p)),
+        })
+        .collect()
+}
+
+/// The earth pressure coefficient at rest of a block: its `k0`, else Jaky's K0 = 1 - sin(phi) of
+/// its material's friction angle phi (0 for water, K0 = 1).
+fn k0_of(scene: &Scene, block: &BlockSection) -> f64 {
+    let friction = match &scene.materials[&block.material] {
+        MaterialSection::DruckerPrager(p) => p.friction_angle,
+        MaterialSection::Water(_) => 0.0,
+    };
+    block
+        .k0
+        .unwrap_or_else(|| 1.0 - friction.to_radians().sin())
+}
+
+/// The lattice indices, counted from the domain's lower corner `lower` with spacing `dx`, whose
+/// cell centre lies inside the box `bmin`..`bmax`.
+fn cells_of_block<const D: usize>(
+    lower: &Vector<D>,
+    dx: f64,
+    bmin: &Vector<D>,
+    bmax: &Vector<D>,
+) -> impl Iterator<Item = [i64; D]> {
+    let mut first = [0i64; D];
+    let mut count = [0i64; D];
+    for a in 0..D {
+        first[a] = ((bmin[a] - lower[a]) / dx - 1e-9).round() as i64;
+        let last = ((bmax[a] - lower[a]) / dx + 1e-9).round() as i64;
+        count[a] = (last - first[a]).max(0);
+    }
+    lattice_block(first, count)
+}
+
+/// The initial stress of a particle whose vertical stress (the weight of the block above it) is
+/// `vertical`, Pa: zero, geostatic (`k0 vertical` on the diagonal, `vertical` for syy) or
+/// hydrostatic (`vertical` on the diagonal).
+fn initial_stress(kind: InitialStress, k0: f64, vertical: f64) -> Tensor {
+    match kind {
+        InitialStress::Zero => Tensor::zeros(),
+        InitialStress::Geostatic => {
+            let mut s = Tensor::identity() * (k0 * vertical);
+            s[(1, 1)] = vertical;
+            s
+        }
+        InitialStress::Hydrostatic => Tensor::identity() * vertical,
+    }
+}
+
+/// Fills the blocks, in order, with particles at the centres of the lattice cells they cover: a
+/// cell an earlier block took, or one inside a body (the bodies carve their place out of the
+/// blocks), is left out. Each particle starts at its block's velocity and initial stress, under
+/// the weight `rest density x g x depth` of its block (`g`: the magnitude of gravity, m/s^2).
+fn fill_blocks<const D: usize>(
+    scene: &Scene,
+    materials: &[Material],
+    shapes: &[Shape<D>],
+    lower: &Vector<D>,
+    g: f64,
+    particles: &mut Particles<D>,
+) {
+    let dx = scene.simulation.spacing;
+    let volume = dx.powi(D as i32);
     let mut occupied = HashSet::new();
     let soil_density_from_stress = scene.stabilisation.soil_density.treatment().from_stress();
     for block in &scene.blocks {
-        let mi = names
-            .iter()
-            .position(|n| **n == block.material)
+        let mi = scene
+            .materials
+            .keys()
+            .position(|n| *n == block.material)
             .expect("validated");
         let material = &materials[mi];
         let bmin = vector_from_slice::<D>(&block.min).expect("validated");
@@ -86,37 +177,18 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         let velocity = block.velocity.as_ref().map_or(Vector::<D>::zeros(), |v| {
             vector_from_slice(v).expect("validated")
         });
-        let k0 = block
-            .k0
-            .unwrap_or_else(|| 1.0 - friction[mi].to_radians().sin());
-        // Lattice indices whose cell centre lies inside the block.
-        let mut first = [0i64; D];
-        let mut count = [0i64; D];
-        for a in 0..D {
-            first[a] = ((bmin[a] - lower[a]) / dx - 1e-9).round() as i64;
-            let last = ((bmax[a] - lower[a]) / dx + 1e-9).round() as i64;
-            count[a] = (last - first[a]).max(0);
-        }
-        for idx in lattice_block(first, count) {
+        let k0 = k0_of(scene, block);
+        for idx in cells_of_block(lower, dx, &bmin, &bmax) {
             if !occupied.insert(idx) {
                 continue;
             }
             let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
-            // The bodies carve their place out of the blocks.
             if shapes.iter().any(|s| s.contains(&x)) {
                 continue;
             }
             let rest_density = material.density();
             let vertical = -rest_density * g * (bmax[1] - x[1]);
-            let sigma = match block.initial_stress {
-                InitialStress::Zero => Tensor::zeros(),
-                InitialStress::Geostatic => {
-                    let mut s = Tensor::identity() * (k0 * vertical);
-                    s[(1, 1)] = vertical;
-                    s
-                }
-                InitialStress::Hydrostatic => Tensor::identity() * vertical,
-            };
+            let sigma = initial_stress(block.initial_stress, k0, vertical);
             // Water starts at the density its equation of state gives for its pressure, soil
             // whose density follows its stress at the density of its initial stress.
             let density = material.initial_density(
@@ -137,10 +209,23 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             );
         }
     }
-    let rest_density = materials.first().map_or(1000.0, Material::density);
+}
+
+/// The rigid bodies of the scene, each voxelised on the lattice into particles (appended to
+/// `particles`, at the body's velocity and the density `rest_density`, kg/m^3) that carry its
+/// surface.
+fn add_bodies<const D: usize>(
+    scene: &Scene,
+    shapes: &[Shape<D>],
+    lower: &Vector<D>,
+    rest_density: f64,
+    particles: &mut Particles<D>,
+) -> Vec<RigidBody<D>> {
+    let dx = scene.simulation.spacing;
+    let volume = dx.powi(D as i32);
     let mut bodies = Vec::new();
-    for (k, (b, shape)) in scene.bodies.iter().zip(&shapes).enumerate() {
-        let x = shape.voxelise(&lower, dx);
+    for (k, (b, shape)) in scene.bodies.iter().zip(shapes).enumerate() {
+        let x = shape.voxelise(lower, dx);
         let motion = body_motion::<D>(k, b).expect("validated");
         let mut body = RigidBody::new(
             b.name.clone(),
@@ -165,11 +250,23 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         }
         bodies.push(body);
     }
-    let layers = scene
-        .walls
-        .layers
-        .unwrap_or_else(|| layers_for_support(kernel.support_radius(), dx));
-    for (x, n) in dummy_walls(&lower, &upper, dx, layers, &scene.walls.sides) {
+    bodies
+}
+
+/// Appends the `layers` of dummy wall particles outside the sides of the domain
+/// `lower`..`upper` that the scene closes, each with its wall normal, at rest at the density
+/// `rest_density`, kg/m^3.
+fn add_walls<const D: usize>(
+    scene: &Scene,
+    lower: &Vector<D>,
+    upper: &Vector<D>,
+    layers: usize,
+    rest_density: f64,
+    particles: &mut Particles<D>,
+) {
+    let dx = scene.simulation.spacing;
+    let volume = dx.powi(D as i32);
+    for (x, n) in dummy_walls(lower, upper, dx, layers, &scene.walls.sides) {
         particles.push(
             Kind::Wall,
             0,
@@ -181,10 +278,23 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
             n,
         );
     }
+}
+
+/// The physics parameters of the scene: its kernel, materials and gravity, the stabilisation
+/// terms it enables, the wall condition and box of the domain `lower`..`upper`, and the time
+/// integration settings.
+fn physics_of<const D: usize>(
+    scene: &Scene,
+    kernel: Kernel,
+    materials: Vec<Material>,
+    gravity: Vector<D>,
+    (lower, upper): (Vector<D>, Vector<D>),
+) -> Physics<D> {
+    let sim = &scene.simulation;
     let st = &scene.stabilisation;
-    let physics = Physics {
+    Physics {
         kernel,
-        spacing: dx,
+        spacing: sim.spacing,
         materials,
         gravity,
         artificial_viscosity: st
@@ -209,23 +319,5 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         time_step: sim.time_step,
         reorder_every: sim.reorder_every,
         neighbour_skin: sim.neighbour_skin * kernel.smoothing_length(),
-    };
-    // The grid covers the domain, the wall layers and a margin of one support radius. A material
-    // particle beyond an open face of the domain is removed at the end of its step
-    // (`Pass::Escape`), inside the margin; one beyond the grid has left in a single step, which
-    // only a numerical failure does, and the run stops.
-    let margin = (layers as f64 + 1.0) * dx + kernel.support_radius();
-    let mut grid_lower = lower;
-    let mut grid_upper = upper;
-    for a in 0..D {
-        grid_lower[a] -= margin;
-        grid_upper[a] += margin;
-    }
-    let mut simulation = Simulation::new(physics, particles, grid_lower, grid_upper);
-    simulation.set_bodies(bodies);
-    SceneSetup {
-        simulation,
-        domain: (lower, upper),
-        wall_layers: layers,
     }
 }

@@ -2,7 +2,10 @@
 //! deserialisation (unknown keys and wrong types rejected with the key named), then the
 //! physical checks that types cannot express.
 
-use super::schema::{MaterialSection, ProbeSection, Scene, SoilDensityMethod};
+use super::schema::{
+    BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
+    SimulationSection, SoilDensityMethod, StabilisationSection,
+};
 use crate::boundaries::Side;
 use std::fmt;
 use std::path::Path;
@@ -204,16 +207,35 @@ fn positive(key: &str, v: f64) -> Result<(), SceneError> {
     }
 }
 
-/// Physical consistency checks.
+/// Physical consistency checks, section by section; the first problem found is returned.
 pub fn validate(scene: &Scene) -> Result<(), SceneError> {
-    let sim = &scene.simulation;
-    let dim = sim.dimension;
+    let dim = scene.simulation.dimension;
     if dim != 2 && dim != 3 {
         return Err(SceneError::new(
             "simulation.dimension",
             format!("must be 2 or 3 (got {dim})"),
         ));
     }
+    validate_simulation(&scene.simulation)?;
+    validate_domain(scene)?;
+    for (name, m) in &scene.materials {
+        validate_material(name, m)?;
+    }
+    validate_blocks(scene)?;
+    validate_stabilisation(&scene.stabilisation)?;
+    validate_output(&scene.output)?;
+    validate_probes(&scene.probes, dim)?;
+    // The bodies, and (once their shapes are read, before they are voxelised) the memory.
+    match dim {
+        2 => super::bodies::check_bodies::<2>(scene)?,
+        _ => super::bodies::check_bodies::<3>(scene)?,
+    }
+    Ok(())
+}
+
+/// The `[simulation]` numbers: spacing, end time and smoothing ratio positive, the CFL number in
+/// (0, 1], the neighbour skin (a fraction of h) in [0, 1], and gravity a finite vector.
+fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     positive("simulation.spacing", sim.spacing)?;
     positive("simulation.end_time", sim.end_time)?;
     positive("simulation.smoothing_ratio", sim.smoothing_ratio)?;
@@ -230,8 +252,15 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         ));
     }
     if let Some(g) = &sim.gravity {
-        check_vector("simulation.gravity", g, dim)?;
+        check_vector("simulation.gravity", g, sim.dimension)?;
     }
+    Ok(())
+}
+
+/// The `[domain]` box (finite corners, max above min in every axis) and the wall sides, which
+/// name only faces the dimension has.
+fn validate_domain(scene: &Scene) -> Result<(), SceneError> {
+    let dim = scene.simulation.dimension;
     check_vector("domain.min", &scene.domain.min, dim)?;
     check_vector("domain.max", &scene.domain.max, dim)?;
     for a in 0..dim {
@@ -250,117 +279,143 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             ));
         }
     }
-    for (name, m) in &scene.materials {
-        let key = |k: &str| format!("materials.{name}.{k}");
-        match m {
-            MaterialSection::DruckerPrager(p) => {
-                positive(&key("density"), p.density)?;
-                positive(&key("youngs_modulus"), p.youngs_modulus)?;
-                if !(p.poisson_ratio >= 0.0 && p.poisson_ratio < 0.5) {
-                    return Err(SceneError::new(
-                        key("poisson_ratio"),
-                        format!("must lie in [0, 0.5) (got {})", p.poisson_ratio),
-                    ));
-                }
-                if !(p.friction_angle >= 0.0 && p.friction_angle < 90.0) {
-                    return Err(SceneError::new(
-                        key("friction_angle"),
-                        format!("must lie in [0, 90) degrees (got {})", p.friction_angle),
-                    ));
-                }
-                if !(p.cohesion >= 0.0 && p.cohesion.is_finite()) {
-                    return Err(SceneError::new(
-                        key("cohesion"),
-                        format!("must be non-negative (got {})", p.cohesion),
-                    ));
-                }
-                if !(p.dilatancy_angle >= 0.0 && p.dilatancy_angle <= p.friction_angle) {
-                    return Err(SceneError::new(
-                        key("dilatancy_angle"),
-                        format!(
-                            "must lie between 0 and the friction angle (got {})",
-                            p.dilatancy_angle
-                        ),
-                    ));
-                }
+    Ok(())
+}
+
+/// The parameters of the material `name`: for soil a positive density and Young's modulus
+/// E (Pa), Poisson's ratio nu in [0, 0.5), the friction angle phi in [0, 90) degrees, a
+/// non-negative cohesion c (Pa) and the dilatancy angle psi in [0, phi]; for water a positive
+/// density and sound speed (m/s), the Tait exponent at least 1 and a non-negative viscosity.
+fn validate_material(name: &str, m: &MaterialSection) -> Result<(), SceneError> {
+    let key = |k: &str| format!("materials.{name}.{k}");
+    match m {
+        MaterialSection::DruckerPrager(p) => {
+            positive(&key("density"), p.density)?;
+            positive(&key("youngs_modulus"), p.youngs_modulus)?;
+            if !(p.poisson_ratio >= 0.0 && p.poisson_ratio < 0.5) {
+                return Err(SceneError::new(
+                    key("poisson_ratio"),
+                    format!("must lie in [0, 0.5) (got {})", p.poisson_ratio),
+                ));
             }
-            MaterialSection::Water(p) => {
-                positive(&key("density"), p.density)?;
-                positive(&key("sound_speed"), p.sound_speed)?;
-                if !(p.exponent >= 1.0 && p.exponent.is_finite()) {
-                    return Err(SceneError::new(
-                        key("exponent"),
-                        format!("must be at least 1 (got {})", p.exponent),
-                    ));
-                }
-                if !(p.viscosity >= 0.0 && p.viscosity.is_finite()) {
-                    return Err(SceneError::new(
-                        key("viscosity"),
-                        format!("must be non-negative (got {})", p.viscosity),
-                    ));
-                }
+            if !(p.friction_angle >= 0.0 && p.friction_angle < 90.0) {
+                return Err(SceneError::new(
+                    key("friction_angle"),
+                    format!("must lie in [0, 90) degrees (got {})", p.friction_angle),
+                ));
+            }
+            if !(p.cohesion >= 0.0 && p.cohesion.is_finite()) {
+                return Err(SceneError::new(
+                    key("cohesion"),
+                    format!("must be non-negative (got {})", p.cohesion),
+                ));
+            }
+            if !(p.dilatancy_angle >= 0.0 && p.dilatancy_angle <= p.friction_angle) {
+                return Err(SceneError::new(
+                    key("dilatancy_angle"),
+                    format!(
+                        "must lie between 0 and the friction angle (got {})",
+                        p.dilatancy_angle
+                    ),
+                ));
+            }
+        }
+        MaterialSection::Water(p) => {
+            positive(&key("density"), p.density)?;
+            positive(&key("sound_speed"), p.sound_speed)?;
+            if !(p.exponent >= 1.0 && p.exponent.is_finite()) {
+                return Err(SceneError::new(
+                    key("exponent"),
+                    format!("must be at least 1 (got {})", p.exponent),
+                ));
+            }
+            if !(p.viscosity >= 0.0 && p.viscosity.is_finite()) {
+                return Err(SceneError::new(
+                    key("viscosity"),
+                    format!("must be non-negative (got {})", p.viscosity),
+                ));
             }
         }
     }
+    Ok(())
+}
+
+/// The `[[blocks]]`: at least one, each checked by [`validate_block`].
+fn validate_blocks(scene: &Scene) -> Result<(), SceneError> {
     if scene.blocks.is_empty() {
         return Err(SceneError::new(
             "blocks",
             "a scene needs at least one block",
         ));
     }
-    let tol = 1e-9 * sim.spacing.max(1.0);
     for (i, b) in scene.blocks.iter().enumerate() {
-        let key = |k: &str| format!("blocks[{i}].{k}");
-        if !scene.materials.contains_key(&b.material) {
-            let known: Vec<&str> = scene.materials.keys().map(String::as_str).collect();
+        validate_block(scene, i, b)?;
+    }
+    Ok(())
+}
+
+/// Block `i`: a defined material, finite corners and velocity, max above min, the box inside
+/// the domain (to within 1e-9 times the larger of the spacing and 1 m), a positive K0, and no
+/// geostatic initial stress for water.
+fn validate_block(scene: &Scene, i: usize, b: &BlockSection) -> Result<(), SceneError> {
+    let dim = scene.simulation.dimension;
+    let tol = 1e-9 * scene.simulation.spacing.max(1.0);
+    let key = |k: &str| format!("blocks[{i}].{k}");
+    if !scene.materials.contains_key(&b.material) {
+        let known: Vec<&str> = scene.materials.keys().map(String::as_str).collect();
+        return Err(SceneError::new(
+            key("material"),
+            format!(
+                "no material named `{}` (defined: {})",
+                b.material,
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            ),
+        ));
+    }
+    check_vector(&key("min"), &b.min, dim)?;
+    check_vector(&key("max"), &b.max, dim)?;
+    if let Some(v) = &b.velocity {
+        check_vector(&key("velocity"), v, dim)?;
+    }
+    for a in 0..dim {
+        if b.max[a] <= b.min[a] {
             return Err(SceneError::new(
-                key("material"),
+                key("max"),
+                "must exceed the block's min in every component",
+            ));
+        }
+        if b.min[a] < scene.domain.min[a] - tol || b.max[a] > scene.domain.max[a] + tol {
+            return Err(SceneError::new(
+                format!("blocks[{i}]"),
                 format!(
-                    "no material named `{}` (defined: {})",
-                    b.material,
-                    if known.is_empty() {
-                        "none".to_string()
-                    } else {
-                        known.join(", ")
-                    }
+                    "block {:?}..{:?} lies outside the domain {:?}..{:?}",
+                    b.min, b.max, scene.domain.min, scene.domain.max
                 ),
             ));
         }
-        check_vector(&key("min"), &b.min, dim)?;
-        check_vector(&key("max"), &b.max, dim)?;
-        if let Some(v) = &b.velocity {
-            check_vector(&key("velocity"), v, dim)?;
-        }
-        for a in 0..dim {
-            if b.max[a] <= b.min[a] {
-                return Err(SceneError::new(
-                    key("max"),
-                    "must exceed the block's min in every component",
-                ));
-            }
-            if b.min[a] < scene.domain.min[a] - tol || b.max[a] > scene.domain.max[a] + tol {
-                return Err(SceneError::new(
-                    format!("blocks[{i}]"),
-                    format!(
-                        "block {:?}..{:?} lies outside the domain {:?}..{:?}",
-                        b.min, b.max, scene.domain.min, scene.domain.max
-                    ),
-                ));
-            }
-        }
-        if let Some(k0) = b.k0 {
-            positive(&key("k0"), k0)?;
-        }
-        if matches!(scene.materials[&b.material], MaterialSection::Water(_))
-            && b.initial_stress == super::schema::InitialStress::Geostatic
-        {
-            return Err(SceneError::new(
-                key("initial_stress"),
-                "a water block takes `zero` or `hydrostatic` (water carries no K0 state)",
-            ));
-        }
     }
-    let st = &scene.stabilisation;
+    if let Some(k0) = b.k0 {
+        positive(&key("k0"), k0)?;
+    }
+    if matches!(scene.materials[&b.material], MaterialSection::Water(_))
+        && b.initial_stress == InitialStress::Geostatic
+    {
+        return Err(SceneError::new(
+            key("initial_stress"),
+            "a water block takes `zero` or `hydrostatic` (water carries no K0 state)",
+        ));
+    }
+    Ok(())
+}
+
+/// The `[stabilisation]` settings: non-negative artificial viscosity alpha and beta and damping
+/// coefficient, a regularisation period of at least one step, a Shepard period given for
+/// `shepard` only, the density diffusion delta and the XSPH epsilon in [0, 1].
+fn validate_stabilisation(st: &StabilisationSection) -> Result<(), SceneError> {
     if st.artificial_viscosity.alpha < 0.0 || st.artificial_viscosity.beta < 0.0 {
         return Err(SceneError::new(
             "stabilisation.artificial_viscosity",
@@ -412,14 +467,26 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
             "must lie in [0, 1]",
         ));
     }
-    if scene.output.interval.is_nan() || scene.output.interval < 0.0 {
+    Ok(())
+}
+
+/// The `[output]` intervals: the frame interval non-negative (0: the first and last frames
+/// only), the probe interval positive where given.
+fn validate_output(output: &OutputSection) -> Result<(), SceneError> {
+    if output.interval.is_nan() || output.interval < 0.0 {
         return Err(SceneError::new("output.interval", "must be non-negative"));
     }
-    if let Some(p) = scene.output.probe_interval {
+    if let Some(p) = output.probe_interval {
         positive("output.probe_interval", p)?;
     }
+    Ok(())
+}
+
+/// The `[[probes]]`: names unique, points finite vectors of the dimension `dim`, run-out
+/// thicknesses positive.
+fn validate_probes(probes: &[ProbeSection], dim: usize) -> Result<(), SceneError> {
     let mut names = std::collections::BTreeSet::new();
-    for (i, p) in scene.probes.iter().enumerate() {
+    for (i, p) in probes.iter().enumerate() {
         if !names.insert(p.name().to_string()) {
             return Err(SceneError::new(
                 format!("probes[{i}].name"),
@@ -432,11 +499,6 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         if let ProbeSection::Runout { thickness, .. } = p {
             positive(&format!("probes[{i}].thickness"), *thickness)?;
         }
-    }
-    // The bodies, and (once their shapes are read, before they are voxelised) the memory.
-    match dim {
-        2 => super::bodies::check_bodies::<2>(scene)?,
-        _ => super::bodies::check_bodies::<3>(scene)?,
     }
     Ok(())
 }
