@@ -196,26 +196,95 @@ fn invalid(msg: impl Into<String>) -> std::io::Error {
 pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoint<D>> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)?.read_to_end(&mut bytes)?;
-    let mut at = 0usize;
-    let mut take = |n: usize| -> std::io::Result<&[u8]> {
-        let s = bytes
-            .get(at..at + n)
-            .ok_or_else(|| invalid("checkpoint is truncated"))?;
-        at += n;
-        Ok(s)
+    let mut r = Reader {
+        bytes: &bytes,
+        at: 0,
     };
-    if take(8)? != MAGIC {
+    if r.take(8)? != MAGIC {
         return Err(invalid("not a tisphi checkpoint"));
     }
-    let dim = u32::from_le_bytes(take(4)?.try_into().expect("4 bytes"));
+    let dim = u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes"));
     if dim as usize != D {
         return Err(invalid(format!("checkpoint is {dim}D, the scene {D}D")));
     }
-    let n = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes")) as usize;
-    let time = f64::from_le_bytes(take(8)?.try_into().expect("8 bytes"));
-    let steps = u64::from_le_bytes(take(8)?.try_into().expect("8 bytes"));
+    let n = r.u64()? as usize;
+    let time = f64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes"));
+    let steps = r.u64()?;
+    let particles = read_particles::<D>(&mut r, n)?;
+    let s = r.floats(2)?;
+    let wall_collisions = r.u64()?;
+    let verlet = read_verlet::<D>(&mut r, n)?;
+    let bodies = read_bodies::<D>(&mut r)?;
+    let neighbour_list_positions = match r.u64()? {
+        0 => None,
+        1 => Some(r.vectors(n)?),
+        f => return Err(invalid(format!("unknown neighbour list flag {f}"))),
+    };
+    Ok(Checkpoint {
+        time,
+        steps,
+        particles,
+        signals: StepSignals {
+            approach: s[0],
+            acceleration: s[1],
+        },
+        wall_collisions,
+        verlet,
+        bodies,
+        neighbour_list_positions,
+    })
+}
+
+/// The bytes of a checkpoint, read in order.
+struct Reader<'a> {
+    /// The whole file.
+    bytes: &'a [u8],
+    /// Where the next read starts.
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    /// The next `n` bytes.
+    fn take(&mut self, n: usize) -> std::io::Result<&'a [u8]> {
+        let s = self
+            .bytes
+            .get(self.at..self.at + n)
+            .ok_or_else(|| invalid("checkpoint is truncated"))?;
+        self.at += n;
+        Ok(s)
+    }
+
+    /// The next `u64`.
+    fn u64(&mut self) -> std::io::Result<u64> {
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+
+    /// The next `count` numbers `f64`.
+    fn floats(&mut self, count: usize) -> std::io::Result<Vec<f64>> {
+        Ok(self
+            .take(8 * count)?
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect())
+    }
+
+    /// The next `n` vectors of `D` numbers `f64`.
+    fn vectors<const D: usize>(&mut self, n: usize) -> std::io::Result<Vec<Vector<D>>> {
+        Ok(self
+            .floats(n * D)?
+            .chunks_exact(D)
+            .map(Vector::<D>::from_column_slice)
+            .collect())
+    }
+}
+
+/// The `n` particles of a checkpoint: kind, id, material, volume, mass, wall normal, then the
+/// integrated fields in their declaration order.
+fn read_particles<const D: usize>(r: &mut Reader, n: usize) -> std::io::Result<Particles<D>> {
     let mut p = Particles::<D>::default();
-    for &k in take(n)? {
+    for &k in r.take(n)? {
         p.kind.push(match k {
             0 => Kind::Soil,
             1 => Kind::Water,
@@ -224,61 +293,62 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
             _ => return Err(invalid(format!("unknown particle kind {k}"))),
         });
     }
-    p.id = take(4 * n)?
+    p.id = r
+        .take(4 * n)?
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
         .collect();
-    p.material = take(2 * n)?
+    p.material = r
+        .take(2 * n)?
         .chunks_exact(2)
         .map(|c| u16::from_le_bytes(c.try_into().expect("2 bytes")))
         .collect();
-    let mut floats = |count: usize| -> std::io::Result<Vec<f64>> {
-        Ok(take(8 * count)?
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect())
-    };
-    p.volume = floats(n)?;
-    p.mass = floats(n)?;
-    let vectors = |v: Vec<f64>| -> Vec<Vector<D>> {
-        v.chunks_exact(D)
-            .map(Vector::<D>::from_column_slice)
-            .collect()
-    };
-    p.wall_normal = vectors(floats(n * D)?);
+    p.volume = r.floats(n)?;
+    p.mass = r.floats(n)?;
+    p.wall_normal = r.vectors(n)?;
     let mut fields = FieldReader {
         n,
-        read: &mut floats,
+        read: &mut |count| r.floats(count),
         result: Ok(()),
     };
     p.state.visit_mut(&mut fields);
     fields.result?;
-    let s = floats(2)?;
-    // The trailing integers are read through `floats`, which owns the reader: same bytes.
-    let wall_collisions = floats(1)?[0].to_bits();
-    let verlet = match floats(1)?[0].to_bits() {
-        0 => None,
+    Ok(p)
+}
+
+/// The Verlet scheme's memory of the previous step for `n` particles, after its flag (0: none).
+fn read_verlet<const D: usize>(
+    r: &mut Reader,
+    n: usize,
+) -> std::io::Result<Option<VerletMemory<D>>> {
+    match r.u64()? {
+        0 => Ok(None),
         1 => {
-            let steps = floats(1)?[0].to_bits();
-            let v = vectors(floats(n * D)?);
-            let rho = floats(n)?;
-            let sigma = floats(9 * n)?
+            let steps = r.u64()?;
+            let v = r.vectors(n)?;
+            let rho = r.floats(n)?;
+            let sigma = r
+                .floats(9 * n)?
                 .chunks_exact(9)
                 .map(Tensor::from_column_slice)
                 .collect();
-            Some(VerletMemory {
+            Ok(Some(VerletMemory {
                 steps,
                 v,
                 rho,
                 sigma,
-            })
+            }))
         }
-        f => return Err(invalid(format!("unknown integrator memory flag {f}"))),
-    };
-    let count = floats(1)?[0].to_bits() as usize;
+        f => Err(invalid(format!("unknown integrator memory flag {f}"))),
+    }
+}
+
+/// The states of the rigid bodies, after their count.
+fn read_bodies<const D: usize>(r: &mut Reader) -> std::io::Result<Vec<BodyState<D>>> {
+    let count = r.u64()? as usize;
     let mut bodies = Vec::with_capacity(count.min(1 << 16));
     for _ in 0..count {
-        let v = floats(4 * D + 10)?;
+        let v = r.floats(4 * D + 10)?;
         let vector = |at: usize| Vector::<D>::from_column_slice(&v[at..at + D]);
         let three = |at: usize| Vector3::new(v[at], v[at + 1], v[at + 2]);
         bodies.push(BodyState {
@@ -296,22 +366,5 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
             moment: three(4 * D + 7),
         });
     }
-    let neighbour_list_positions = match floats(1)?[0].to_bits() {
-        0 => None,
-        1 => Some(vectors(floats(n * D)?)),
-        f => return Err(invalid(format!("unknown neighbour list flag {f}"))),
-    };
-    Ok(Checkpoint {
-        time,
-        steps,
-        particles: p,
-        signals: StepSignals {
-            approach: s[0],
-            acceleration: s[1],
-        },
-        wall_collisions,
-        verlet,
-        bodies,
-        neighbour_list_positions,
-    })
+    Ok(bodies)
 }

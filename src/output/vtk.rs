@@ -9,92 +9,7 @@ use std::path::Path;
 
 /// Writes the particles to a `.vtu` file.
 pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time: f64) -> std::io::Result<()> {
-    let n = p.len();
-    let kind: Vec<i32> = p.kind.iter().map(|k| *k as i32).collect();
-    let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
-    let connectivity: Vec<i64> = (0..n as i64).collect();
-    let offsets: Vec<i64> = (1..=n as i64).collect();
-    let types: Vec<u8> = vec![1; n];
-
-    // The arrays of the integrated fields (from their declaration), the points among them.
-    let mut points = Vec::new();
-    let mut vectors = Vec::new();
-    let mut scalars = Vec::new();
-    for array in field_arrays(&p.state) {
-        match array {
-            FieldArray::Points(xyz) => points = xyz,
-            FieldArray::Vector(name, values) => vectors.push((name, values)),
-            FieldArray::Scalar(name, values) => scalars.push((name, values)),
-        }
-    }
-    scalars.push(("mass", p.mass.clone()));
-
-    // Collect arrays as (xml header, bytes) in appended order.
-    let mut blocks: Vec<Vec<u8>> = Vec::new();
-    let bytes_f64 = |v: &[f64]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-    let mut point_data = String::new();
-    let mut offset = 0usize;
-    let mut add = |xml: &mut String, header: String, data: Vec<u8>, blocks: &mut Vec<Vec<u8>>| {
-        xml.push_str(&format!(
-            "{header} format=\"appended\" offset=\"{offset}\"/>\n"
-        ));
-        offset += 8 + data.len();
-        blocks.push(data);
-    };
-    let mut points_xml = String::new();
-    add(
-        &mut points_xml,
-        "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"Points\"".into(),
-        bytes_f64(&points),
-        &mut blocks,
-    );
-    add(
-        &mut point_data,
-        "        <DataArray type=\"Int32\" Name=\"kind\"".into(),
-        kind.iter().flat_map(|x| x.to_le_bytes()).collect(),
-        &mut blocks,
-    );
-    add(
-        &mut point_data,
-        "        <DataArray type=\"Int32\" Name=\"id\"".into(),
-        id.iter().flat_map(|x| x.to_le_bytes()).collect(),
-        &mut blocks,
-    );
-    for (name, values) in &vectors {
-        add(
-            &mut point_data,
-            format!("        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"{name}\""),
-            bytes_f64(values),
-            &mut blocks,
-        );
-    }
-    for (name, values) in &scalars {
-        add(
-            &mut point_data,
-            format!("        <DataArray type=\"Float64\" Name=\"{name}\""),
-            bytes_f64(values),
-            &mut blocks,
-        );
-    }
-    let mut cells_xml = String::new();
-    add(
-        &mut cells_xml,
-        "        <DataArray type=\"Int64\" Name=\"connectivity\"".into(),
-        connectivity.iter().flat_map(|x| x.to_le_bytes()).collect(),
-        &mut blocks,
-    );
-    add(
-        &mut cells_xml,
-        "        <DataArray type=\"Int64\" Name=\"offsets\"".into(),
-        offsets.iter().flat_map(|x| x.to_le_bytes()).collect(),
-        &mut blocks,
-    );
-    add(
-        &mut cells_xml,
-        "        <DataArray type=\"UInt8\" Name=\"types\"".into(),
-        types,
-        &mut blocks,
-    );
+    let arrays = appended_arrays(p);
     write_atomic(path, |w| {
         writeln!(w, "<?xml version=\"1.0\"?>")?;
         writeln!(
@@ -108,29 +23,152 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time: f64) -> st
             "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time:e}</DataArray>"
         )?;
         writeln!(w, "    </FieldData>")?;
+        let n = p.len();
         writeln!(
             w,
             "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">"
         )?;
         writeln!(w, "      <PointData Scalars=\"rho\" Vectors=\"velocity\">")?;
-        w.write_all(point_data.as_bytes())?;
+        w.write_all(arrays.point_data.as_bytes())?;
         writeln!(w, "      </PointData>")?;
         writeln!(w, "      <Points>")?;
-        w.write_all(points_xml.as_bytes())?;
+        w.write_all(arrays.points.as_bytes())?;
         writeln!(w, "      </Points>")?;
         writeln!(w, "      <Cells>")?;
-        w.write_all(cells_xml.as_bytes())?;
+        w.write_all(arrays.cells.as_bytes())?;
         writeln!(w, "      </Cells>")?;
         writeln!(w, "    </Piece>")?;
         writeln!(w, "  </UnstructuredGrid>")?;
         write!(w, "  <AppendedData encoding=\"raw\">\n   _")?;
-        for b in &blocks {
+        for b in &arrays.blocks {
             w.write_all(&(b.len() as u64).to_le_bytes())?;
             w.write_all(b)?;
         }
         writeln!(w, "\n  </AppendedData>")?;
         writeln!(w, "</VTKFile>")
     })
+}
+
+/// The arrays of a `.vtu` file in raw appended form: the XML line of each array, by the section
+/// it belongs to, and the data blocks in the order the lines' offsets count them.
+#[derive(Default)]
+struct AppendedArrays {
+    /// The `<DataArray>` line of the points.
+    points: String,
+    /// The `<DataArray>` lines of the point data.
+    point_data: String,
+    /// The `<DataArray>` lines of the cells.
+    cells: String,
+    /// The data of every array, in appended order.
+    blocks: Vec<Vec<u8>>,
+    /// Offset of the next block in the appended data, bytes (each block is preceded by its
+    /// `UInt64` size).
+    offset: usize,
+}
+
+impl AppendedArrays {
+    /// Appends the array `data` and writes its line, `header` (`<DataArray` and its type and
+    /// name) completed with its offset, to the section `section`.
+    fn add(&mut self, section: Section, header: &str, data: Vec<u8>) {
+        let xml = match section {
+            Section::Points => &mut self.points,
+            Section::PointData => &mut self.point_data,
+            Section::Cells => &mut self.cells,
+        };
+        xml.push_str(&format!(
+            "{header} format=\"appended\" offset=\"{}\"/>\n",
+            self.offset
+        ));
+        self.offset += 8 + data.len();
+        self.blocks.push(data);
+    }
+}
+
+/// The section of a `.vtu` piece an array belongs to.
+#[derive(Clone, Copy)]
+enum Section {
+    /// `<Points>`: the positions.
+    Points,
+    /// `<PointData>`: the fields of the particles.
+    PointData,
+    /// `<Cells>`: one vertex cell per particle.
+    Cells,
+}
+
+/// Little-endian bytes of `f64` values.
+fn bytes_f64(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The arrays of the particles in the order they are appended: the points; kind, id, the vector
+/// and the scalar fields (from their declaration, [`field_arrays`]) and the mass; then the cells,
+/// one vertex (VTK type 1) per particle.
+fn appended_arrays<const D: usize>(p: &Particles<D>) -> AppendedArrays {
+    let n = p.len();
+    let mut points = Vec::new();
+    let mut vectors = Vec::new();
+    let mut scalars = Vec::new();
+    for array in field_arrays(&p.state) {
+        match array {
+            FieldArray::Points(xyz) => points = xyz,
+            FieldArray::Vector(name, values) => vectors.push((name, values)),
+            FieldArray::Scalar(name, values) => scalars.push((name, values)),
+        }
+    }
+    scalars.push(("mass", p.mass.clone()));
+    let kind = p.kind.iter().map(|k| *k as i32);
+    let id = p.id.iter().map(|&i| i as i32);
+    let connectivity = 0..n as i64;
+    let offsets = 1..=n as i64;
+
+    let mut arrays = AppendedArrays::default();
+    arrays.add(
+        Section::Points,
+        "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"Points\"",
+        bytes_f64(&points),
+    );
+    arrays.add(
+        Section::PointData,
+        "        <DataArray type=\"Int32\" Name=\"kind\"",
+        kind.flat_map(i32::to_le_bytes).collect(),
+    );
+    arrays.add(
+        Section::PointData,
+        "        <DataArray type=\"Int32\" Name=\"id\"",
+        id.flat_map(i32::to_le_bytes).collect(),
+    );
+    for (name, values) in &vectors {
+        arrays.add(
+            Section::PointData,
+            &format!(
+                "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" Name=\"{name}\""
+            ),
+            bytes_f64(values),
+        );
+    }
+    for (name, values) in &scalars {
+        arrays.add(
+            Section::PointData,
+            &format!("        <DataArray type=\"Float64\" Name=\"{name}\""),
+            bytes_f64(values),
+        );
+    }
+    arrays.add(
+        Section::Cells,
+        "        <DataArray type=\"Int64\" Name=\"connectivity\"",
+        connectivity.flat_map(i64::to_le_bytes).collect(),
+    );
+    arrays.add(
+        Section::Cells,
+        "        <DataArray type=\"Int64\" Name=\"offsets\"",
+        offsets.flat_map(i64::to_le_bytes).collect(),
+    );
+    arrays.add(
+        Section::Cells,
+        "        <DataArray type=\"UInt8\" Name=\"types\"",
+        vec![1; n],
+    );
+    arrays
 }
 
 /// Writes a `.pvd` collection listing `(time, file name)` frames.
