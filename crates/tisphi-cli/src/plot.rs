@@ -141,7 +141,8 @@ fn other_tables(runs: &[&Path], name: &str) -> Vec<Option<Table>> {
         .collect()
 }
 
-/// The charts of the run in `out`, with the same series of each run in `compare`.
+/// The charts of the run in `out`, with the same series of each run in `compare`: one per probe,
+/// then one per body and quantity.
 pub fn charts(out: &Path, compare: &[PathBuf]) -> Result<Vec<Chart>, String> {
     let probes = out.join("probes.csv");
     let bodies = out.join("bodies.csv");
@@ -160,112 +161,150 @@ pub fn charts(out: &Path, compare: &[PathBuf]) -> Result<Vec<Chart>, String> {
         }
     }
     let names: Vec<String> = runs.iter().map(|r| run_name(r)).collect();
-    let units = probe_units(out);
     let mut charts = Vec::new();
     if probes.exists() {
         let main = Table::read(&probes)?;
         let others = other_tables(&runs[1..], "probes.csv");
-        for column in main.header.iter().filter(|h| *h != "time") {
-            let mut series = Vec::new();
-            for (k, table) in std::iter::once(Some(&main))
-                .chain(others.iter().map(Option::as_ref))
-                .enumerate()
-            {
-                let Some(table) = table else { continue };
-                if let (Some(t), Some(v)) = (
-                    table.column("time", |_| true),
-                    table.column(column, |_| true),
-                ) {
-                    series.push(Series {
-                        label: names[k].clone(),
-                        points: t.into_iter().zip(v).collect(),
-                        markers: false,
-                    });
-                }
-            }
-            let unit = units.get(column).map(String::as_str).unwrap_or("");
-            charts.push(Chart {
-                stem: format!("probe_{column}"),
-                title: column.replace('_', " "),
-                y_label: with_unit(column, unit),
-                series,
-            });
-        }
+        charts.extend(probe_charts(&main, &others, &names, &probe_units(out)));
     }
     if bodies.exists() {
         let main = Table::read(&bodies)?;
         let others = other_tables(&runs[1..], "bodies.csv");
-        let c = main
-            .header
-            .iter()
-            .position(|h| h == "body")
-            .ok_or("bodies.csv: no body column")?;
-        let mut body_names: Vec<String> = main.rows.iter().map(|r| r[c].clone()).collect();
-        body_names.dedup();
-        body_names.sort();
-        body_names.dedup();
-        let per_metre = main
-            .column("z", |_| true)
-            .is_some_and(|z| z.iter().all(|v| *v == 0.0));
-        let (force, moment) = if per_metre {
-            ("N/m", "N m/m")
-        } else {
-            ("N", "N m")
-        };
-        let groups: [(&str, &str, &[&str]); 5] = [
-            ("position", "m", &["x", "y", "z"]),
-            ("velocity", "m/s", &["vx", "vy", "vz"]),
-            ("force", force, &["fx", "fy", "fz"]),
-            ("moment", moment, &["mx", "my", "mz"]),
-            ("angular_velocity", "rad/s", &["wx", "wy", "wz"]),
-        ];
-        for body in &body_names {
-            for (group, unit, columns) in groups {
-                let mut series = Vec::new();
-                for (k, table) in std::iter::once(Some(&main))
-                    .chain(others.iter().map(Option::as_ref))
-                    .enumerate()
-                {
-                    let Some(table) = table else { continue };
-                    let Some(bc) = table.header.iter().position(|h| h == "body") else {
-                        continue;
-                    };
-                    let of_body = |r: &[String]| r[bc] == *body;
-                    let Some(t) = table.column("time", of_body) else {
-                        continue;
-                    };
-                    for col in columns {
-                        let Some(v) = table.column(col, of_body) else {
-                            continue;
-                        };
-                        // A component that stays zero (z in 2D) is left out.
-                        if v.iter().all(|x| *x == 0.0) && k == 0 && v.len() > 1 {
-                            continue;
-                        }
-                        let label = if runs.len() > 1 {
-                            format!("{col} {}", names[k])
-                        } else {
-                            col.to_string()
-                        };
-                        series.push(Series {
-                            label,
-                            points: t.iter().copied().zip(v).collect(),
-                            markers: false,
-                        });
-                    }
-                }
-                if !series.is_empty() {
-                    charts.push(Chart {
-                        stem: format!("body_{body}_{group}"),
-                        title: format!("{body}: {}", group.replace('_', " ")),
-                        y_label: with_unit(&group.replace('_', " "), unit),
-                        series,
-                    });
-                }
+        charts.extend(body_charts(&main, &others, &names)?);
+    }
+    Ok(charts)
+}
+
+/// The table of the run followed by those of the compared runs (none where a run lacks it).
+fn with_others<'a>(main: &'a Table, others: &'a [Option<Table>]) -> Vec<Option<&'a Table>> {
+    std::iter::once(Some(main))
+        .chain(others.iter().map(Option::as_ref))
+        .collect()
+}
+
+/// A chart per column of the run's probe table `main`, with the same column of the compared
+/// runs' tables `others` (the runs named `names`), its unit from `units`.
+fn probe_charts(
+    main: &Table,
+    others: &[Option<Table>],
+    names: &[String],
+    units: &std::collections::BTreeMap<String, String>,
+) -> Vec<Chart> {
+    let mut charts = Vec::new();
+    for column in main.header.iter().filter(|h| *h != "time") {
+        let mut series = Vec::new();
+        for (k, table) in with_others(main, others).into_iter().enumerate() {
+            let Some(table) = table else { continue };
+            if let (Some(t), Some(v)) = (
+                table.column("time", |_| true),
+                table.column(column, |_| true),
+            ) {
+                series.push(Series {
+                    label: names[k].clone(),
+                    points: t.into_iter().zip(v).collect(),
+                    markers: false,
+                });
+            }
+        }
+        let unit = units.get(column).map(String::as_str).unwrap_or("");
+        charts.push(Chart {
+            stem: format!("probe_{column}"),
+            title: column.replace('_', " "),
+            y_label: with_unit(column, unit),
+            series,
+        });
+    }
+    charts
+}
+
+/// For each body of the run's body table `main`, a chart of its position, velocity, force,
+/// moment and angular velocity (forces per metre of depth in 2D, where z stays 0) where it has
+/// any series, with those of the compared runs' tables `others` (the runs named `names`).
+fn body_charts(
+    main: &Table,
+    others: &[Option<Table>],
+    names: &[String],
+) -> Result<Vec<Chart>, String> {
+    let tables = with_others(main, others);
+    let c = main
+        .header
+        .iter()
+        .position(|h| h == "body")
+        .ok_or("bodies.csv: no body column")?;
+    let mut body_names: Vec<String> = main.rows.iter().map(|r| r[c].clone()).collect();
+    body_names.dedup();
+    body_names.sort();
+    body_names.dedup();
+    let per_metre = main
+        .column("z", |_| true)
+        .is_some_and(|z| z.iter().all(|v| *v == 0.0));
+    let (force, moment) = if per_metre {
+        ("N/m", "N m/m")
+    } else {
+        ("N", "N m")
+    };
+    let groups: [(&str, &str, &[&str]); 5] = [
+        ("position", "m", &["x", "y", "z"]),
+        ("velocity", "m/s", &["vx", "vy", "vz"]),
+        ("force", force, &["fx", "fy", "fz"]),
+        ("moment", moment, &["mx", "my", "mz"]),
+        ("angular_velocity", "rad/s", &["wx", "wy", "wz"]),
+    ];
+    let mut charts = Vec::new();
+    for body in &body_names {
+        for (group, unit, columns) in groups {
+            let series = body_series(&tables, names, body, columns);
+            if !series.is_empty() {
+                charts.push(Chart {
+                    stem: format!("body_{body}_{group}"),
+                    title: format!("{body}: {}", group.replace('_', " ")),
+                    y_label: with_unit(&group.replace('_', " "), unit),
+                    series,
+                });
             }
         }
     }
     Ok(charts)
+}
+
+/// The series of the `columns` of `body` in each of the `tables` (the run's first), labelled by the column (and the run's
+/// name where runs are compared); a component that stays zero in the run (z in 2D) is left out.
+fn body_series(
+    tables: &[Option<&Table>],
+    names: &[String],
+    body: &str,
+    columns: &[&str],
+) -> Vec<Series> {
+    let mut series = Vec::new();
+    for (k, table) in tables.iter().enumerate() {
+        let Some(table) = table else { continue };
+        let Some(bc) = table.header.iter().position(|h| h == "body") else {
+            continue;
+        };
+        let of_body = |r: &[String]| r[bc] == *body;
+        let Some(t) = table.column("time", of_body) else {
+            continue;
+        };
+        for col in columns {
+            let Some(v) = table.column(col, of_body) else {
+                continue;
+            };
+            if v.iter().all(|x| *x == 0.0) && k == 0 && v.len() > 1 {
+                continue;
+            }
+            let label = if names.len() > 1 {
+                format!("{col} {}", names[k])
+            } else {
+                col.to_string()
+            };
+            series.push(Series {
+                label,
+                points: t.iter().copied().zip(v).collect(),
+                markers: false,
+            });
+        }
+    }
+    series
 }
 
 /// A reference curve `FILE[:PROBE[:TIME_SCALE:VALUE_SCALE]]`: the file's first column times

@@ -9,6 +9,7 @@
 
 use crate::render::{self, Picture, Style, View};
 use minifb::{Key, KeyRepeat, Window, WindowOptions};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -134,6 +135,9 @@ fn words(p: &Picture) -> Vec<u32> {
         .collect()
 }
 
+/// The window thread: shows each frame the run hands it, answers the run (at once, or when the
+/// view is resumed or stepped while paused) and follows the keys, until the run ends; then saves
+/// the last picture if asked.
 fn window_loop(
     setup: Setup,
     frames: Receiver<Message>,
@@ -142,145 +146,240 @@ fn window_loop(
     interval: std::sync::Arc<AtomicU64>,
     asked: f64,
 ) {
-    let mut field = setup.field.clone();
-    let mut window: Option<Window> = None;
-    let mut current: Option<Frame> = None;
-    let mut picture: Option<Picture> = None;
-    let mut bounds: Option<([f64; 2], [f64; 2])> = None;
-    let mut paused = false;
-    let mut waiting = false;
-    let mut redraw = false;
+    let mut view = WindowState {
+        field: setup.field.clone(),
+        setup,
+        replies,
+        closed,
+        interval,
+        asked,
+        window: None,
+        current: None,
+        picture: None,
+        bounds: None,
+        paused: false,
+        waiting: false,
+        redraw: false,
+    };
     loop {
         match frames.recv_timeout(std::time::Duration::from_millis(100)) {
             Ok(Message::End) => break,
-            Ok(Message::Frame(f)) => {
-                if paused {
-                    waiting = true;
-                } else {
-                    let _ = replies.send(ViewReply::Go);
-                }
-                bounds.get_or_insert_with(|| render::union(render::bounds(&f), setup.domain));
-                current = Some(f);
-                redraw = true;
-            }
+            Ok(Message::Frame(f)) => view.receive(f),
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
             Err(_) => break,
         }
-        if let (true, Some(frame), Some(b)) = (redraw, &current, bounds) {
-            let started = std::time::Instant::now();
-            let style = Style {
-                log: matches!(field.as_str(), "eps_eq" | "eps_p"),
-                field: field.clone(),
-                width: 1000,
-                view: View::Slice,
-                range: None,
-            };
-            let drawn = render::frame_range(frame, &style).and_then(|range| {
-                render::draw(frame, setup.spacing, b, range, &style, &setup.name)
-            });
-            match drawn {
-                Ok(p) => picture = Some(p),
-                Err(e) => {
-                    eprintln!("note: the view closes: {e}; the run goes on");
-                    closed.store(true, Ordering::Relaxed);
-                    break;
-                }
-            }
-            redraw = false;
-            if window.is_none()
-                && let Some(p) = &picture
-                && !closed.load(Ordering::Relaxed)
-            {
-                let title = format!(
-                    "tisphi: {} (Space pause, N step, F field, S screenshot, Q close)",
-                    setup.name
-                );
-                match Window::new(
-                    &title,
-                    p.width as usize,
-                    p.height as usize,
-                    WindowOptions::default(),
-                ) {
-                    Ok(w) => window = Some(w),
-                    Err(e) => {
-                        eprintln!(
-                            "note: --view cannot open a window ({e}); the run goes on without it"
-                        );
-                        closed.store(true, Ordering::Relaxed);
-                    }
-                }
-            }
-            if let (Some(w), Some(p)) = (window.as_mut(), &picture) {
-                let _ = w.update_with_buffer(&words(p), p.width as usize, p.height as usize);
-            }
-            let busy = started.elapsed().as_secs_f64() * 1e6;
-            interval.store(asked.max(20.0 * busy) as u64, Ordering::Relaxed);
-        } else if let Some(w) = window.as_mut() {
-            w.update();
+        if view.refresh().is_break() {
+            break;
         }
-        let Some(w) = window.as_mut() else {
-            if closed.load(Ordering::Relaxed) && waiting {
-                let _ = replies.send(ViewReply::Go);
-                waiting = false;
+        view.follow_window();
+    }
+    view.save_last_picture();
+}
+
+/// What the window thread holds between frames.
+struct WindowState {
+    /// What the window knows of the run.
+    setup: Setup,
+    /// The replies to the run.
+    replies: Sender<ViewReply>,
+    /// Raised when the view is closed (the run then stops handing it frames).
+    closed: std::sync::Arc<AtomicBool>,
+    /// The refresh interval, microseconds, shared with the run.
+    interval: std::sync::Arc<AtomicU64>,
+    /// The asked refresh interval, microseconds.
+    asked: f64,
+    /// The field shown.
+    field: String,
+    /// The window, once the first picture is drawn (none after it is closed).
+    window: Option<Window>,
+    /// The last frame received.
+    current: Option<Frame>,
+    /// The last picture drawn.
+    picture: Option<Picture>,
+    /// The x-y box the pictures cover, m: the domain and the first frame.
+    bounds: Option<([f64; 2], [f64; 2])>,
+    /// Paused: the run waits for Space or N after each frame.
+    paused: bool,
+    /// The run waits for a reply to the current frame.
+    waiting: bool,
+    /// The picture is out of date.
+    redraw: bool,
+}
+
+impl WindowState {
+    /// Takes a frame of the run; the run goes on at once unless the view is paused.
+    fn receive(&mut self, frame: Frame) {
+        if self.paused {
+            self.waiting = true;
+        } else {
+            let _ = self.replies.send(ViewReply::Go);
+        }
+        self.bounds
+            .get_or_insert_with(|| render::union(render::bounds(&frame), self.setup.domain));
+        self.current = Some(frame);
+        self.redraw = true;
+    }
+
+    /// Lets a run that waits for a reply go on.
+    fn release(&mut self) {
+        if self.waiting {
+            let _ = self.replies.send(ViewReply::Go);
+            self.waiting = false;
+        }
+    }
+
+    /// Draws the picture again where it is out of date and shows it (opening the window for
+    /// the first), lengthening the refresh interval to twenty times the time that took; breaks
+    /// where the picture cannot be drawn (the view closes, the run goes on).
+    fn refresh(&mut self) -> ControlFlow<()> {
+        let (true, Some(frame), Some(bounds)) = (self.redraw, &self.current, self.bounds) else {
+            if let Some(w) = self.window.as_mut() {
+                w.update();
             }
-            continue;
+            return ControlFlow::Continue(());
         };
-        if !w.is_open() || w.is_key_down(Key::Escape) || w.is_key_down(Key::Q) {
-            closed.store(true, Ordering::Relaxed);
-            window = None;
-            if waiting {
-                let _ = replies.send(ViewReply::Go);
-                waiting = false;
+        let started = std::time::Instant::now();
+        let style = Style {
+            log: matches!(self.field.as_str(), "eps_eq" | "eps_p"),
+            field: self.field.clone(),
+            width: 1000,
+            view: View::Slice,
+            range: None,
+        };
+        let drawn = render::frame_range(frame, &style).and_then(|range| {
+            render::draw(
+                frame,
+                self.setup.spacing,
+                bounds,
+                range,
+                &style,
+                &self.setup.name,
+            )
+        });
+        match drawn {
+            Ok(p) => self.picture = Some(p),
+            Err(e) => {
+                eprintln!("note: the view closes: {e}; the run goes on");
+                self.closed.store(true, Ordering::Relaxed);
+                return ControlFlow::Break(());
             }
-            continue;
         }
-        for key in w.get_keys_pressed(KeyRepeat::No) {
-            match key {
-                Key::Space => {
-                    paused = !paused;
-                    if !paused && waiting {
-                        let _ = replies.send(ViewReply::Go);
-                        waiting = false;
-                    }
-                }
-                Key::N | Key::Right if paused && waiting => {
-                    let _ = replies.send(ViewReply::Step);
-                    waiting = false;
-                }
-                Key::F => {
-                    // The next of FIELDS that the frames hold.
-                    let at = FIELDS
-                        .iter()
-                        .position(|f| *f == field)
-                        .unwrap_or(FIELDS.len() - 1);
-                    let next = (1..=FIELDS.len())
-                        .map(|k| FIELDS[(at + k) % FIELDS.len()])
-                        .find(|f| {
-                            current
-                                .as_ref()
-                                .is_some_and(|c| render::field_values(c, f).is_ok())
-                        });
-                    if let Some(f) = next {
-                        field = f.to_string();
-                        redraw = true;
-                    }
-                }
-                Key::S => {
-                    if let (Some(p), Some(f)) = (&picture, &current) {
-                        let path = setup.out.join(format!("view_t{:.4}_{field}.png", f.time));
-                        match render::write_png(&path, p) {
-                            Ok(()) => eprintln!("view: saved {}", path.display()),
-                            Err(e) => eprintln!("view: {e}"),
-                        }
-                    }
-                }
-                _ => {}
+        self.redraw = false;
+        self.open_window();
+        if let (Some(w), Some(p)) = (self.window.as_mut(), &self.picture) {
+            let _ = w.update_with_buffer(&words(p), p.width as usize, p.height as usize);
+        }
+        let busy = started.elapsed().as_secs_f64() * 1e6;
+        let interval = self.asked.max(20.0 * busy) as u64;
+        self.interval.store(interval, Ordering::Relaxed);
+        ControlFlow::Continue(())
+    }
+
+    /// Opens the window at the size of the picture, if it is not open and the view not closed;
+    /// without one the view closes.
+    fn open_window(&mut self) {
+        if self.window.is_some() || self.closed.load(Ordering::Relaxed) {
+            return;
+        }
+        let Some(p) = &self.picture else { return };
+        let title = format!(
+            "tisphi: {} (Space pause, N step, F field, S screenshot, Q close)",
+            self.setup.name
+        );
+        match Window::new(
+            &title,
+            p.width as usize,
+            p.height as usize,
+            WindowOptions::default(),
+        ) {
+            Ok(w) => self.window = Some(w),
+            Err(e) => {
+                eprintln!("note: --view cannot open a window ({e}); the run goes on without it");
+                self.closed.store(true, Ordering::Relaxed);
             }
         }
     }
-    if let (Some(path), Some(p)) = (&setup.last_picture, &picture)
-        && let Err(e) = render::write_png(path, p)
-    {
-        eprintln!("view: {e}");
+
+    /// Follows the window: closed (or Q, Escape) it closes the view and lets the run go;
+    /// otherwise the keys pressed act. Without a window, a closed view lets the run go.
+    fn follow_window(&mut self) {
+        let Some(w) = self.window.as_mut() else {
+            if self.closed.load(Ordering::Relaxed) {
+                self.release();
+            }
+            return;
+        };
+        if !w.is_open() || w.is_key_down(Key::Escape) || w.is_key_down(Key::Q) {
+            self.closed.store(true, Ordering::Relaxed);
+            self.window = None;
+            self.release();
+            return;
+        }
+        for key in w.get_keys_pressed(KeyRepeat::No) {
+            self.press(key);
+        }
+    }
+
+    /// Space pauses and resumes, N (or Right) lets a paused run take one step, F shows the next
+    /// field, S saves a screenshot.
+    fn press(&mut self, key: Key) {
+        match key {
+            Key::Space => {
+                self.paused = !self.paused;
+                if !self.paused {
+                    self.release();
+                }
+            }
+            Key::N | Key::Right if self.paused && self.waiting => {
+                let _ = self.replies.send(ViewReply::Step);
+                self.waiting = false;
+            }
+            Key::F => {
+                if let Some(f) = self.next_field() {
+                    self.field = f.to_string();
+                    self.redraw = true;
+                }
+            }
+            Key::S => self.screenshot(),
+            _ => {}
+        }
+    }
+
+    /// The next of [`FIELDS`] after the one shown that the frames hold.
+    fn next_field(&self) -> Option<&'static str> {
+        let at = FIELDS
+            .iter()
+            .position(|f| *f == self.field)
+            .unwrap_or(FIELDS.len() - 1);
+        (1..=FIELDS.len())
+            .map(|k| FIELDS[(at + k) % FIELDS.len()])
+            .find(|f| {
+                self.current
+                    .as_ref()
+                    .is_some_and(|c| render::field_values(c, f).is_ok())
+            })
+    }
+
+    /// Saves the picture shown into the output folder as `view_t<time>_<field>.png`.
+    fn screenshot(&self) {
+        if let (Some(p), Some(f)) = (&self.picture, &self.current) {
+            let path = self
+                .setup
+                .out
+                .join(format!("view_t{:.4}_{}.png", f.time, self.field));
+            match render::write_png(&path, p) {
+                Ok(()) => eprintln!("view: saved {}", path.display()),
+                Err(e) => eprintln!("view: {e}"),
+            }
+        }
+    }
+
+    /// Saves the last picture shown where `--view-screenshot` asks for it.
+    fn save_last_picture(&self) {
+        if let (Some(path), Some(p)) = (&self.setup.last_picture, &self.picture)
+            && let Err(e) = render::write_png(path, p)
+        {
+            eprintln!("view: {e}");
+        }
     }
 }
