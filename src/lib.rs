@@ -19,6 +19,7 @@
 //! - [`simulation`]: the time step as a list of named passes, composing all of the above;
 //! - [`gpu`]: the wgpu backend (WGSL compute shaders, f32 or f64);
 //! - [`scenes`]: TOML scene files, validation and particle generation;
+//! - [`shader_types`]: the typed parameter structs shared by the host and the shaders;
 //! - [`probes`], [`output`]: what a run records and writes;
 //! - [`world`]: the facade a caller drives (`advance(dt)`, body commands, the ground's force on
 //!   each body, the particle arrays), on which [`runner`] runs a scene to files.
@@ -40,6 +41,7 @@ pub mod probes;
 pub mod rigid;
 pub mod runner;
 pub mod scenes;
+pub mod shader_types;
 pub mod simulation;
 pub mod stabilisation;
 pub mod world;

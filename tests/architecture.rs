@@ -17,7 +17,7 @@ use std::path::Path;
 
 /// The layers of top-level modules, lowest first: a module may use its own layer and lower ones.
 const LAYERS: &[&[&str]] = &[
-    &["math", "parallel"],
+    &["math", "parallel", "shader_types"],
     &["kernel", "particles"],
     &["neighbour"],
     &["dynamics", "stabilisation"],

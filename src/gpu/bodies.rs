@@ -8,11 +8,13 @@
 
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
-use super::rates::{constants, u32_bytes};
+use super::params::{Clock, Count};
+use super::rates::{Module, compose, u32_bytes};
 use crate::boundaries::collision::WallBox;
 use crate::math::{Vector, to_3d};
 use crate::particles::{Kind, Particles};
 use crate::rigid::RigidBody;
+use crate::shader_types::ShaderStruct;
 
 /// Reals per body in the device table: centre (3), rotation (9, row-major), velocity (3),
 /// angular velocity (3), acceleration (3).
@@ -92,7 +94,7 @@ impl<const D: usize> DeviceBodies<D> {
         let table = gpu.storage("bodies", &p.encode(&body_table(bodies)));
         let sums = gpu.zeroed("body sums", (6 * bodies.len() * p.bytes()) as u64);
         let exchange = gpu.staging("body exchange", ((6 * bodies.len() + 5) * p.bytes()) as u64);
-        let header = constants::<D>(particles);
+        let header = compose::<D>(particles, &[Module::Layout, Module::Structs(Count::wgsl())]);
         let sums_pipeline = gpu.pipeline(
             "body_sums",
             &format!("{header}\n{}", include_str!("shaders/body_sums.wgsl")),
@@ -101,7 +103,12 @@ impl<const D: usize> DeviceBodies<D> {
         let sums_bind = gpu.bind(
             &sums_pipeline,
             &[
-                &gpu.storage("body count", &u32_bytes(&[bodies.len() as u32])),
+                &gpu.u32_struct(
+                    "body count",
+                    &Count {
+                        n: bodies.len() as u32,
+                    },
+                ),
                 &gpu.storage("body ranges", &u32_bytes(&ranges)),
                 &gpu.storage("body members", &u32_bytes(&members)),
                 &table,
@@ -119,7 +126,7 @@ impl<const D: usize> DeviceBodies<D> {
         let place_bind = gpu.bind(
             &place_pipeline,
             &[
-                &gpu.storage("place sizes", &u32_bytes(&[n as u32])),
+                &gpu.u32_struct("place sizes", &Count { n: n as u32 }),
                 &particles.kind_material,
                 &gpu.storage("rest offsets", &p.encode(&rest)),
                 &table,
@@ -161,8 +168,8 @@ impl<const D: usize> DeviceBodies<D> {
     ) -> Result<(), GpuError> {
         let p = gpu.precision;
         let values = p.decode(&gpu.read_staging(&self.exchange)?);
-        let clock = &values[6 * self.bodies.len()..];
-        let (dt, time) = (clock[0], clock[1]);
+        let clock = Clock::from_words(&values[6 * self.bodies.len()..]);
+        let (dt, time) = (clock.dt, clock.time);
         let s = &mut mirror.state;
         for (k, body) in self.bodies.iter_mut().enumerate() {
             let sum = &values[6 * k..][..6];

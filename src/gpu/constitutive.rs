@@ -7,11 +7,13 @@
 
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
-use super::rates::{constants, u32_bytes};
+use super::params::{Clock, UpdateParams, UpdateSizes};
+use super::rates::{Module, compose, structs};
 use crate::materials::soil::shaders as soil_shaders;
 use crate::materials::water::shaders as water_shaders;
 use crate::materials::{MATERIAL_STRIDE, Material};
 use crate::particles::Particles;
+use crate::shader_types::ShaderStruct;
 
 /// The material table of the shaders: each model's row ([`Material::device_row`]), its damping
 /// rate among them (`damping_rates`, one per material: [`crate::simulation::Simulation::damping_rates`]).
@@ -30,12 +32,16 @@ pub fn material_table(materials: &[Material], damping_rates: &[f64]) -> Vec<f64>
 
 /// The source of the update kernel (`shaders/update.wgsl`) with the constraints it applies.
 pub fn update_source<const D: usize>(particles: &DeviceParticles) -> String {
-    format!(
-        "{}\n{}\n{}\n{}",
-        constants::<D>(particles),
-        soil_shaders::CONSTITUTIVE,
-        water_shaders::EQUATION_OF_STATE,
-        include_str!("shaders/update.wgsl")
+    compose::<D>(
+        particles,
+        &[
+            Module::Layout,
+            Module::Structs(structs::<UpdateSizes, UpdateParams>()),
+            Module::Structs(Clock::wgsl()),
+            Module::Wgsl(soil_shaders::CONSTITUTIVE),
+            Module::Wgsl(water_shaders::EQUATION_OF_STATE),
+            Module::Wgsl(include_str!("shaders/update.wgsl")),
+        ],
     )
 }
 
@@ -70,14 +76,18 @@ impl<const D: usize> ConstraintPass<D> {
         let n = particles.len();
         let p = gpu.precision;
         let device = DeviceParticles::upload(gpu, particles, false);
-        let sizes = u32_bytes(&[n as u32, density_from_stress as u32, 0]);
+        let sizes = UpdateSizes {
+            n: n as u32,
+            density_from_stress,
+            operation: 0,
+        };
         let pipeline = gpu.pipeline("constraint", &update_source::<D>(&device), "update");
         let bind = gpu.bind(
             &pipeline,
             &[
-                &gpu.storage("constraint sizes", &sizes),
-                &gpu.storage("zero step", &p.encode(&[0.0])),
-                &gpu.storage("clock", &p.encode(&[0.0; 5])),
+                &gpu.u32_struct("constraint sizes", &sizes),
+                &gpu.real_struct("zero step", &UpdateParams { coefficient: 0.0 }),
+                &gpu.real_struct("clock", &Clock::default()),
                 &device.kind_material,
                 &gpu.storage("materials", &p.encode(&material_table(materials, &[]))),
                 &device.base,

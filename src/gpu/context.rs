@@ -1,6 +1,7 @@
 //! Adapter discovery and the device: what `tisphi devices` lists, and what the passes run on.
 
 use super::Precision;
+use crate::shader_types::ShaderStruct;
 use std::fmt;
 use wgpu::util::DeviceExt;
 
@@ -226,6 +227,16 @@ impl Gpu {
                 compilation_options: Default::default(),
                 cache: None,
             })
+    }
+
+    /// A storage buffer holding the `u32` struct `value` (a pass's switches and sizes).
+    pub(crate) fn u32_struct<T: ShaderStruct<u32>>(&self, label: &str, value: &T) -> wgpu::Buffer {
+        self.storage(label, bytemuck::cast_slice(&value.words()))
+    }
+
+    /// A storage buffer holding the `real` struct `value`, in the device's precision.
+    pub(crate) fn real_struct<T: ShaderStruct<f64>>(&self, label: &str, value: &T) -> wgpu::Buffer {
+        self.storage(label, &self.precision.encode(&value.words()))
     }
 
     /// A storage buffer holding `bytes` (at least 4 bytes, as bindings must not be empty), also

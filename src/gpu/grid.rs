@@ -2,8 +2,10 @@
 //! start offsets and cell-ordered particle indices as [`crate::neighbour::CellGrid::build`].
 
 use super::context::{Gpu, GpuError, groups};
+use super::params::{CellCounts, Count, GridParams, GridSizes, xyz};
 use crate::math::Vector;
 use crate::neighbour::OutsideGrid;
+use crate::shader_types::ShaderStruct;
 
 const SCAN_BLOCK: usize = 256;
 
@@ -58,16 +60,20 @@ impl GpuGrid {
             dims[a] = (((upper[a] - lower[a]) / cell_size).ceil() as u32).max(1);
         }
         let ncells: usize = dims.iter().map(|&d| d as usize).product();
-        let mut geometry = [0.0f64; 4];
-        for a in 0..D {
-            geometry[a] = lower[a];
-        }
-        geometry[3] = 1.0 / cell_size;
-        let u32s = |v: &[u32]| bytemuck::cast_slice::<u32, u8>(v).to_vec();
-        let geometry = gpu.storage("grid geometry", &gpu.precision.encode(&geometry));
-        let sizes = gpu.storage(
+        let geometry = gpu.real_struct(
+            "grid geometry",
+            &GridParams {
+                origin: xyz(&lower),
+                inverse_cell: 1.0 / cell_size,
+            },
+        );
+        let sizes = gpu.u32_struct(
             "grid sizes",
-            &u32s(&[dims[0], dims[1], dims[2], n as u32, ncells as u32]),
+            &GridSizes {
+                dims,
+                n: n as u32,
+                cells: ncells as u32,
+            },
         );
         let cell_of = gpu.zeroed("cell_of", 4 * n as u64);
         let cell_start = gpu.zeroed("cell_start", 4 * (ncells as u64 + 1));
@@ -75,7 +81,9 @@ impl GpuGrid {
         let sorted = gpu.zeroed("sorted", 4 * n as u64);
         let outside = gpu.storage("outside", &u32::MAX.to_le_bytes());
         let grid_source = format!(
-            "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}",
+            "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}\n{}\n{}",
+            GridSizes::wgsl(),
+            GridParams::wgsl(),
             include_str!("shaders/grid.wgsl")
         );
         let cells = gpu.pipeline("cells", &grid_source, "cells");
@@ -83,9 +91,9 @@ impl GpuGrid {
             &cells,
             &[x, &geometry, &sizes, &cell_of, &cell_start, &outside],
         );
-        let scan_source = include_str!("shaders/scan.wgsl");
-        let scan_blocks = gpu.pipeline("scan_blocks", scan_source, "scan_blocks");
-        let add_offsets = gpu.pipeline("add_offsets", scan_source, "add_offsets");
+        let scan_source = format!("{}\n{}", Count::wgsl(), include_str!("shaders/scan.wgsl"));
+        let scan_blocks = gpu.pipeline("scan_blocks", &scan_source, "scan_blocks");
+        let add_offsets = gpu.pipeline("add_offsets", &scan_source, "add_offsets");
         // The levels of the scan: the counts, then the block totals of each level until one
         // block holds them all.
         let mut levels = Vec::new();
@@ -94,7 +102,7 @@ impl GpuGrid {
         loop {
             let blocks = len.div_ceil(SCAN_BLOCK);
             let totals = gpu.zeroed("scan totals", 4 * blocks as u64);
-            let level_sizes = gpu.storage("scan sizes", &u32s(&[len as u32]));
+            let level_sizes = gpu.u32_struct("scan sizes", &Count { n: len as u32 });
             let scan = gpu.bind(&scan_blocks, &[&level_sizes, &data, &totals]);
             let add = gpu.bind(&add_offsets, &[&level_sizes, &data, &totals]);
             levels.push(ScanLevel { len, scan, add });
@@ -104,13 +112,20 @@ impl GpuGrid {
             len = blocks;
             data = totals;
         }
-        let scatter_source = include_str!("shaders/scatter.wgsl");
-        let scatter = gpu.pipeline("scatter", scatter_source, "scatter");
-        let counts = gpu.storage("scatter sizes", &u32s(&[n as u32, ncells as u32]));
+        let cell_counts = CellCounts::wgsl();
+        let scatter_source = format!("{cell_counts}\n{}", include_str!("shaders/scatter.wgsl"));
+        let scatter = gpu.pipeline("scatter", &scatter_source, "scatter");
+        let counts = gpu.u32_struct(
+            "scatter sizes",
+            &CellCounts {
+                n: n as u32,
+                cells: ncells as u32,
+            },
+        );
         let scatter_bind = gpu.bind(&scatter, &[&counts, &cell_of, &cursor, &sorted]);
         let sort_cells = gpu.pipeline(
             "sort_cells",
-            include_str!("shaders/sort_cells.wgsl"),
+            &format!("{cell_counts}\n{}", include_str!("shaders/sort_cells.wgsl")),
             "sort_cells",
         );
         let sort_bind = gpu.bind(&sort_cells, &[&counts, &cell_start, &sorted]);

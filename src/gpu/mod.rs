@@ -31,6 +31,7 @@ pub mod context;
 pub mod device;
 pub mod grid;
 pub mod layout;
+pub mod params;
 pub mod rates;
 pub mod step;
 

@@ -9,6 +9,7 @@ use super::constitutive::material_table;
 use super::context::{Gpu, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
+use super::params::{RateParams, RateSizes, SearchParams, SearchSizes, xyz};
 use crate::boundaries::shaders as boundary_shaders;
 use crate::dynamics::Terms;
 use crate::kernel::KernelKind;
@@ -16,6 +17,7 @@ use crate::materials::soil::shaders as soil_shaders;
 use crate::materials::water::shaders as water_shaders;
 use crate::math::Vector;
 use crate::particles::{Kind, Particles};
+use crate::shader_types::ShaderStruct;
 use crate::simulation::Physics;
 
 /// The cell edge of the device grid: that of the CPU list's grid (half its build radius).
@@ -23,58 +25,75 @@ pub fn cell_size<const D: usize>(physics: &Physics<D>) -> f64 {
     0.5 * (physics.kernel.support_radius() + physics.neighbour_skin)
 }
 
-/// The WGSL constants every pass over the state shares: dimension and state layout.
-pub fn constants<const D: usize>(particles: &DeviceParticles) -> String {
-    format!("const DIM: u32 = {D}u;\n{}", particles.layout.wgsl())
+/// A module of a pass's WGSL source. Every pipeline starts with the precision's prelude and
+/// `common.wgsl` ([`Gpu::pipeline`]); a pass names the rest, in order ([`compose`]).
+pub enum Module<'a> {
+    /// `const DIM` and the state layout of the declared fields (`StateLayout::wgsl`).
+    Layout,
+    /// `const KERNEL`, the kernel the neighbour passes evaluate (`search.wgsl`).
+    Kernel(KernelKind),
+    /// The neighbour search over the device cell list (`search.wgsl`).
+    Search,
+    /// The declarations of the pass's parameter structs ([`ShaderStruct::wgsl`]).
+    Structs(String),
+    /// A WGSL source file.
+    Wgsl(&'a str),
 }
 
-/// The source of a neighbour pass: the constants, the kernel, the shared search functions and
-/// its own file.
-pub fn neighbour_pass_source<const D: usize>(
-    particles: &DeviceParticles,
-    kernel: KernelKind,
-    pass: &str,
-) -> String {
-    let kernel = match kernel {
-        KernelKind::WendlandC2 => 0,
-        KernelKind::CubicSpline => 1,
-    };
-    format!(
-        "{}\nconst KERNEL: u32 = {kernel}u;\n{}\n{pass}",
-        constants::<D>(particles),
-        include_str!("shaders/search.wgsl")
-    )
+/// The WGSL source of a pass over `particles` in `D` dimensions, its modules in order.
+pub fn compose<const D: usize>(particles: &DeviceParticles, modules: &[Module]) -> String {
+    let parts: Vec<String> = modules
+        .iter()
+        .map(|m| match m {
+            Module::Layout => format!("const DIM: u32 = {D}u;\n{}", particles.layout.wgsl()),
+            Module::Kernel(kind) => {
+                let code = match kind {
+                    KernelKind::WendlandC2 => 0,
+                    KernelKind::CubicSpline => 1,
+                };
+                format!("const KERNEL: u32 = {code}u;")
+            }
+            Module::Search => include_str!("shaders/search.wgsl").to_string(),
+            Module::Structs(declarations) => declarations.clone(),
+            Module::Wgsl(source) => source.to_string(),
+        })
+        .collect();
+    parts.join("\n")
 }
 
-/// The neighbour-search parameters of the passes: `sizes` (u32: n, dims (3), cell count, cell
-/// reach) and `params` (reals: origin (3), inverse cell size, h, support radius^2, kernel
-/// normalisation), each followed by a pass's own entries.
+/// The declarations of the parameter structs `sizes: S` and `params: P` of a pass.
+pub fn structs<S: ShaderStruct<u32>, P: ShaderStruct<f64>>() -> String {
+    format!("{}\n{}", S::wgsl(), P::wgsl())
+}
+
+/// The neighbour-search parameters of the passes.
 pub fn search_parameters<const D: usize>(
     particles: &DeviceParticles,
     physics: &Physics<D>,
     grid: &GpuGrid,
     lower: &Vector<D>,
-) -> (Vec<u32>, Vec<f64>) {
+) -> (SearchSizes, SearchParams) {
     let support = physics.kernel.support_radius();
     let cell = cell_size(physics);
     let reach = (support / cell - 1e-12).ceil().max(1.0) as u32;
     let (dims, ncells) = grid.dims();
-    let sizes = vec![
-        particles.n as u32,
-        dims[0],
-        dims[1],
-        dims[2],
-        ncells as u32,
+    let sizes = SearchSizes {
+        n: particles.n as u32,
+        dims,
+        cells: ncells as u32,
         reach,
-    ];
-    let mut params = vec![0.0; 7];
+    };
+    let mut origin = [0.0; 3];
     for a in 0..D {
-        params[a] = lower[a];
+        origin[a] = lower[a];
     }
-    params[3] = 1.0 / cell;
-    params[4] = physics.kernel.smoothing_length();
-    params[5] = support * support;
-    params[6] = physics.kernel.normalisation();
+    let params = SearchParams {
+        origin,
+        inverse_cell: 1.0 / cell,
+        h: physics.kernel.smoothing_length(),
+        support2: support * support,
+        kernel_norm: physics.kernel.normalisation(),
+    };
     (sizes, params)
 }
 
@@ -101,29 +120,30 @@ impl RatesPass {
         damping_rates: &[f64],
     ) -> RatesPass {
         let p = gpu.precision;
-        let (mut sizes, mut params) = search_parameters(particles, physics, grid, &lower);
+        let (search_sizes, search_params) = search_parameters(particles, physics, grid, &lower);
         let av = physics.artificial_viscosity;
         let diffusion = physics.density_diffusion;
-        sizes.extend([
-            av.is_some() as u32,
-            physics.xsph.is_some() as u32,
-            physics.damping.is_some() as u32,
-            diffusion.is_some() as u32,
-            diffusion.is_some_and(|d| d.hydrostatic_correction) as u32,
-            0,
-        ]);
-        let all = gpu.storage("rate sizes", &u32_bytes(&sizes));
-        sizes[11] = 1;
-        let kinematics = gpu.storage("kinematic rate sizes", &u32_bytes(&sizes));
-        params.resize(14, 0.0);
-        for a in 0..D {
-            params[7 + a] = physics.gravity[a];
-        }
-        params[10] = av.map_or(0.0, |a| a.alpha);
-        params[11] = av.map_or(0.0, |a| a.beta);
-        params[12] = physics.xsph.unwrap_or(0.0);
-        params[13] = diffusion.map_or(0.0, |d| d.delta);
-        let params = gpu.storage("rate params", &p.encode(&params));
+        let mut sizes = RateSizes {
+            search: search_sizes,
+            artificial_viscosity: av.is_some(),
+            xsph: physics.xsph.is_some(),
+            damping: physics.damping.is_some(),
+            density_diffusion: diffusion.is_some(),
+            hydrostatic_correction: diffusion.is_some_and(|d| d.hydrostatic_correction),
+            kinematics_only: false,
+        };
+        let all = gpu.u32_struct("rate sizes", &sizes);
+        sizes.kinematics_only = true;
+        let kinematics = gpu.u32_struct("kinematic rate sizes", &sizes);
+        let params = RateParams {
+            search: search_params,
+            gravity: xyz(&physics.gravity),
+            alpha: av.map_or(0.0, |a| a.alpha),
+            beta: av.map_or(0.0, |a| a.beta),
+            xsph_epsilon: physics.xsph.unwrap_or(0.0),
+            delta: diffusion.map_or(0.0, |d| d.delta),
+        };
+        let params = gpu.real_struct("rate params", &params);
         let table = material_table(&physics.materials, damping_rates);
         let table = gpu.storage("rate materials", &p.encode(&table));
         let shared = include_str!("shaders/material_rates.wgsl");
@@ -137,10 +157,16 @@ impl RatesPass {
             if !host.kind.contains(&kind) {
                 continue;
             }
-            let source = neighbour_pass_source::<D>(
+            let source = compose::<D>(
                 particles,
-                physics.kernel.kind(),
-                &format!("{shared}\n{file}"),
+                &[
+                    Module::Layout,
+                    Module::Kernel(physics.kernel.kind()),
+                    Module::Structs(structs::<RateSizes, RateParams>()),
+                    Module::Search,
+                    Module::Wgsl(shared),
+                    Module::Wgsl(file),
+                ],
             );
             let pipeline = gpu.pipeline(entry, &source, entry);
             let bind = |sizes: &wgpu::Buffer| {

@@ -24,9 +24,12 @@ use super::constitutive::{material_table, update_source};
 use super::context::{Gpu, GpuError, groups};
 use super::device::DeviceParticles;
 use super::grid::GpuGrid;
-use super::rates::{
-    RatesPass, cell_size, constants, neighbour_pass_source, search_parameters, u32_bytes,
+use super::params::{
+    AccumulateParams, AccumulateSizes, Clock, Count, FinishParams, FinishSizes, RegulariseParams,
+    RegulariseSizes, SearchParams, SearchSizes, SignalParams, SignalSizes, UpdateParams,
+    UpdateSizes, WallParams, WallSizes, clock_offset, xyz,
 };
+use super::rates::{Module, RatesPass, cell_size, compose, search_parameters, structs, u32_bytes};
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::shaders as boundary_shaders;
@@ -39,7 +42,9 @@ use crate::materials::soil::shaders as soil_shaders;
 use crate::materials::water::shaders as water_shaders;
 use crate::math::Vector;
 use crate::particles::Particles;
+use crate::shader_types::ShaderStruct;
 use crate::simulation::{BackendKind, Simulation, StepBackend, StepError, refusal, run_step};
+use std::mem::offset_of;
 
 /// An update of the stage tables, one compute pipeline each (`shaders/update.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,12 +201,19 @@ impl<const D: usize> GpuSimulation<D> {
             x_offset,
         );
         let (search_sizes, search_params) = search_parameters(&particles, physics, &grid, &lower);
-        let from_stress = physics.soil_density.from_stress() as u32;
+        let from_stress = physics.soil_density.from_stress();
         let table = gpu.storage(
             "materials",
             &p.encode(&material_table(&physics.materials, sim.damping_rates())),
         );
-        let clock = gpu.zeroed("clock", 7 * p.bytes() as u64);
+        let clock = gpu.real_struct(
+            "clock",
+            &Clock {
+                dt: sim.stable_time_step(),
+                time: sim.time,
+                ..Clock::default()
+            },
+        );
         let bodies = (!sim.bodies.is_empty()).then(|| {
             let rates = match physics.integrator.body_rates() {
                 RateSlot::Latest => &particles.rates,
@@ -214,8 +226,7 @@ impl<const D: usize> GpuSimulation<D> {
             sim,
             &particles,
             &grid,
-            &search_sizes,
-            &search_params,
+            (&search_sizes, &search_params),
             &bodies,
         );
         let rates = RatesPass::new(
@@ -239,11 +250,7 @@ impl<const D: usize> GpuSimulation<D> {
             &table,
         );
         let (signals, finish, flags) = end_of_step_passes(&gpu, sim, &particles, &clock);
-        gpu.queue.write_buffer(
-            &clock,
-            0,
-            &p.encode(&[sim.stable_time_step(), sim.time, 0.0, 0.0, 0.0, 0.0, 0.0]),
-        );
+
         Ok(GpuSimulation {
             gpu,
             particles,
@@ -278,26 +285,24 @@ impl<const D: usize> GpuSimulation<D> {
         sim: &Simulation<D>,
         particles: &DeviceParticles,
         grid: &GpuGrid,
-        search_sizes: &[u32],
-        search_params: &[f64],
+        search: (&SearchSizes, &SearchParams),
         bodies: &Option<DeviceBodies<D>>,
     ) -> ComputePass {
         let physics = &sim.physics;
         let water = physics.materials.iter().find_map(|m| m.as_water().copied());
-        let mut sizes = search_sizes.to_vec();
-        sizes.push((physics.wall_condition == WallCondition::FreeSlip) as u32);
-        sizes.push(water.is_some() as u32);
-        let mut params = search_params.to_vec();
-        params.resize(14, 0.0);
-        for a in 0..D {
-            params[7 + a] = physics.gravity[a];
-        }
-        params[10] = physics.materials.first().map_or(1000.0, |m| m.density());
-        if let Some(w) = water {
-            params[11] = w.density;
-            params[12] = w.stiffness;
-            params[13] = w.exponent;
-        }
+        let sizes = WallSizes {
+            search: *search.0,
+            free_slip: physics.wall_condition == WallCondition::FreeSlip,
+            water: water.is_some(),
+        };
+        let params = WallParams {
+            search: *search.1,
+            gravity: xyz(&physics.gravity),
+            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
+            water_density: water.map_or(0.0, |w| w.density),
+            water_stiffness: water.map_or(0.0, |w| w.stiffness),
+            water_exponent: water.map_or(0.0, |w| w.exponent),
+        };
         let no_bodies;
         let table = match bodies {
             Some(b) => &b.table,
@@ -312,19 +317,21 @@ impl<const D: usize> GpuSimulation<D> {
         ComputePass::new(
             gpu,
             "walls",
-            &neighbour_pass_source::<D>(
+            &compose::<D>(
                 particles,
-                physics.kernel.kind(),
-                &format!(
-                    "{}\n{}",
-                    water_shaders::EQUATION_OF_STATE,
-                    boundary_shaders::WALLS
-                ),
+                &[
+                    Module::Layout,
+                    Module::Kernel(physics.kernel.kind()),
+                    Module::Structs(structs::<WallSizes, WallParams>()),
+                    Module::Search,
+                    Module::Wgsl(water_shaders::EQUATION_OF_STATE),
+                    Module::Wgsl(boundary_shaders::WALLS),
+                ],
             ),
             "walls",
             &[
-                &gpu.storage("wall sizes", &u32_bytes(&sizes)),
-                &gpu.storage("wall params", &gpu.precision.encode(&params)),
+                &gpu.u32_struct("wall sizes", &sizes),
+                &gpu.real_struct("wall params", &params),
                 &particles.kind_material,
                 &particles.state,
                 &particles.mass,
@@ -366,8 +373,9 @@ impl<const D: usize> GpuSimulation<D> {
     /// The device's time and next time step (a read of two numbers).
     pub fn clock(&self) -> Result<(f64, f64), GpuError> {
         let p = self.gpu.precision;
-        let clock = p.decode(&self.gpu.read(&self.clock, 2 * p.bytes() as u64)?);
-        Ok((clock[1], clock[0]))
+        let clock =
+            Clock::from_words(&p.decode(&self.gpu.read(&self.clock, 2 * p.bytes() as u64)?));
+        Ok((clock.time, clock.dt))
     }
 
     /// Steps until the device's time reaches `until`, landing on it (the step that would pass
@@ -389,9 +397,11 @@ impl<const D: usize> GpuSimulation<D> {
             super::Precision::F64 => LANDING_TOLERANCE,
         };
         let real = p.bytes() as u64;
-        self.gpu
-            .queue
-            .write_buffer(&self.clock, 5 * real, &p.encode(&[until, 1.0]));
+        self.gpu.queue.write_buffer(
+            &self.clock,
+            clock_offset(offset_of!(Clock, until), real),
+            &p.encode(&[until, 1.0]),
+        );
         let mut taken = 0;
         loop {
             let (time, dt) = self.clock()?;
@@ -402,9 +412,11 @@ impl<const D: usize> GpuSimulation<D> {
                 return Ok(false);
             }
             if step != dt {
-                self.gpu
-                    .queue
-                    .write_buffer(&self.clock, 0, &p.encode(&[step]));
+                self.gpu.queue.write_buffer(
+                    &self.clock,
+                    clock_offset(offset_of!(Clock, dt), real),
+                    &p.encode(&[step]),
+                );
             }
             let steps = if last || step != dt {
                 1
@@ -475,16 +487,18 @@ impl<const D: usize> GpuSimulation<D> {
         self.particles
             .download(gpu, &mut self.mirror)
             .map_err(device)?;
-        let clock = gpu.precision.decode(
-            &gpu.read(&self.clock, 5 * gpu.precision.bytes() as u64)
-                .map_err(device)?,
+        let clock = Clock::from_words(
+            &gpu.precision.decode(
+                &gpu.read(&self.clock, 5 * gpu.precision.bytes() as u64)
+                    .map_err(device)?,
+            ),
         );
         let flags = gpu.read_u32(&self.flags, 4).map_err(device)?;
-        sim.time = clock[1];
-        sim.dt = clock[0];
+        sim.time = clock.time;
+        sim.dt = clock.dt;
         sim.steps = self.steps;
         sim.wall_collisions = self.wall_collisions_at_upload + flags[1] as u64;
-        sim.set_signals(clock[4], clock[3]);
+        sim.set_signals(clock.approach, clock.acceleration);
         let removed = flags[3] as u64;
         if removed == 0 {
             sim.particles.clone_from(&self.mirror);
@@ -550,9 +564,8 @@ fn update_passes<const D: usize>(
     stages: &[Stage],
     table: &wgpu::Buffer,
     clock: &wgpu::Buffer,
-    from_stress: u32,
+    density_from_stress: bool,
 ) -> Vec<(Update, ComputePass)> {
-    let p = gpu.precision;
     let n = particles.n;
     let source = update_source::<D>(particles);
     Update::of(stages)
@@ -569,8 +582,15 @@ fn update_passes<const D: usize>(
                 &source,
                 "update",
                 &[
-                    &gpu.storage("update sizes", &u32_bytes(&[n as u32, from_stress, code])),
-                    &gpu.storage("coefficient", &p.encode(&[c])),
+                    &gpu.u32_struct(
+                        "update sizes",
+                        &UpdateSizes {
+                            n: n as u32,
+                            density_from_stress,
+                            operation: code,
+                        },
+                    ),
+                    &gpu.real_struct("coefficient", &UpdateParams { coefficient: c }),
                     clock,
                     &particles.kind_material,
                     table,
@@ -593,11 +613,19 @@ fn accumulate_passes<const D: usize>(
     stages: &[Stage],
 ) -> Vec<(f64, bool, ComputePass)> {
     let reals = particles.n * particles.layout.rate_stride();
-    let sizes = gpu.storage("accumulate sizes", &u32_bytes(&[reals as u32]));
-    let source = format!(
-        "{}\n{}",
-        constants::<D>(particles),
-        include_str!("shaders/accumulate.wgsl")
+    let sizes = gpu.u32_struct(
+        "accumulate sizes",
+        &AccumulateSizes {
+            reals: reals as u32,
+        },
+    );
+    let source = compose::<D>(
+        particles,
+        &[
+            Module::Layout,
+            Module::Structs(structs::<AccumulateSizes, AccumulateParams>()),
+            Module::Wgsl(include_str!("shaders/accumulate.wgsl")),
+        ],
     );
     stages
         .iter()
@@ -613,7 +641,13 @@ fn accumulate_passes<const D: usize>(
                 "accumulate",
                 &[
                     &sizes,
-                    &gpu.storage("weight", &gpu.precision.encode(&[w, first as u32 as f64])),
+                    &gpu.real_struct(
+                        "weight",
+                        &AccumulateParams {
+                            weight: w,
+                            first: first as u32 as f64,
+                        },
+                    ),
                     &particles.rates,
                     &particles.sum,
                 ],
@@ -631,30 +665,39 @@ fn regularisation_passes<const D: usize>(
     sim: &Simulation<D>,
     particles: &DeviceParticles,
     grid: &GpuGrid,
-    (search_sizes, search_params): (&[u32], &[f64]),
+    (search_sizes, search_params): (&SearchSizes, &SearchParams),
     table: &wgpu::Buffer,
 ) -> (ComputePass, ComputePass, u64) {
     let p = gpu.precision;
     let n = particles.n;
-    let mut sizes = search_sizes.to_vec();
-    sizes.push(sim.physics.soil_density.from_stress() as u32);
+    let sizes = RegulariseSizes {
+        search: *search_sizes,
+        density_from_stress: sim.physics.soil_density.from_stress(),
+    };
     let filtered = gpu.zeroed("filtered", (10 * n * p.bytes()) as u64);
     let shepard = ComputePass::new(
         gpu,
         "shepard_stress",
-        &neighbour_pass_source::<D>(
+        &compose::<D>(
             particles,
-            sim.physics.kernel.kind(),
-            &format!(
-                "{}\n{}",
-                soil_shaders::CONSTITUTIVE,
-                soil_shaders::REGULARISE
-            ),
+            &[
+                Module::Layout,
+                Module::Kernel(sim.physics.kernel.kind()),
+                Module::Structs(structs::<RegulariseSizes, RegulariseParams>()),
+                Module::Search,
+                Module::Wgsl(soil_shaders::CONSTITUTIVE),
+                Module::Wgsl(soil_shaders::REGULARISE),
+            ],
         ),
         "shepard_stress",
         &[
-            &gpu.storage("regularise sizes", &u32_bytes(&sizes)),
-            &gpu.storage("regularise params", &p.encode(search_params)),
+            &gpu.u32_struct("regularise sizes", &sizes),
+            &gpu.real_struct(
+                "regularise params",
+                &RegulariseParams {
+                    search: *search_params,
+                },
+            ),
             table,
             &particles.kind_material,
             &particles.state,
@@ -668,14 +711,17 @@ fn regularisation_passes<const D: usize>(
     let apply = ComputePass::new(
         gpu,
         "apply_filtered",
-        &format!(
-            "{}\n{}",
-            constants::<D>(particles),
-            include_str!("shaders/apply_filtered.wgsl")
+        &compose::<D>(
+            particles,
+            &[
+                Module::Layout,
+                Module::Structs(Count::wgsl()),
+                Module::Wgsl(include_str!("shaders/apply_filtered.wgsl")),
+            ],
         ),
         "apply",
         &[
-            &gpu.storage("apply sizes", &u32_bytes(&[n as u32])),
+            &gpu.u32_struct("apply sizes", &Count { n: n as u32 }),
             &particles.kind_material,
             &filtered,
             &particles.state,
@@ -705,14 +751,13 @@ fn end_of_step_passes<const D: usize>(
             }
         }
     }
-    let mut box_params = vec![0.0; 7];
-    for a in 0..D {
-        box_params[a] = walls_box.lower[a];
-        box_params[3 + a] = walls_box.upper[a];
-    }
-    box_params[6] = match p {
-        super::Precision::F32 => f32::MAX as f64,
-        super::Precision::F64 => f64::MAX,
+    let box_params = SignalParams {
+        lower: xyz(&walls_box.lower),
+        upper: xyz(&walls_box.upper),
+        largest: match p {
+            super::Precision::F32 => f32::MAX as f64,
+            super::Precision::F64 => f64::MAX,
+        },
     };
     let flags = gpu.zeroed("flags", 16);
     gpu.queue
@@ -723,15 +768,25 @@ fn end_of_step_passes<const D: usize>(
     let signals = ComputePass::new(
         gpu,
         "signals",
-        &format!(
-            "{}\n{maxima}\n{}",
-            constants::<D>(particles),
-            include_str!("shaders/signals.wgsl")
+        &compose::<D>(
+            particles,
+            &[
+                Module::Layout,
+                Module::Structs(structs::<SignalSizes, SignalParams>()),
+                Module::Wgsl(maxima),
+                Module::Wgsl(include_str!("shaders/signals.wgsl")),
+            ],
         ),
         "signals",
         &[
-            &gpu.storage("signal sizes", &u32_bytes(&[n as u32, faces])),
-            &gpu.storage("signal params", &p.encode(&box_params)),
+            &gpu.u32_struct(
+                "signal sizes",
+                &SignalSizes {
+                    n: n as u32,
+                    walled_faces: faces,
+                },
+            ),
+            &gpu.real_struct("signal params", &box_params),
             &particles.kind_material,
             &particles.state,
             &particles.rates,
@@ -744,26 +799,37 @@ fn end_of_step_passes<const D: usize>(
     let finish = ComputePass::new(
         gpu,
         "finish",
-        &format!("{maxima}\n{}", include_str!("shaders/finish.wgsl")),
+        &compose::<D>(
+            particles,
+            &[
+                Module::Structs(structs::<FinishSizes, FinishParams>()),
+                Module::Structs(Clock::wgsl()),
+                Module::Wgsl(maxima),
+                Module::Wgsl(include_str!("shaders/finish.wgsl")),
+            ],
+        ),
         "finish",
         &[
-            &gpu.storage(
+            &gpu.u32_struct(
                 "finish sizes",
-                &u32_bytes(&[workgroups as u32, fixed as u32]),
+                &FinishSizes {
+                    partials: workgroups as u32,
+                    fixed,
+                },
             ),
-            &gpu.storage(
+            &gpu.real_struct(
                 "finish params",
-                &p.encode(&[
-                    physics.cfl,
-                    physics.kernel.smoothing_length(),
-                    sim.wave_speed(),
-                    sim.viscosity(),
-                    crate::integrators::time_step::fixed_time_step(
+                &FinishParams {
+                    cfl: physics.cfl,
+                    h: physics.kernel.smoothing_length(),
+                    wave_speed: sim.wave_speed(),
+                    viscosity: sim.viscosity(),
+                    fixed_dt: crate::integrators::time_step::fixed_time_step(
                         physics.cfl,
                         physics.kernel.smoothing_length(),
                         sim.wave_speed(),
                     ),
-                ]),
+                },
             ),
             &partials,
             clock,

@@ -9,11 +9,11 @@
 fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
     let b = linear_index(wid, nwg, lid);
-    if (b >= sizes[0] || kind(b) != RIGID) {
+    if (b >= sizes.search.n || kind(b) != RIGID) {
         return;
     }
-    let h = params[4];
-    let support2 = params[5];
+    let h = params.search.h;
+    let support2 = params.search.support2;
     let rho_b = density(b);
     let inv_rho_b = 1.0 / rho_b;
     var xb: array<real, 3>;
@@ -65,9 +65,9 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
             let approach = h * v_dot_r * inv_r2;
             let m = material_entry(f);
             var pi: real = 0.0;
-            if (sizes[6] == 1u) {
+            if (sizes.artificial_viscosity == 1u) {
                 let mu = min(approach, 0.0);
-                pi = (-params[10] * materials[m + 6u] * mu + params[11] * mu * mu)
+                pi = (-params.alpha * materials[m + 6u] * mu + params.beta * mu * mu)
                     * (2.0 / (rho_b + rho_f));
             }
             if (k == SOIL) {

@@ -14,11 +14,8 @@ const WALL: u32 = 2u;
 const RIGID: u32 = 3u;
 const BODY_STRIDE: u32 = 21u;
 
-// n, dims (3), cell count, cell reach, condition (0 no-slip, 1 free-slip), 1 if there is water
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// origin (3), inverse cell size, h, support radius^2, kernel normalisation, gravity (3),
-// rest density, water: rho_0, B, gamma
-@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(0) var<storage, read> sizes: WallSizes;
+@group(0) @binding(1) var<storage, read> params: WallParams;
 @group(0) @binding(2) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
 @group(0) @binding(4) var<storage, read_write> mass: array<real>;
@@ -34,14 +31,14 @@ const BODY_STRIDE: u32 = 21u;
 fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
          @builtin(local_invocation_index) lid: u32) {
     let w = linear_index(wid, nwg, lid);
-    if (w >= sizes[0]) {
+    if (w >= sizes.search.n) {
         return;
     }
     let kind = kind_material[w] & 0xffu;
     if (kind != WALL && kind != RIGID) {
         return;
     }
-    let support2 = params[5];
+    let support2 = params.search.support2;
     var xw: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
         xw[a] = 0.0;
@@ -56,7 +53,7 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         v_wall[a] = 0.0;
         a_wall[a] = 0.0;
     }
-    var free_slip = sizes[6] == 1u;
+    var free_slip = sizes.free_slip == 1u;
     if (kind == RIGID) {
         free_slip = false;
         let body = (kind_material[w] >> 8u) * BODY_STRIDE;
@@ -132,14 +129,14 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         for (var k = 0u; k < 9u; k++) {
             state[o + SIGMA + k] = 0.0;
         }
-        state[o + RHO] = params[10];
-        mass[w] = params[10] * volume[w];
+        state[o + RHO] = params.rest_density;
+        mass[w] = params.rest_density * volume[w];
         return;
     }
     let inv = 1.0 / sum_w;
     var body_force: real = 0.0;
     for (var a = 0u; a < DIM; a++) {
-        body_force += (params[7u + a] - a_wall[a]) * sum_rho_r[a];
+        body_force += (params.gravity[a] - a_wall[a]) * sum_rho_r[a];
     }
     var sign: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
@@ -167,14 +164,15 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         }
     }
     var rho = sum_rho * inv;
-    if (sizes[7] == 1u && sum_w_water > 0.5 * sum_w) {
+    if (sizes.water == 1u && sum_w_water > 0.5 * sum_w) {
         let p = -(sigma[0] + sigma[4] + sigma[8]) / 3.0;
         if (p < 0.0) {
             for (var a = 0u; a < 3u; a++) {
                 sigma[4u * a] += p;
             }
         }
-        rho = tait_density(max(p, 0.0), params[11], params[12], params[13]);
+        rho = tait_density(max(p, 0.0), params.water_density, params.water_stiffness,
+            params.water_exponent);
     }
     for (var k = 0u; k < 9u; k++) {
         state[o + SIGMA + k] = sigma[k];

@@ -2,8 +2,7 @@
 
 const SOIL: u32 = 0u;
 
-// n
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+@group(0) @binding(0) var<storage, read> sizes: Count;
 @group(0) @binding(1) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(2) var<storage, read> filtered: array<real>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
@@ -12,7 +11,7 @@ const SOIL: u32 = 0u;
 fn apply(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
          @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0] || (kind_material[i] & 0xffu) != SOIL) {
+    if (i >= sizes.n || (kind_material[i] & 0xffu) != SOIL) {
         return;
     }
     for (var k = 0u; k < 9u; k++) {

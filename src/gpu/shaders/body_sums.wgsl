@@ -5,8 +5,8 @@
 
 const BODY_STRIDE: u32 = 21u;
 
-// body count
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// the body count
+@group(0) @binding(0) var<storage, read> sizes: Count;
 // per body, the first slot of its particles in `members`; one more entry closes the last body
 @group(0) @binding(1) var<storage, read> ranges: array<u32>;
 @group(0) @binding(2) var<storage, read> members: array<u32>;
@@ -23,7 +23,7 @@ var<workgroup> partial: array<array<real, 6>, 64>;
 @compute @workgroup_size(64)
 fn body_sums(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
     let body = wid.x;
-    if (body >= sizes[0]) {
+    if (body >= sizes.n) {
         return;
     }
     var total: array<real, 6>;

@@ -6,10 +6,8 @@
 // where the positions lie: particle i's at X_OFFSET + i * X_STRIDE.
 
 @group(0) @binding(0) var<storage, read> x: array<real>;
-// origin (3), inverse cell size
-@group(0) @binding(1) var<storage, read> geometry: array<real>;
-// dims (3), particle count, cell count
-@group(0) @binding(2) var<storage, read> sizes: array<u32>;
+@group(0) @binding(1) var<storage, read> geometry: GridParams;
+@group(0) @binding(2) var<storage, read> sizes: GridSizes;
 @group(0) @binding(3) var<storage, read_write> cell_of: array<u32>;
 @group(0) @binding(4) var<storage, read_write> counts: array<atomic<u32>>;
 // [0]: lowest index of a particle outside the grid (0xffffffff if none)
@@ -19,21 +17,21 @@
 fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
          @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[3]) {
+    if (i >= sizes.n) {
         return;
     }
     var c = 0u;
     var stride = 1u;
     for (var a = 0u; a < DIM; a++) {
-        let f = (x[i * X_STRIDE + X_OFFSET + a] - geometry[a]) * geometry[3];
+        let f = (x[i * X_STRIDE + X_OFFSET + a] - geometry.origin[a]) * geometry.inverse_cell;
         // Also rejects NaN.
-        if (!(f >= 0.0 && f < real(sizes[a]))) {
+        if (!(f >= 0.0 && f < real(sizes.dims[a]))) {
             atomicMin(&outside[0], i);
             cell_of[i] = 0xffffffffu;
             return;
         }
         c += u32(f) * stride;
-        stride *= sizes[a];
+        stride *= sizes.dims[a];
     }
     cell_of[i] = c;
     atomicAdd(&counts[c], 1u);

@@ -5,8 +5,8 @@
 //
 // Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, the
 // largest pair approach rate and the density-diffusion part of the density rate. With
-// sizes[11] = 1 (the kinematic half of symplectic Euler) the acceleration and the approach rate
-// are left as they are.
+// sizes.kinematics_only (the kinematic half of symplectic Euler) the acceleration and the
+// approach rate are left as they are.
 
 const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
@@ -14,12 +14,8 @@ const WATER: u32 = 1u;
 const RIGID: u32 = 3u;
 const REMOVED: u32 = 255u;
 
-// n, dims (3), cell count, cell reach, artificial viscosity on, XSPH on, damping on, density
-// diffusion on, its hydrostatic correction on, kinematics only
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// origin (3), inverse cell size, h, support radius^2, kernel norm, gravity (3), alpha, beta,
-// XSPH epsilon, delta
-@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(0) var<storage, read> sizes: RateSizes;
+@group(0) @binding(1) var<storage, read> params: RateParams;
 // per material, soil: alpha_phi, alpha_psi, k_c, G, K, rho_0, wave speed, damping rate;
 // water: rho_0, B, gamma, tension, nu, 0, c_0, 0
 @group(0) @binding(2) var<storage, read> materials: array<real>;
@@ -40,7 +36,7 @@ fn material_entry(i: u32) -> u32 {
 }
 
 fn momentum_written() -> bool {
-    return sizes[11] == 0u;
+    return sizes.kinematics_only == 0u;
 }
 
 fn coord(i: u32, a: u32) -> real {

@@ -5,8 +5,7 @@
 const RIGID: u32 = 3u;
 const BODY_STRIDE: u32 = 21u;
 
-// n
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+@group(0) @binding(0) var<storage, read> sizes: Count;
 @group(0) @binding(1) var<storage, read> kind_material: array<u32>;
 // per particle, 3 reals
 @group(0) @binding(2) var<storage, read> rest: array<real>;
@@ -18,7 +17,7 @@ const BODY_STRIDE: u32 = 21u;
 fn place(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
          @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0] || (kind_material[i] & 0xffu) != RIGID) {
+    if (i >= sizes.n || (kind_material[i] & 0xffu) != RIGID) {
         return;
     }
     let b = (kind_material[i] >> 8u) * BODY_STRIDE;

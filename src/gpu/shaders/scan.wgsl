@@ -5,8 +5,8 @@
 
 const SCAN_BLOCK: u32 = 256u;
 
-// [0]: length of `data`
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+// n: the length of `data`
+@group(0) @binding(0) var<storage, read> sizes: Count;
 @group(0) @binding(1) var<storage, read_write> data: array<u32>;
 @group(0) @binding(2) var<storage, read_write> totals: array<u32>;
 
@@ -22,7 +22,7 @@ fn scan_blocks(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
     let block = block_index(wid, nwg);
     let i = block * SCAN_BLOCK + lid;
     var own = 0u;
-    if (i < sizes[0]) {
+    if (i < sizes.n) {
         own = data[i];
     }
     buffer[lid] = own;
@@ -36,10 +36,10 @@ fn scan_blocks(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
         buffer[lid] += add;
         workgroupBarrier();
     }
-    if (i < sizes[0]) {
+    if (i < sizes.n) {
         data[i] = buffer[lid] - own;
     }
-    if (lid == SCAN_BLOCK - 1u && block * SCAN_BLOCK < sizes[0]) {
+    if (lid == SCAN_BLOCK - 1u && block * SCAN_BLOCK < sizes.n) {
         totals[block] = buffer[lid];
     }
 }
@@ -49,7 +49,7 @@ fn add_offsets(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
                @builtin(local_invocation_index) lid: u32) {
     let block = block_index(wid, nwg);
     let i = block * SCAN_BLOCK + lid;
-    if (i < sizes[0]) {
+    if (i < sizes.n) {
         data[i] += totals[block];
     }
 }

@@ -10,10 +10,8 @@ const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
 const REMOVED: u32 = 255u;
 
-// n, walled faces as bits (axis a lower: bit 2a, upper: bit 2a + 1)
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// lower corner (3), upper corner (3), largest finite real
-@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(0) var<storage, read> sizes: SignalSizes;
+@group(0) @binding(1) var<storage, read> params: SignalParams;
 @group(0) @binding(2) var<storage, read_write> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
 @group(0) @binding(4) var<storage, read> rates: array<real>;
@@ -25,7 +23,7 @@ const REMOVED: u32 = 255u;
 
 
 fn finite(v: real) -> bool {
-    return abs(v) <= params[6];
+    return abs(v) <= params.largest;
 }
 
 @compute @workgroup_size(64)
@@ -34,19 +32,20 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
     let i = linear_index(wid, nwg, lid);
     var a2: real = 0.0;
     var mu: real = 0.0;
-    if (i < sizes[0]) {
+    if (i < sizes.n) {
         let k = kind_material[i] & 0xffu;
         if (k == SOIL || k == WATER) {
             let o = i * STATE_STRIDE;
             var hit = false;
             for (var a = 0u; a < DIM; a++) {
-                if ((sizes[1] & (1u << (2u * a))) != 0u && state[o + X + a] < params[a]) {
-                    state[o + X + a] = params[a];
+                if ((sizes.walled_faces & (1u << (2u * a))) != 0u && state[o + X + a] < params.lower[a]) {
+                    state[o + X + a] = params.lower[a];
                     state[o + V + a] = max(state[o + V + a], 0.0);
                     hit = true;
                 }
-                if ((sizes[1] & (1u << (2u * a + 1u))) != 0u && state[o + X + a] > params[3u + a]) {
-                    state[o + X + a] = params[3u + a];
+                if ((sizes.walled_faces & (1u << (2u * a + 1u))) != 0u
+                    && state[o + X + a] > params.upper[a]) {
+                    state[o + X + a] = params.upper[a];
                     state[o + V + a] = min(state[o + V + a], 0.0);
                     hit = true;
                 }
@@ -57,8 +56,9 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
             var beyond = false;
             for (var a = 0u; a < DIM; a++) {
                 let x = state[o + X + a];
-                beyond = beyond || ((sizes[1] & (1u << (2u * a))) == 0u && x < params[a]);
-                beyond = beyond || ((sizes[1] & (1u << (2u * a + 1u))) == 0u && x > params[3u + a]);
+                beyond = beyond || ((sizes.walled_faces & (1u << (2u * a))) == 0u && x < params.lower[a]);
+                beyond = beyond
+                    || ((sizes.walled_faces & (1u << (2u * a + 1u))) == 0u && x > params.upper[a]);
             }
             if (beyond) {
                 kind_material[i] = (kind_material[i] & 0xffffff00u) | REMOVED;

@@ -1,8 +1,7 @@
 // Orders the particle indices of each cell (a handful per cell): insertion sort, one cell per
 // invocation.
 
-// particle count, cell count
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
+@group(0) @binding(0) var<storage, read> sizes: CellCounts;
 @group(0) @binding(1) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(2) var<storage, read_write> sorted: array<u32>;
 
@@ -10,7 +9,7 @@
 fn sort_cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
               @builtin(local_invocation_index) lid: u32) {
     let c = linear_index(wid, nwg, lid);
-    if (c >= sizes[1]) {
+    if (c >= sizes.cells) {
         return;
     }
     let start = cell_start[c];

@@ -1,7 +1,7 @@
 // The updates of the integrators' stage tables (integrators/), for the material particles, each
 // followed by the constraint P: the Drucker-Prager return mapping and the soil density
 // (drucker_prager.wgsl) for soil, the equation of state (water.wgsl) for water. dt is the
-// device's, in `clock`; the operation is set per pipeline by sizes[2]:
+// device's, in `clock`; the operation is set per pipeline by sizes.operation:
 //   0 advance   phi <- base + c dt k, then P
 //   1 kick      v <- v + dt k_v
 //   2 drift     x, rho, sigma, eps_eq, eps_p <- + dt k, then P
@@ -15,12 +15,9 @@ const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
 
-// n, 1 if the soil density follows the stress, operation
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// c
-@group(0) @binding(1) var<storage, read> coefficient: array<real>;
-// dt, time
-@group(0) @binding(2) var<storage, read> clock: array<real>;
+@group(0) @binding(0) var<storage, read> sizes: UpdateSizes;
+@group(0) @binding(1) var<storage, read> params: UpdateParams;
+@group(0) @binding(2) var<storage, read> clock: Clock;
 @group(0) @binding(3) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(4) var<storage, read> materials: array<real>;
 @group(0) @binding(5) var<storage, read_write> base: array<real>;
@@ -58,7 +55,7 @@ fn constrain(i: u32, o: u32, k: u32) {
         state[o + SIGMA + c] = s[c];
     }
     state[o + EPS_P] = e;
-    if (sizes[1] == 1u) {
+    if (sizes.density_from_stress == 1u) {
         state[o + RHO] = soil_density(&s, e, materials[m + 1u], materials[m + 4u], materials[m + 5u]);
     }
 }
@@ -67,19 +64,19 @@ fn constrain(i: u32, o: u32, k: u32) {
 fn update(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
           @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0]) {
+    if (i >= sizes.n) {
         return;
     }
     let k = kind_material[i] & 0xffu;
     if (k != SOIL && k != WATER) {
         return;
     }
-    let dt = clock[0];
+    let dt = clock.dt;
     let o = i * STATE_STRIDE;
     let r = i * RATE_STRIDE;
-    switch sizes[2] {
+    switch sizes.operation {
         case 0u: {
-            let a = coefficient[0] * dt;
+            let a = params.coefficient * dt;
             for (var c = 0u; c < STATE_STRIDE; c++) {
                 state[o + c] = base[o + c] + rates[r + c] * a;
             }
@@ -103,7 +100,7 @@ fn update(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
                 state[o + X + a] += rates[r + X + a] * dt + rates[r + V + a] * half_dt2;
             }
             let diffusion = rates[r + RHO_DIFFUSION];
-            let euler = sizes[2] == 4u;
+            let euler = sizes.operation == 4u;
             for (var a = 0u; a < DIM; a++) {
                 let now = state[o + V + a];
                 if (euler) {

@@ -1,4 +1,5 @@
-// Shepard filter of the soil stress (Nguyen et al. 2017; see stabilisation/shepard_filter.rs):
+// Shepard filter of the soil stress (Nguyen et al. 2017; see stabilisation/shepard_filter.rs and
+// materials/soil/regularisation.rs):
 // sigma_i <- sum_j sigma_j V_j W_ij / sum_j V_j W_ij over the soil of the same material, the
 // particle itself included; then, for the default soil density, rho_i from the filtered stress.
 // Written to `filtered` (stress 9, density 1 per particle), then copied into the state by
@@ -8,10 +9,8 @@
 const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 
-// n, dims (3), cell count, cell reach, 1 if the soil density follows the stress
-@group(0) @binding(0) var<storage, read> sizes: array<u32>;
-// origin (3), inverse cell size, h, support radius^2, kernel normalisation
-@group(0) @binding(1) var<storage, read> params: array<real>;
+@group(0) @binding(0) var<storage, read> sizes: RegulariseSizes;
+@group(0) @binding(1) var<storage, read> params: RegulariseParams;
 @group(0) @binding(2) var<storage, read> materials: array<real>;
 @group(0) @binding(3) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(4) var<storage, read> state: array<real>;
@@ -24,11 +23,11 @@ const SOIL: u32 = 0u;
 fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                   @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0] || (kind_material[i] & 0xffu) != SOIL) {
+    if (i >= sizes.search.n || (kind_material[i] & 0xffu) != SOIL) {
         return;
     }
     let oi = i * STATE_STRIDE;
-    let self_weight = mass[i] / state[oi + RHO] * params[6];
+    let self_weight = mass[i] / state[oi + RHO] * params.search.kernel_norm;
     var sum: array<real, 9>;
     for (var k = 0u; k < 9u; k++) {
         sum[k] = state[oi + SIGMA + k] * self_weight;
@@ -49,7 +48,7 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
             let oj = j * STATE_STRIDE;
             var r_ij: array<real, 3>;
             let r2 = separation(xi, j, &r_ij);
-            if (!(r2 < params[5])) {
+            if (!(r2 < params.search.support2)) {
                 continue;
             }
             let vw = mass[j] / state[oj + RHO] * kernel_value(sqrt(r2));
@@ -65,7 +64,7 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
         filtered[10u * i + k] = s[k];
     }
     var rho = state[oi + RHO];
-    if (sizes[6] == 1u) {
+    if (sizes.density_from_stress == 1u) {
         let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
         rho = soil_density(&s, state[oi + EPS_P], materials[m + 1u], materials[m + 4u], materials[m + 5u]);
     }

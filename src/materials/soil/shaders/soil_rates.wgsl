@@ -11,13 +11,13 @@ const SQRT3: real = 1.7320508075688772;
 fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
               @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0] || (kind_material[i] & 0xffu) != SOIL) {
+    if (i >= sizes.search.n || (kind_material[i] & 0xffu) != SOIL) {
         return;
     }
     let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
     let c = materials[m + 6u];
-    let h = params[4];
-    let support2 = params[5];
+    let h = params.search.h;
+    let support2 = params.search.support2;
     let rho_i = density(i);
     var xi: array<real, 3>;
     var vi: array<real, 3>;
@@ -68,8 +68,8 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
                     grad_v[3u * b + a] += -(v_ij[a] * grad_w[b]) * vol_j;
                 }
             }
-            if (sizes[7] == 1u && (kind_material[j] & 0xffu) == SOIL) {
-                let weight = params[12] * m_j * inv_rho_ij * wf.x;
+            if (sizes.xsph == 1u && (kind_material[j] & 0xffu) == SOIL) {
+                let weight = params.xsph_epsilon * m_j * inv_rho_ij * wf.x;
                 for (var a = 0u; a < DIM; a++) {
                     xsph_sum[a] += -v_ij[a] * weight;
                 }
@@ -78,9 +78,9 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
             let approach = h * v_dot_r * (1.0 / (r2 + 0.01 * h * h));
             max_approach = max(max_approach, abs(approach));
             var pi_ij: real = 0.0;
-            if (sizes[6] == 1u) {
+            if (sizes.artificial_viscosity == 1u) {
                 let mu = min(approach, 0.0);
-                pi_ij = (-params[10] * c * mu + params[11] * mu * mu) * inv_rho_ij;
+                pi_ij = (-params.alpha * c * mu + params.beta * mu * mu) * inv_rho_ij;
             }
             // Momentum: sum m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2 - Pi_ij) grad W.
             let inv_rho_j2 = (1.0 / rho_j) * (1.0 / rho_j);
@@ -105,8 +105,8 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         for (var b = 0u; b < DIM; b++) {
             sum += stress(i, a, b) * inv_rho_i2 * mass_gradient[b];
         }
-        var acc = sum + neighbour_terms[a] + params[7u + a];
-        if (sizes[8] == 1u) {
+        var acc = sum + neighbour_terms[a] + params.gravity[a];
+        if (sizes.damping == 1u) {
             acc += -vi[a] * materials[m + 7u];
         }
         if (momentum_written()) {

@@ -10,15 +10,15 @@
 fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes[0] || kind(i) != WATER) {
+    if (i >= sizes.search.n || kind(i) != WATER) {
         return;
     }
     let m = material_entry(i);
     let rho0 = materials[m];
     let nu = materials[m + 4u];
     let c0 = materials[m + 6u];
-    let h = params[4];
-    let support2 = params[5];
+    let h = params.search.h;
+    let support2 = params.search.support2;
     let rho_i = density(i);
     let inv_rho_i = 1.0 / rho_i;
     let p_i = pressure_over_rho2(i);
@@ -34,8 +34,8 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
     for (var a = 0u; a < DIM; a++) {
         xi[a] = coord(i, a);
         vi[a] = vel(i, a);
-        if (sizes[10] == 1u) {
-            hydrostatic[a] = params[7u + a] * (rho0 / (c0 * c0));
+        if (sizes.hydrostatic_correction == 1u) {
+            hydrostatic[a] = params.gravity[a] * (rho0 / (c0 * c0));
         }
     }
     let cell = cell_of_point(xi);
@@ -83,8 +83,8 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
             if (water_j) {
                 diffusion += vol_j * (rho_i - rho_j - hydro_r) * wf.y;
             }
-            if (sizes[7] == 1u && water_j) {
-                let weight = params[12] * m_j * (2.0 / (rho_i + rho_j)) * wf.x;
+            if (sizes.xsph == 1u && water_j) {
+                let weight = params.xsph_epsilon * m_j * (2.0 / (rho_i + rho_j)) * wf.x;
                 for (var a = 0u; a < DIM; a++) {
                     xsph_sum[a] += -v_ij[a] * weight;
                 }
@@ -94,9 +94,9 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
             let approach = h * v_dot_r * inv_r2;
             max_approach = max(max_approach, abs(approach));
             var pi_ij: real = 0.0;
-            if (sizes[6] == 1u) {
+            if (sizes.artificial_viscosity == 1u) {
                 let mu = min(approach, 0.0);
-                pi_ij = (-params[10] * c0 * mu + params[11] * mu * mu) * (2.0 / (rho_i + rho_j));
+                pi_ij = (-params.alpha * c0 * mu + params.beta * mu * mu) * (2.0 / (rho_i + rho_j));
             }
             let p_j = pressure_over_rho2(j);
             let laminar = (m_j * inv_rho_i + vol_j) * wf.y * r2 * inv_r2;
@@ -114,13 +114,13 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
     for (var a = 0u; a < DIM; a++) {
         if (momentum_written()) {
             rates[o + V + a] = neighbour_terms[a] - mass_gradient[a] * p_i + viscous[a] * nu
-                + params[7u + a];
+                + params.gravity[a];
         }
         rates[o + X + a] = vi[a] + xsph_sum[a];
     }
     var rho_diffusion: real = 0.0;
-    if (sizes[9] == 1u) {
-        rho_diffusion = 2.0 * params[13] * h * c0 * diffusion;
+    if (sizes.density_diffusion == 1u) {
+        rho_diffusion = 2.0 * params.delta * h * c0 * diffusion;
     }
     rates[o + RHO] = rho_i * divergence + rho_diffusion;
     rates[o + RHO_DIFFUSION] = rho_diffusion;
