@@ -907,7 +907,7 @@ fn rates_and_boundary_parity(
         round_to_f32(&mut sim.particles);
     }
     let mut on_device = build::<2>(&scene).simulation;
-    on_device.restore(sim.checkpoint());
+    on_device.restore(sim.snapshot());
     let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
     let out = device.rates_now(&mut on_device).unwrap();
     let cpu = sim.rates_now().unwrap();

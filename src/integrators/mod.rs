@@ -30,7 +30,6 @@ pub mod verlet;
 use crate::dynamics::Terms;
 use crate::math::Tensor;
 use crate::particles::{Kind, Particles, Rates, State};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use verlet::VerletMemory;
@@ -261,27 +260,12 @@ pub fn advance<const D: usize>(
 ) {
     let kinds = &particles.kind;
     let materials = &particles.material;
-    let s = &mut particles.state;
-    (
-        s.x.par_iter_mut(),
-        s.v.par_iter_mut(),
-        s.rho.par_iter_mut(),
-        s.sigma.par_iter_mut(),
-        s.eps_eq.par_iter_mut(),
-        s.eps_p.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(i, (x, v, rho, sigma, eps, eps_p))| {
+    particles
+        .state
+        .par_for_each_mut(crate::parallel::STREAM_CHUNK, |i, mut f| {
             if kinds[i].is_material() {
-                *x = base.x[i] + rates.x[i] * a;
-                *v = base.v[i] + rates.v[i] * a;
-                *rho = base.rho[i] + rates.rho[i] * a;
-                *sigma = base.sigma[i] + rates.sigma[i] * a;
-                *eps = base.eps_eq[i] + rates.eps_eq[i] * a;
-                *eps_p = base.eps_p[i] + rates.eps_p[i] * a;
-                constrain(kinds[i], materials[i], rho, sigma, eps_p);
+                f.advance_from(base, rates, i, a);
+                constrain(kinds[i], materials[i], f.rho, f.sigma, f.eps_p);
             }
         });
 }
@@ -289,25 +273,9 @@ pub fn advance<const D: usize>(
 /// `sum = w * rates` (`first`) or `sum += w * rates`.
 pub fn accumulate<const D: usize>(sum: &mut Rates<D>, rates: &Rates<D>, w: f64, first: bool) {
     let c = if first { 0.0 } else { 1.0 };
-    (
-        sum.x.par_iter_mut(),
-        sum.v.par_iter_mut(),
-        sum.rho.par_iter_mut(),
-        sum.sigma.par_iter_mut(),
-        sum.eps_eq.par_iter_mut(),
-        sum.eps_p.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(i, (x, v, rho, sigma, eps, eps_p))| {
-            *x = *x * c + rates.x[i] * w;
-            *v = *v * c + rates.v[i] * w;
-            *rho = *rho * c + rates.rho[i] * w;
-            *sigma = *sigma * c + rates.sigma[i] * w;
-            *eps = *eps * c + rates.eps_eq[i] * w;
-            *eps_p = *eps_p * c + rates.eps_p[i] * w;
-        });
+    sum.par_for_each_mut(crate::parallel::STREAM_CHUNK, |i, mut f| {
+        f.accumulate_from(c, rates, i, w)
+    });
 }
 
 /// Resizes the buffers after the particle count changed.

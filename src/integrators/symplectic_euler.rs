@@ -49,25 +49,12 @@ pub fn drift<const D: usize>(
 ) {
     let kinds = &particles.kind;
     let materials = &particles.material;
-    let s = &mut particles.state;
-    (
-        s.x.par_iter_mut(),
-        s.rho.par_iter_mut(),
-        s.sigma.par_iter_mut(),
-        s.eps_eq.par_iter_mut(),
-        s.eps_p.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(i, (x, rho, sigma, eps, eps_p))| {
+    particles
+        .state
+        .par_for_each_mut(crate::parallel::STREAM_CHUNK, |i, mut f| {
             if kinds[i].is_material() {
-                *x += rates.x[i] * dt;
-                *rho += rates.rho[i] * dt;
-                *sigma += rates.sigma[i] * dt;
-                *eps += rates.eps_eq[i] * dt;
-                *eps_p += rates.eps_p[i] * dt;
-                constrain(kinds[i], materials[i], rho, sigma, eps_p);
+                f.add_scaled::<false>(rates, i, dt);
+                constrain(kinds[i], materials[i], f.rho, f.sigma, f.eps_p);
             }
         });
 }

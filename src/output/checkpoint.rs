@@ -1,4 +1,5 @@
-//! Checkpoints: the complete particle state and clock of a run in a small binary file, written
+//! Checkpoints: a simulation's [`Snapshot`] (the complete particle state and clock of a run) in a
+//! small binary file, written
 //! atomically at every frame so that a run stopped for any reason can be resumed
 //! (`tisphi run SCENE --resume`) and continues exactly as if it had not been interrupted.
 //!
@@ -21,35 +22,16 @@ use crate::integrators::time_step::StepSignals;
 use crate::math::{Tensor, Vector};
 use crate::particles::{FieldInfo, FieldValue, FieldVisitor, FieldVisitorMut, Kind, Particles};
 use crate::rigid::BodyState;
+use crate::simulation::Snapshot;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::io::{Read, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"TSPHCKP5";
 
-/// The clock and particles of a run.
-pub struct Checkpoint<const D: usize> {
-    /// Simulated time, s.
-    pub time: f64,
-    /// Steps taken.
-    pub steps: u64,
-    /// The particles.
-    pub particles: Particles<D>,
-    /// The step signals at the checkpoint.
-    pub signals: StepSignals,
-    /// Wall collisions so far.
-    pub wall_collisions: u64,
-    /// The Verlet scheme's previous state, for a Verlet run.
-    pub verlet: Option<VerletMemory<D>>,
-    /// The state of each rigid body.
-    pub bodies: Vec<BodyState<D>>,
-    /// The positions the neighbour list was built on, if it was valid.
-    pub neighbour_list_positions: Option<Vec<Vector<D>>>,
-}
-
 /// Writes a checkpoint.
-pub fn write_checkpoint<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::io::Result<()> {
-    let Checkpoint {
+pub fn write_checkpoint<const D: usize>(path: &Path, c: &Snapshot<D>) -> std::io::Result<()> {
+    let Snapshot {
         time,
         steps,
         particles: p,
@@ -193,7 +175,7 @@ fn invalid(msg: impl Into<String>) -> std::io::Error {
 }
 
 /// Reads a checkpoint written by [`write_checkpoint`] for dimension `D`.
-pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoint<D>> {
+pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Snapshot<D>> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)?.read_to_end(&mut bytes)?;
     let mut r = Reader {
@@ -220,7 +202,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Checkpoin
         1 => Some(r.vectors(n)?),
         f => return Err(invalid(format!("unknown neighbour list flag {f}"))),
     };
-    Ok(Checkpoint {
+    Ok(Snapshot {
         time,
         steps,
         particles,

@@ -209,6 +209,42 @@ macro_rules! integrated_fields {
             $($name: Vec<$ty>,)*
         }
 
+        /// One particle's fields, to change: what the integrators' updates write
+        /// ([`State::par_for_each_mut`], [`Rates::par_for_each_mut`]).
+        pub struct FieldsMut<'a, const D: usize> {
+            #[doc = concat!($first_doc, ".")]
+            pub $first: &'a mut $first_ty,
+            $(#[doc = concat!($doc, ".")] pub $name: &'a mut $ty,)*
+        }
+
+        impl<const D: usize> FieldsMut<'_, D> {
+            /// Every field `phi = base + a k` of particle `i`.
+            #[inline(always)]
+            pub fn advance_from(&mut self, base: &State<D>, rates: &Rates<D>, i: usize, a: f64) {
+                *self.$first = base.$first[i] + rates.$first[i] * a;
+                $(*self.$name = base.$name[i] + rates.$name[i] * a;)*
+            }
+
+            /// Every field `phi += a k` of particle `i`, the velocity's too only if
+            /// `VELOCITY` (a drift after a kick leaves it).
+            #[inline(always)]
+            pub fn add_scaled<const VELOCITY: bool>(&mut self, rates: &Rates<D>, i: usize, a: f64) {
+                if VELOCITY || stringify!($first) != "v" {
+                    *self.$first += rates.$first[i] * a;
+                }
+                $(if VELOCITY || stringify!($name) != "v" {
+                    *self.$name += rates.$name[i] * a;
+                })*
+            }
+
+            /// Every field `s = c s + w k` of particle `i` (a sum of rates).
+            #[inline(always)]
+            pub fn accumulate_from(&mut self, c: f64, rates: &Rates<D>, i: usize, w: f64) {
+                *self.$first = *self.$first * c + rates.$first[i] * w;
+                $(*self.$name = *self.$name * c + rates.$name[i] * w;)*
+            }
+        }
+
         impl<const D: usize> State<D> {
             /// Names, shapes, units and meanings of the fields, in declaration order.
             pub const FIELDS: &'static [FieldInfo] = &[
@@ -258,6 +294,21 @@ macro_rules! integrated_fields {
                 );
             }
 
+            /// Calls `f` with each particle's index and fields, in parallel over chunks of at
+            /// least `min_len` particles.
+            pub fn par_for_each_mut(
+                &mut self,
+                min_len: usize,
+                f: impl Fn(usize, FieldsMut<'_, D>) + Send + Sync,
+            ) {
+                use rayon::prelude::*;
+                (self.$first.par_iter_mut(), $(self.$name.par_iter_mut()),*)
+                    .into_par_iter()
+                    .enumerate()
+                    .with_min_len(min_len)
+                    .for_each(|(i, ($first, $($name),*))| f(i, FieldsMut { $first, $($name),* }));
+            }
+
             /// Calls the visitor on every field in declaration order.
             pub fn visit(&self, visitor: &mut impl FieldVisitor) {
                 let mut fields = Self::FIELDS.iter();
@@ -286,6 +337,21 @@ macro_rules! integrated_fields {
         }
 
         impl<const D: usize> Rates<D> {
+            /// Calls `f` with each particle's index and the rates of its fields (not the two
+            /// by-products), in parallel over chunks of at least `min_len` particles.
+            pub fn par_for_each_mut(
+                &mut self,
+                min_len: usize,
+                f: impl Fn(usize, FieldsMut<'_, D>) + Send + Sync,
+            ) {
+                use rayon::prelude::*;
+                (self.$first.par_iter_mut(), $(self.$name.par_iter_mut()),*)
+                    .into_par_iter()
+                    .enumerate()
+                    .with_min_len(min_len)
+                    .for_each(|(i, ($first, $($name),*))| f(i, FieldsMut { $first, $($name),* }));
+            }
+
             /// Zeroed rates for `n` particles.
             pub fn zeros(n: usize) -> Self {
                 Rates {

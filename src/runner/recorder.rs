@@ -71,7 +71,7 @@ impl<const D: usize> Recorder<D> {
     /// The checkpoint and, if the scene asks for them, a ParaView frame and the `.pvd` that
     /// lists the frames.
     pub fn write_frame(&mut self, sim: &Simulation<D>) -> std::io::Result<()> {
-        write_checkpoint(&self.out.join("checkpoint.bin"), &sim.checkpoint())?;
+        write_checkpoint(&self.out.join("checkpoint.bin"), &sim.snapshot())?;
         if !self.vtk {
             return Ok(());
         }

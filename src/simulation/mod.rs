@@ -10,9 +10,11 @@
 mod errors;
 mod passes;
 pub mod rates;
+mod snapshot;
 
 pub use errors::{StepError, check_finite};
 pub use passes::{BackendKind, Buffer, Execution, Pass, STEP, StepBackend, refusal, run_step};
+pub use snapshot::Snapshot;
 
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
@@ -28,7 +30,6 @@ use crate::materials::Material;
 use crate::materials::soil::SoilDensity;
 use crate::math::{Tensor, Vector};
 use crate::neighbour::{CellGrid, NeighbourList};
-use crate::output::checkpoint::Checkpoint;
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::rigid::RigidBody;
 use errors::left_domain;
@@ -165,12 +166,12 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
-    /// Everything a checkpoint keeps: clock, particles, step signals, the Verlet scheme's
+    /// Everything a run needs to continue: clock, particles, step signals, the Verlet scheme's
     /// previous state and the positions the neighbour list was built on, so that a run resumed
     /// from it rebuilds the same list and continues bit-identically.
-    pub fn checkpoint(&self) -> Checkpoint<D> {
+    pub fn snapshot(&self) -> Snapshot<D> {
         let verlet = self.verlet_memory();
-        Checkpoint {
+        Snapshot {
             time: self.time,
             steps: self.steps,
             particles: self.particles.clone(),
@@ -183,9 +184,9 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Replaces the particles, the clock, the step signals and the integrator's memory by those of
-    /// a checkpoint.
-    pub fn restore(&mut self, checkpoint: Checkpoint<D>) {
-        let Checkpoint {
+    /// a snapshot.
+    pub fn restore(&mut self, snapshot: Snapshot<D>) {
+        let Snapshot {
             time,
             steps,
             particles,
@@ -194,7 +195,7 @@ impl<const D: usize> Simulation<D> {
             verlet,
             bodies,
             neighbour_list_positions,
-        } = checkpoint;
+        } = snapshot;
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
         self.particles = particles;
@@ -202,8 +203,8 @@ impl<const D: usize> Simulation<D> {
             self.set_verlet_memory(memory);
         }
         self.neighbours.invalidate();
-        // The list of the checkpointed run, rebuilt on the positions it was built on (a list
-        // that cannot be, which a valid checkpoint never asks, is rebuilt at the next step).
+        // The list of the snapshot's run, rebuilt on the positions it was built on (a list
+        // that cannot be, which a valid snapshot never asks, is rebuilt at the next step).
         if let Some(x) = neighbour_list_positions
             && x.len() == self.particles.len()
             && self.grid.build(&x).is_ok()
