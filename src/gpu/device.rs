@@ -24,7 +24,8 @@ pub struct DeviceParticles {
     pub mass: wgpu::Buffer,
     /// Reference volume.
     pub volume: wgpu::Buffer,
-    /// `kind | material << 8`.
+    /// `kind | owner << 8`, the owner the material of a material particle and the body of a
+    /// body particle ([`Particles::owner`]).
     pub kind_material: wgpu::Buffer,
     /// Wall normal, `D` reals per particle.
     pub wall_normal: wgpu::Buffer,
@@ -46,7 +47,7 @@ impl DeviceParticles {
         let mass = gpu.storage("mass", &enc(&p.mass));
         let volume = gpu.storage("volume", &enc(&p.volume));
         let kind_material: Vec<u8> = (0..n)
-            .flat_map(|i| (p.kind[i] as u32 | (p.material[i] as u32) << 8).to_le_bytes())
+            .flat_map(|i| (p.kind[i] as u32 | (p.owner(i) as u32) << 8).to_le_bytes())
             .collect();
         let kind_material = gpu.storage("kind, material", &kind_material);
         let normals: Vec<f64> = p

@@ -4,7 +4,8 @@
 //! (`tisphi run SCENE --resume`) and continues exactly as if it had not been interrupted.
 //!
 //! Format (little endian): magic `TSPHCKP5`, `u32` dimension, `u64` particle count, `f64` time,
-//! `u64` steps, then per field all particles: kind `u8`, id `u32`, material `u16`, volume, mass,
+//! `u64` steps, then per field all particles: kind `u8`, id `u32`, owner `u16` (the material of a
+//! material particle, the body of a body particle), volume, mass,
 //! wall normal (D), then the integrated fields in their declaration order
 //! ([`State::FIELDS`](crate::particles::State::FIELDS): x (D), v (D), rho, sigma (9, column-major),
 //! eps_eq, eps_p) as `f64`; then the step signals
@@ -53,8 +54,8 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Snapshot<D>) -> std::io
         for i in &p.id {
             w.write_all(&i.to_le_bytes())?;
         }
-        for m in &p.material {
-            w.write_all(&m.to_le_bytes())?;
+        for i in 0..p.len() {
+            w.write_all(&p.owner(i).to_le_bytes())?;
         }
         let f = |w: &mut dyn Write, v: f64| w.write_all(&v.to_le_bytes());
         for &v in p.volume.iter().chain(&p.mass) {
@@ -280,11 +281,12 @@ fn read_particles<const D: usize>(r: &mut Reader, n: usize) -> std::io::Result<P
         .chunks_exact(4)
         .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
         .collect();
-    p.material = r
+    let owners: Vec<u16> = r
         .take(2 * n)?
         .chunks_exact(2)
         .map(|c| u16::from_le_bytes(c.try_into().expect("2 bytes")))
         .collect();
+    p.set_owners(&owners);
     p.volume = r.floats(n)?;
     p.mass = r.floats(n)?;
     p.wall_normal = r.vectors(n)?;

@@ -62,8 +62,10 @@ pub struct Particles<const D: usize> {
     pub kind: Vec<Kind>,
     /// Identity, stable across reordering.
     pub id: Vec<u32>,
-    /// Index of the particle's material (meaningless for walls).
+    /// Index of the particle's material (0 for walls and body particles).
     pub material: Vec<u16>,
+    /// Index of the rigid body a body particle belongs to (0 for other kinds).
+    pub body: Vec<u16>,
     /// Reference volume `dx^D`.
     pub volume: Vec<f64>,
     /// Mass, kg (per metre of depth in 2D).
@@ -102,6 +104,7 @@ impl<const D: usize> Particles<D> {
         self.id.push(self.kind.len() as u32);
         self.kind.push(kind);
         self.material.push(material);
+        self.body.push(0);
         self.volume.push(volume);
         self.mass.push(rho * volume);
         self.wall_normal.push(wall_normal);
@@ -109,6 +112,53 @@ impl<const D: usize> Particles<D> {
         s.push_zero();
         let last = s.len() - 1;
         (s.x[last], s.v[last], s.rho[last], s.sigma[last]) = (x, v, rho, sigma);
+    }
+
+    /// Appends one particle of rigid body `body`, at density `rho` (a boundary particle: its
+    /// stress is extrapolated from the material around it at every evaluation).
+    pub fn push_body_particle(
+        &mut self,
+        body: u16,
+        x: Vector<D>,
+        v: Vector<D>,
+        rho: f64,
+        volume: f64,
+    ) {
+        self.push(
+            Kind::Rigid,
+            0,
+            x,
+            v,
+            rho,
+            volume,
+            Tensor::zeros(),
+            Vector::<D>::zeros(),
+        );
+        *self.body.last_mut().expect("just pushed") = body;
+    }
+
+    /// What owns particle `i`: its material for a material particle, its body for a body
+    /// particle (the one index the checkpoint and the device keep per particle).
+    pub fn owner(&self, i: usize) -> u16 {
+        match self.kind[i] {
+            Kind::Rigid => self.body[i],
+            _ => self.material[i],
+        }
+    }
+
+    /// Sets the material and body indices from the owners of [`Particles::owner`] (the kinds
+    /// set already).
+    pub fn set_owners(&mut self, owners: &[u16]) {
+        self.material = owners
+            .iter()
+            .zip(&self.kind)
+            .map(|(&o, k)| if *k == Kind::Rigid { 0 } else { o })
+            .collect();
+        self.body = owners
+            .iter()
+            .zip(&self.kind)
+            .map(|(&o, k)| if *k == Kind::Rigid { o } else { 0 })
+            .collect();
     }
 
     /// Reorders a state kept beside the particles (an integrator's previous state) by the same
@@ -124,6 +174,7 @@ impl<const D: usize> Particles<D> {
         retain(&mut self.kind, keep);
         retain(&mut self.id, keep);
         retain(&mut self.material, keep);
+        retain(&mut self.body, keep);
         retain(&mut self.volume, keep);
         retain(&mut self.mass, keep);
         retain(&mut self.wall_normal, keep);
@@ -147,6 +198,7 @@ impl<const D: usize> Particles<D> {
             kind,
             u32,
             u16,
+            u16_b,
             f64,
             f64_b,
             vector,
@@ -160,6 +212,7 @@ impl<const D: usize> Particles<D> {
                         gather(&mut self.kind, order, kind);
                         gather(&mut self.id, order, u32);
                         gather(&mut self.material, order, u16);
+                        gather(&mut self.body, order, u16_b);
                     },
                     || {
                         gather(&mut self.volume, order, f64);
@@ -179,6 +232,7 @@ pub struct PermuteScratch<const D: usize> {
     kind: Vec<Kind>,
     u32: Vec<u32>,
     u16: Vec<u16>,
+    u16_b: Vec<u16>,
     f64: Vec<f64>,
     f64_b: Vec<f64>,
     vector: Vec<Vector<D>>,

@@ -237,16 +237,7 @@ fn add_bodies<const D: usize>(
         );
         body.surface_friction = b.friction_angle.map(|delta| delta.to_radians().tan());
         for p in &x {
-            particles.push(
-                Kind::Rigid,
-                k as u16,
-                *p,
-                body.velocity_at(p),
-                rest_density,
-                volume,
-                Tensor::zeros(),
-                Vector::<D>::zeros(),
-            );
+            particles.push_body_particle(k as u16, *p, body.velocity_at(p), rest_density, volume);
         }
         bodies.push(body);
     }

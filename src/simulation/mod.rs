@@ -90,7 +90,7 @@ pub struct Simulation<const D: usize> {
     pub wall_collisions: u64,
     /// Material particles removed after leaving the domain through a face without a wall.
     pub escaped: u64,
-    /// Rigid bodies; body `k` owns the particles of kind `Rigid` whose `material` is `k`.
+    /// Rigid bodies; body `k` owns the particles of kind `Rigid` whose `body` is `k`.
     pub bodies: Vec<RigidBody<D>>,
     /// The region the particles are confined to (that of the cell grid), lower and upper corner.
     pub region: (Vector<D>, Vector<D>),
@@ -252,7 +252,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Adds rigid bodies whose particles are already among the particles (kind `Rigid`,
-    /// `material` the body's index).
+    /// `body` the body's index).
     pub fn set_bodies(&mut self, bodies: Vec<RigidBody<D>>) {
         self.bodies = bodies;
         self.index_boundaries();
@@ -266,7 +266,7 @@ impl<const D: usize> Simulation<D> {
             .extend((0..p.len() as u32).filter(|&i| !p.kind[i as usize].is_material()));
         for (i, kind) in p.kind.iter().enumerate() {
             if *kind == Kind::Rigid {
-                self.bodies[p.material[i] as usize].set_member(p.id[i], i);
+                self.bodies[p.body[i] as usize].set_member(p.id[i], i);
             }
         }
     }

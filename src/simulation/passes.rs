@@ -569,7 +569,7 @@ impl<const D: usize> RightHandSide<'_, D> {
             self.wall_buffer,
             |p: &Particles<D>, i: usize| {
                 (p.kind[i] == Kind::Rigid).then(|| {
-                    let body = &bodies[p.material[i] as usize];
+                    let body = &bodies[p.body[i] as usize];
                     BoundaryMotion {
                         velocity: body.velocity_at(&p.state.x[i]),
                         acceleration: body.state.acceleration,
