@@ -130,7 +130,7 @@ fn gpu_positions(gpu: &Gpu, flat: &[f64]) -> wgpu::Buffer {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn grid_2d_f64() {
     grid_parity::<2>(Precision::F64);
@@ -139,7 +139,7 @@ fn grid_2d_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn grid_3d_f64() {
     grid_parity::<3>(Precision::F64);
@@ -148,7 +148,7 @@ fn grid_3d_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn grid_2d_f32() {
     grid_parity::<2>(Precision::F32);
@@ -157,7 +157,7 @@ fn grid_2d_f32() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn grid_3d_f32() {
     grid_parity::<3>(Precision::F32);
@@ -299,7 +299,7 @@ fn constraint_parity(p: Precision) {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn constraint_f64() {
     constraint_parity(Precision::F64);
@@ -308,7 +308,7 @@ fn constraint_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn constraint_f32() {
     constraint_parity(Precision::F32);
@@ -491,7 +491,7 @@ fn soil_rates_parity(p: Precision) {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn soil_rates_f64() {
     soil_rates_parity(Precision::F64);
@@ -500,7 +500,7 @@ fn soil_rates_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn soil_rates_f32() {
     soil_rates_parity(Precision::F32);
@@ -612,7 +612,7 @@ fn whole_scene_steps(
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_steps_f64() {
     whole_steps(
@@ -629,7 +629,7 @@ fn whole_steps_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_steps_cubic_spline_f64() {
     whole_steps(
@@ -650,7 +650,7 @@ fn whole_steps_cubic_spline_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_rk4_steps_f64() {
     whole_steps(
@@ -666,7 +666,7 @@ fn whole_rk4_steps_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_steps_f32() {
     whole_steps(
@@ -683,7 +683,7 @@ fn whole_steps_f32() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn unsupported_scenes_are_refused_by_name() {
     use tisphi::gpu::step::GpuSimulation;
@@ -711,7 +711,7 @@ fn unsupported_scenes_are_refused_by_name() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
     use tisphi::gpu::step::GpuSimulation;
@@ -750,7 +750,7 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_steps_3d_f64() {
     use tisphi::gpu::step::GpuSimulation;
@@ -794,7 +794,7 @@ fn whole_steps_3d_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_symplectic_euler_steps_f64() {
     whole_steps(
@@ -813,7 +813,7 @@ fn whole_symplectic_euler_steps_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_dam_break_steps_f64() {
     whole_scene_steps(
@@ -829,7 +829,7 @@ fn whole_dam_break_steps_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_dam_break_steps_f32() {
     whole_scene_steps(
@@ -848,7 +848,7 @@ fn whole_dam_break_steps_f32() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_plate_drag_steps_f64() {
     whole_scene_steps(
@@ -866,7 +866,7 @@ fn whole_plate_drag_steps_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_cylinder_drop_steps_f64() {
     let scene = include_str!("../scenes/cylinder_drop.toml");
@@ -1029,7 +1029,7 @@ fn rates_and_boundary_parity(
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn water_rates_f64() {
     rates_and_boundary_parity(
@@ -1046,7 +1046,7 @@ fn water_rates_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn viscous_water_rates_f64() {
     rates_and_boundary_parity(
@@ -1066,7 +1066,7 @@ fn viscous_water_rates_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn water_rates_f32() {
     rates_and_boundary_parity(
@@ -1082,7 +1082,7 @@ fn water_rates_f32() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn body_rates_f64() {
     rates_and_boundary_parity(
@@ -1098,7 +1098,7 @@ fn body_rates_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn body_rates_f32() {
     rates_and_boundary_parity(
@@ -1117,7 +1117,7 @@ fn body_rates_f32() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn viscous_time_step_f64() {
     whole_scene_steps(
@@ -1141,7 +1141,7 @@ fn viscous_time_step_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn a_device_run_samples_at_the_cpu_steps() {
     use tisphi::runner::{Backend, RunOptions, run_scene};
