@@ -108,29 +108,41 @@ pub trait MaterialModel {
 
     /// The initial density of a particle of initial stress `sigma`: `vertical` is the
     /// geostatic vertical stress (negative), `hydrostatic` whether the block is under the
-    /// hydrostatic state.
+    /// hydrostatic state (by default the rest density).
     fn initial_density(
         &self,
-        sigma: &Tensor,
-        vertical: f64,
-        hydrostatic: bool,
-        density_from_stress: bool,
-    ) -> f64;
+        _sigma: &Tensor,
+        _vertical: f64,
+        _hydrostatic: bool,
+        _density_from_stress: bool,
+    ) -> f64 {
+        self.density()
+    }
 
     /// Adds the pair term of material particle `pair.f` to the momentum equation at a boundary
     /// particle, written as the material's own momentum equation writes it, so that the body
-    /// receives the exact reaction.
+    /// receives the exact reaction. By default the stress form of a solid, with the model's
+    /// wave speed in the artificial viscosity.
+    #[inline(always)]
     fn add_reaction<const D: usize>(
         &self,
         pair: &BoundaryPair<D>,
         inputs: &PairInputs<D>,
         ctx: &RatesContext<'_, D>,
         sums: &mut BoundarySums<D>,
-    );
+    ) {
+        let pi = ctx.artificial_viscosity.map_or(0.0, |av| {
+            av.pi(pair.approach, self.wave_speed(), pair.inv_rho_bf)
+        });
+        sums.stress
+            .add(pair.m_f, &inputs.stress_over_rho2[pair.f], pi, &pair.grad_w);
+    }
 
-    /// The model's row of the device material table (`None`: the device backend does not run
-    /// this model).
-    fn device_row(&self, damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]>;
+    /// The model's row of the device material table (`None`, the default: the device backend
+    /// does not run this model).
+    fn device_row(&self, _damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
+        None
+    }
 }
 
 /// Reals per material in the device table.

@@ -1,11 +1,11 @@
 //! A linear elastic solid (Hooke's law in Jaumann rate form), the smallest model a scene can
 //! hold: added to show what a new model takes (this folder and one line of the model list in
 //! `materials/mod.rs`), and checked against the analytic state of an elastic box under
-//! gravity. Test builds only; the device backend does not run it.
+//! gravity. Test builds only; the device backend does not run it (no `device_row`).
 
-use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use super::MaterialModel;
 use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
-use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
+use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::invariants::equivalent_strain;
 use crate::math::Tensor;
 use crate::neighbour::NeighbourList;
@@ -89,38 +89,6 @@ impl MaterialModel for LinearElastic {
 
     /// Every stress is admissible.
     fn constrain(&self, _rho: &mut f64, _sigma: &mut Tensor, _eps_p: &mut f64, _from: bool) {}
-
-    fn initial_density(
-        &self,
-        _sigma: &Tensor,
-        _vertical: f64,
-        _hydrostatic: bool,
-        _from: bool,
-    ) -> f64 {
-        self.density
-    }
-
-    fn add_reaction<const D: usize>(
-        &self,
-        pair: &BoundaryPair<D>,
-        inputs: &PairInputs<D>,
-        ctx: &RatesContext<'_, D>,
-        sums: &mut BoundarySums<D>,
-    ) {
-        let pi = ctx.artificial_viscosity.map_or(0.0, |av| {
-            av.pi(
-                pair.approach,
-                MaterialModel::wave_speed(self),
-                pair.inv_rho_bf,
-            )
-        });
-        sums.stress
-            .add(pair.m_f, &inputs.stress_over_rho2[pair.f], pi, &pair.grad_w);
-    }
-
-    fn device_row(&self, _damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
-        None
-    }
 }
 
 #[cfg(test)]

@@ -17,9 +17,9 @@ pub use density::{SoilDensity, densities_from_stress, shepard_density};
 pub use regularisation::stress_regularisation;
 
 use super::invariants::{deviatoric, equivalent_strain, first_invariant};
-use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use super::{MATERIAL_STRIDE, MaterialModel};
 use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
-use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
+use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
@@ -296,27 +296,6 @@ impl MaterialModel for DruckerPrager {
         } else {
             self.density
         }
-    }
-
-    /// The stress form of the momentum equation, with the soil's wave speed in the artificial
-    /// viscosity.
-    #[inline(always)]
-    fn add_reaction<const D: usize>(
-        &self,
-        pair: &BoundaryPair<D>,
-        inputs: &PairInputs<D>,
-        ctx: &RatesContext<'_, D>,
-        sums: &mut BoundarySums<D>,
-    ) {
-        let pi = ctx.artificial_viscosity.map_or(0.0, |av| {
-            av.pi(
-                pair.approach,
-                DruckerPrager::wave_speed(self),
-                pair.inv_rho_bf,
-            )
-        });
-        sums.stress
-            .add(pair.m_f, &inputs.stress_over_rho2[pair.f], pi, &pair.grad_w);
     }
 
     /// `alpha_phi`, `alpha_psi`, `k_c`, `G`, `K`, `rho_0`, the wave speed, the damping rate.
