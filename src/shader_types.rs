@@ -10,8 +10,15 @@
 
 /// A value that can be a member of a shader struct of words `W`.
 pub trait ShaderValue<W>: Sized {
+    /// Its words.
+    const WORDS: usize;
     /// Its WGSL type.
     fn wgsl_type() -> String;
+    /// The WGSL expression of its value from its words in order, `next` giving the expression
+    /// of each word in turn (a word itself, an array's or a struct's constructor).
+    fn wgsl_constructor(next: &mut dyn FnMut() -> String) -> String {
+        next()
+    }
     /// Appends its words, in order.
     fn push_words(&self, out: &mut Vec<W>);
     /// Reads it from the next of `words` (zero where they run out).
@@ -21,6 +28,7 @@ pub trait ShaderValue<W>: Sized {
 }
 
 impl ShaderValue<u32> for u32 {
+    const WORDS: usize = 1;
     fn wgsl_type() -> String {
         "u32".into()
     }
@@ -33,6 +41,7 @@ impl ShaderValue<u32> for u32 {
 }
 
 impl ShaderValue<u32> for bool {
+    const WORDS: usize = 1;
     fn wgsl_type() -> String {
         "u32".into()
     }
@@ -45,6 +54,7 @@ impl ShaderValue<u32> for bool {
 }
 
 impl ShaderValue<f64> for f64 {
+    const WORDS: usize = 1;
     fn wgsl_type() -> String {
         "real".into()
     }
@@ -57,8 +67,13 @@ impl ShaderValue<f64> for f64 {
 }
 
 impl<W, T: ShaderValue<W>, const N: usize> ShaderValue<W> for [T; N] {
+    const WORDS: usize = N * T::WORDS;
     fn wgsl_type() -> String {
         format!("array<{}, {N}>", T::wgsl_type())
+    }
+    fn wgsl_constructor(next: &mut dyn FnMut() -> String) -> String {
+        let items: Vec<String> = (0..N).map(|_| T::wgsl_constructor(next)).collect();
+        format!("{}({})", Self::wgsl_type(), items.join(", "))
     }
     fn push_words(&self, out: &mut Vec<W>) {
         for v in self {
@@ -111,8 +126,16 @@ macro_rules! shader_struct {
         }
 
         impl $crate::shader_types::ShaderValue<$word> for $name {
+            const WORDS: usize =
+                0 $(+ <$ty as $crate::shader_types::ShaderValue<$word>>::WORDS)*;
             fn wgsl_type() -> String {
                 stringify!($name).into()
+            }
+            fn wgsl_constructor(next: &mut dyn FnMut() -> String) -> String {
+                let fields: Vec<String> = vec![$(
+                    <$ty as $crate::shader_types::ShaderValue<$word>>::wgsl_constructor(next),
+                )*];
+                format!("{}({})", stringify!($name), fields.join(", "))
             }
             fn push_words(&self, out: &mut Vec<$word>) {
                 $($crate::shader_types::ShaderValue::<$word>::push_words(&self.$field, out);)*
@@ -139,6 +162,33 @@ macro_rules! shader_struct {
 
         impl $crate::shader_types::ShaderStruct<$word> for $name {}
     };
+}
+
+/// The WGSL function `fn name(m: u32) -> T` that reads row `m` of the table `array` (a
+/// `array<real>` or `array<u32>` binding of `stride` words per row): the struct `T` from the
+/// words `m * stride`, `m * stride + 1`, ... in declaration order (`T` declared by
+/// [`shader_struct!`], at most `stride` words).
+pub fn loader<W, T: ShaderStruct<W>>(name: &str, array: &str, stride: usize) -> String {
+    assert!(
+        T::WORDS <= stride,
+        "{} has {} words, more than a row's {stride}",
+        T::wgsl_type(),
+        T::WORDS
+    );
+    let mut k = 0;
+    let mut next = || {
+        let word = match k {
+            0 => format!("{array}[o]"),
+            _ => format!("{array}[o + {k}u]"),
+        };
+        k += 1;
+        word
+    };
+    let value = T::wgsl_constructor(&mut next);
+    format!(
+        "fn {name}(m: u32) -> {ty} {{\n    let o = m * {stride}u;\n    return {value};\n}}\n",
+        ty = T::wgsl_type()
+    )
 }
 
 #[cfg(test)]
@@ -183,6 +233,19 @@ mod tests {
             wgsl,
             "struct Inner {\n    n: u32,\n    dims: array<u32, 3>,\n}\n\n\
              struct Outer {\n    inner: Inner,\n    on: u32,\n}\n"
+        );
+    }
+
+    /// A struct's words count its nested members, and its loader builds it from consecutive
+    /// words of a row in the same order.
+    #[test]
+    fn loader_reads_the_words_in_order() {
+        assert_eq!(<Inner as ShaderValue<u32>>::WORDS, 4);
+        assert_eq!(<Outer as ShaderValue<u32>>::WORDS, 5);
+        assert_eq!(
+            loader::<u32, Outer>("outer_row", "table", 8),
+            "fn outer_row(m: u32) -> Outer {\n    let o = m * 8u;\n    return Outer(Inner(table[o], \
+             array<u32, 3>(table[o + 1u], table[o + 2u], table[o + 3u])), table[o + 4u]);\n}\n"
         );
     }
 }

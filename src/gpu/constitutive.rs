@@ -38,6 +38,7 @@ pub fn update_source<const D: usize>(particles: &DeviceParticles) -> String {
             Module::Layout,
             Module::Structs(structs::<UpdateSizes, UpdateParams>()),
             Module::Structs(Clock::wgsl()),
+            Module::MaterialRows,
             Module::Wgsl(soil_shaders::CONSTITUTIVE),
             Module::Wgsl(water_shaders::EQUATION_OF_STATE),
             Module::Wgsl(include_str!("shaders/update.wgsl")),

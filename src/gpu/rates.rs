@@ -36,6 +36,9 @@ pub enum Module<'a> {
     Search,
     /// The declarations of the pass's parameter structs ([`ShaderStruct::wgsl`]).
     Structs(String),
+    /// The rows of the material table, for a pass that binds it as `materials`
+    /// ([`crate::materials::device_rows_wgsl`]: `soil_row(m)`, `water_row(m)`, ...).
+    MaterialRows,
     /// A WGSL source file.
     Wgsl(&'a str),
 }
@@ -55,6 +58,7 @@ pub fn compose<const D: usize>(particles: &DeviceParticles, modules: &[Module]) 
             }
             Module::Search => include_str!("shaders/search.wgsl").to_string(),
             Module::Structs(declarations) => declarations.clone(),
+            Module::MaterialRows => crate::materials::device_rows_wgsl(),
             Module::Wgsl(source) => source.to_string(),
         })
         .collect();
@@ -164,6 +168,7 @@ impl RatesPass {
                     Module::Kernel(physics.kernel.kind()),
                     Module::Structs(structs::<RateSizes, RateParams>()),
                     Module::Search,
+                    Module::MaterialRows,
                     Module::Wgsl(shared),
                     Module::Wgsl(file),
                 ],

@@ -685,6 +685,7 @@ fn regularisation_passes<const D: usize>(
                 Module::Kernel(sim.physics.kernel.kind()),
                 Module::Structs(structs::<RegulariseSizes, RegulariseParams>()),
                 Module::Search,
+                Module::MaterialRows,
                 Module::Wgsl(soil_shaders::CONSTITUTIVE),
                 Module::Wgsl(soil_shaders::REGULARISE),
             ],

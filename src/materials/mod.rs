@@ -16,13 +16,14 @@ pub mod invariants;
 pub mod soil;
 pub mod water;
 
-pub use soil::DruckerPrager;
-pub use water::Water;
+pub use soil::{DruckerPrager, SoilRow};
+pub use water::{Water, WaterRow};
 
 use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::{Tensor, Vector};
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::shader_types::{ShaderStruct, loader};
 
 /// One pair of a boundary particle `b` (of a rigid body) and a material particle `f`, as the
 /// momentum equation at `b` sees it ([`MaterialModel::add_reaction`]).
@@ -133,8 +134,47 @@ pub trait MaterialModel {
     fn device_row(&self, damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]>;
 }
 
-/// Reals per material in the device table.
+/// Reals per material in the device table: the words of each model's row ([`SoilRow`],
+/// [`WaterRow`]).
 pub const MATERIAL_STRIDE: usize = 8;
+
+/// The slot of a row that holds the material's wave speed, the same in every row (the rigid
+/// bodies' pass reads it for a material of either kind).
+pub const WAVE_SPEED_SLOT: usize = std::mem::offset_of!(SoilRow, wave_speed) / size_of::<f64>();
+
+const _: () = assert!(
+    std::mem::offset_of!(WaterRow, sound_speed) / size_of::<f64>() == WAVE_SPEED_SLOT,
+    "every row keeps the wave speed in one slot"
+);
+
+/// The words of a row of the device table (`row` of [`MATERIAL_STRIDE`] words).
+pub(crate) fn row_words<T: ShaderStruct<f64>>(row: &T) -> [f64; MATERIAL_STRIDE] {
+    const {
+        assert!(
+            T::WORDS == MATERIAL_STRIDE,
+            "a row has MATERIAL_STRIDE words"
+        )
+    };
+    row.words().try_into().expect("MATERIAL_STRIDE words")
+}
+
+/// The WGSL of the rows of the device material table, for a pass that binds the table as
+/// `materials: array<real>`: `const MATERIAL_STRIDE`, the structs [`SoilRow`] and [`WaterRow`]
+/// (declared from the Rust ones) with their loaders `soil_row(m)` and `water_row(m)` (`m` the
+/// material's index; [`loader`]), and `material_wave_speed(m)`, the wave speed of a material of
+/// either kind ([`WAVE_SPEED_SLOT`]).
+pub fn device_rows_wgsl() -> String {
+    format!(
+        "const MATERIAL_STRIDE: u32 = {MATERIAL_STRIDE}u;\n{}\n{}\n{}\n{}\n\
+         // The wave speed of material m of any kind (SoilRow.wave_speed, WaterRow.sound_speed).\n\
+         fn material_wave_speed(m: u32) -> real {{\n    \
+         return materials[m * MATERIAL_STRIDE + {WAVE_SPEED_SLOT}u];\n}}\n",
+        SoilRow::wgsl(),
+        WaterRow::wgsl(),
+        loader::<f64, SoilRow>("soil_row", "materials", MATERIAL_STRIDE),
+        loader::<f64, WaterRow>("water_row", "materials", MATERIAL_STRIDE),
+    )
+}
 
 /// Declares the list of models: the [`Material`] enum and `each_model!`, which applies an
 /// expression to whichever model a material is.
@@ -263,5 +303,32 @@ impl Material {
             Material::Water(w) => Some(w),
             _ => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod row_tests {
+    use super::*;
+    use crate::shader_types::ShaderValue;
+
+    /// Each row has the table's stride of words, and the wave speed sits in the same slot of
+    /// each.
+    #[test]
+    fn rows_fill_the_stride_and_share_the_wave_speed_slot() {
+        assert_eq!(<SoilRow as ShaderValue<f64>>::WORDS, MATERIAL_STRIDE);
+        assert_eq!(<WaterRow as ShaderValue<f64>>::WORDS, MATERIAL_STRIDE);
+        let soil = SoilRow {
+            wave_speed: 7.0,
+            ..SoilRow::default()
+        };
+        let water = WaterRow {
+            sound_speed: 7.0,
+            ..WaterRow::default()
+        };
+        assert_eq!(soil.words()[WAVE_SPEED_SLOT], 7.0);
+        assert_eq!(water.words()[WAVE_SPEED_SLOT], 7.0);
+        let wgsl = device_rows_wgsl();
+        assert!(wgsl.contains("fn soil_row(m: u32) -> SoilRow {"));
+        assert!(wgsl.contains("materials[o + 7u]"));
     }
 }

@@ -63,11 +63,11 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
             }
             let inv_r2 = 1.0 / (r2 + 0.01 * h * h);
             let approach = h * v_dot_r * inv_r2;
-            let m = material_entry(f);
+            let m = material(f);
             var pi: real = 0.0;
             if (sizes.artificial_viscosity == 1u) {
                 let mu = min(approach, 0.0);
-                pi = (-params.alpha * materials[m + 6u] * mu + params.beta * mu * mu)
+                pi = (-params.alpha * material_wave_speed(m) * mu + params.beta * mu * mu)
                     * (2.0 / (rho_b + rho_f));
             }
             if (k == SOIL) {
@@ -82,7 +82,7 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
                 }
             } else {
                 let p_f = pressure_over_rho2(f);
-                let nu = materials[m + 4u];
+                let nu = water_row(m).viscosity;
                 let laminar = (m_f * inv_rho_b + m_f * (1.0 / rho_f)) * wf.y * r2 * inv_r2;
                 for (var a = 0u; a < DIM; a++) {
                     let mg = grad_w[a] * m_f;

@@ -1,14 +1,14 @@
 // What the rate passes of the materials share (soil_rates.wgsl, water_rates.wgsl,
 // boundary_rates.wgsl): their bindings and the accessors of the state. DIM and the state layout
-// (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, APPROACH, RHO_DIFFUSION, RATE_STRIDE) are set
-// by the host.
+// (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, APPROACH, RHO_DIFFUSION, RATE_STRIDE), the
+// rows of the material table (MATERIAL_STRIDE, soil_row, water_row, material_wave_speed) are
+// set by the host.
 //
 // Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, the
 // largest pair approach rate and the density-diffusion part of the density rate. With
 // sizes.kinematics_only (the kinematic half of symplectic Euler) the acceleration and the
 // approach rate are left as they are.
 
-const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
 const RIGID: u32 = 3u;
@@ -16,8 +16,8 @@ const REMOVED: u32 = 255u;
 
 @group(0) @binding(0) var<storage, read> sizes: RateSizes;
 @group(0) @binding(1) var<storage, read> params: RateParams;
-// per material, soil: alpha_phi, alpha_psi, k_c, G, K, rho_0, wave speed, damping rate;
-// water: rho_0, B, gamma, tension, nu, 0, c_0, 0
+// MATERIAL_STRIDE reals per material: its SoilRow or WaterRow (materials/soil/mod.rs,
+// materials/water/mod.rs), read by soil_row(m) and water_row(m)
 @group(0) @binding(2) var<storage, read> materials: array<real>;
 // kind | material << 8
 @group(0) @binding(3) var<storage, read> kind_material: array<u32>;
@@ -31,8 +31,9 @@ fn kind(i: u32) -> u32 {
     return kind_material[i] & 0xffu;
 }
 
-fn material_entry(i: u32) -> u32 {
-    return (kind_material[i] >> 8u) * MATERIAL_STRIDE;
+// The index of particle i's material in the table.
+fn material(i: u32) -> u32 {
+    return kind_material[i] >> 8u;
 }
 
 fn momentum_written() -> bool {

@@ -10,8 +10,8 @@
 //               the strains <- + dt k, then P; `base` keeps the state before the update (its
 //               density plus 2 dt k_diffusion, the lagged diffusion)
 //   4 verlet, Euler step: as 3, with v, rho, sigma <- + dt k
+// The material table's rows (MATERIAL_STRIDE, soil_row, water_row) are set by the host.
 
-const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
 
@@ -26,15 +26,16 @@ const WATER: u32 = 1u;
 
 // P for particle i (record at o) of kind k.
 fn constrain(i: u32, o: u32, k: u32) {
-    let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
+    let m = kind_material[i] >> 8u;
     if (k == WATER) {
+        let water = water_row(m);
         var rho = state[o + RHO];
-        let tension = materials[m + 3u] == 1.0;
+        let tension = water.tension == 1.0;
         if (!tension) {
-            rho = max(rho, materials[m]);
+            rho = max(rho, water.density);
             state[o + RHO] = rho;
         }
-        var p = tait_pressure(rho, materials[m], materials[m + 1u], materials[m + 2u]);
+        var p = tait_pressure(rho, water.density, water.stiffness, water.exponent);
         if (!tension) {
             p = max(p, 0.0);
         }
@@ -46,17 +47,18 @@ fn constrain(i: u32, o: u32, k: u32) {
         }
         return;
     }
+    let soil = soil_row(m);
     var s: array<real, 9>;
     for (var c = 0u; c < 9u; c++) {
         s[c] = state[o + SIGMA + c];
     }
-    let e = state[o + EPS_P] + return_mapping(&s, materials[m], materials[m + 2u], materials[m + 3u]);
+    let e = state[o + EPS_P] + return_mapping(&s, soil.alpha_phi, soil.k_c, soil.shear_modulus);
     for (var c = 0u; c < 9u; c++) {
         state[o + SIGMA + c] = s[c];
     }
     state[o + EPS_P] = e;
     if (sizes.density_from_stress == 1u) {
-        state[o + RHO] = soil_density(&s, e, materials[m + 1u], materials[m + 4u], materials[m + 5u]);
+        state[o + RHO] = soil_density(&s, e, soil.alpha_psi, soil.bulk_modulus, soil.density);
     }
 }
 

@@ -17,13 +17,37 @@ pub use density::{SoilDensity, densities_from_stress, shepard_density};
 pub use regularisation::stress_regularisation;
 
 use super::invariants::{deviatoric, equivalent_strain, first_invariant};
-use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel, row_words};
 use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
 use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::shader_struct;
 use serde::{Deserialize, Serialize};
+
+shader_struct! {
+    /// The soil's row of the device material table (`soil_row(m)` in the shaders, see
+    /// [`super::device_rows_wgsl`]).
+    pub struct SoilRow: f64 {
+        /// Friction coefficient `alpha_phi`.
+        alpha_phi: f64,
+        /// Dilatancy coefficient `alpha_psi`.
+        alpha_psi: f64,
+        /// Cohesion coefficient `k_c`, Pa.
+        k_c: f64,
+        /// Shear modulus `G`, Pa.
+        shear_modulus: f64,
+        /// Bulk modulus `K`, Pa.
+        bulk_modulus: f64,
+        /// Rest density `rho_0`, kg/m^3.
+        density: f64,
+        /// Wave speed of the artificial viscosity, m/s (the slot every row keeps it in).
+        wave_speed: f64,
+        /// Viscous damping rate `mu`, 1/s (0 without damping).
+        damping_rate: f64,
+    }
+}
 
 /// The device shaders of the soil: the return mapping and the density of the stress (applied
 /// by the update kernel and the stress filter), the rates pass, and the Shepard stress filter.
@@ -319,18 +343,18 @@ impl MaterialModel for DruckerPrager {
             .add(pair.m_f, &inputs.stress_over_rho2[pair.f], pi, &pair.grad_w);
     }
 
-    /// `alpha_phi`, `alpha_psi`, `k_c`, `G`, `K`, `rho_0`, the wave speed, the damping rate.
+    /// The [`SoilRow`].
     fn device_row(&self, damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
-        Some([
-            self.alpha_phi,
-            self.alpha_psi,
-            self.k_c,
-            self.shear_modulus,
-            self.bulk_modulus,
-            self.density,
-            DruckerPrager::wave_speed(self),
+        Some(row_words(&SoilRow {
+            alpha_phi: self.alpha_phi,
+            alpha_psi: self.alpha_psi,
+            k_c: self.k_c,
+            shear_modulus: self.shear_modulus,
+            bulk_modulus: self.bulk_modulus,
+            density: self.density,
+            wave_speed: DruckerPrager::wave_speed(self),
             damping_rate,
-        ])
+        }))
     }
 }
 

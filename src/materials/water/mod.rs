@@ -14,13 +14,38 @@
 
 mod rates;
 
-use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel};
+use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel, row_words};
 use crate::dynamics::equations::{laminar_viscosity, pressure_momentum};
 use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::shader_struct;
 use serde::{Deserialize, Serialize};
+
+shader_struct! {
+    /// Water's row of the device material table (`water_row(m)` in the shaders, see
+    /// [`super::device_rows_wgsl`]): eight reals like every row, the sound speed in the slot of
+    /// the soil's wave speed.
+    pub struct WaterRow: f64 {
+        /// Rest density `rho_0`, kg/m^3.
+        density: f64,
+        /// Tait stiffness `B`, Pa.
+        stiffness: f64,
+        /// Tait exponent `gamma`.
+        exponent: f64,
+        /// 1 if tension is allowed, else 0.
+        tension: f64,
+        /// Kinematic viscosity `nu`, m^2/s.
+        viscosity: f64,
+        /// Unused (0).
+        unused_5: f64,
+        /// Speed of sound at rest `c_0`, m/s.
+        sound_speed: f64,
+        /// Unused (0).
+        unused_7: f64,
+    }
+}
 
 /// The device shaders of water: the equation of state (applied by the update kernel and the
 /// wall pass) and the rates pass.
@@ -224,18 +249,18 @@ impl MaterialModel for Water {
         }
     }
 
-    /// `rho_0`, `B`, `gamma`, 1 if tension is allowed, `nu`, unused, the sound speed, unused.
+    /// The [`WaterRow`].
     fn device_row(&self, _damping_rate: f64) -> Option<[f64; MATERIAL_STRIDE]> {
-        Some([
-            self.density,
-            self.stiffness,
-            self.exponent,
-            f64::from(u8::from(self.tension)),
-            self.viscosity,
-            0.0,
-            self.sound_speed,
-            0.0,
-        ])
+        Some(row_words(&WaterRow {
+            density: self.density,
+            stiffness: self.stiffness,
+            exponent: self.exponent,
+            tension: f64::from(u8::from(self.tension)),
+            viscosity: self.viscosity,
+            unused_5: 0.0,
+            sound_speed: self.sound_speed,
+            unused_7: 0.0,
+        }))
     }
 }
 

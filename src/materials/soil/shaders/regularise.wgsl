@@ -3,10 +3,9 @@
 // sigma_i <- sum_j sigma_j V_j W_ij / sum_j V_j W_ij over the soil of the same material, the
 // particle itself included; then, for the default soil density, rho_i from the filtered stress.
 // Written to `filtered` (stress 9, density 1 per particle), then copied into the state by
-// `apply`, so that every particle filters the stresses of before. DIM and the state layout are
-// set by the host.
+// `apply`, so that every particle filters the stresses of before. DIM, the state layout and the
+// material table's rows (soil_row) are set by the host.
 
-const MATERIAL_STRIDE: u32 = 8u;
 const SOIL: u32 = 0u;
 
 @group(0) @binding(0) var<storage, read> sizes: RegulariseSizes;
@@ -65,8 +64,8 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
     }
     var rho = state[oi + RHO];
     if (sizes.density_from_stress == 1u) {
-        let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
-        rho = soil_density(&s, state[oi + EPS_P], materials[m + 1u], materials[m + 4u], materials[m + 5u]);
+        let soil = soil_row(kind_material[i] >> 8u);
+        rho = soil_density(&s, state[oi + EPS_P], soil.alpha_psi, soil.bulk_modulus, soil.density);
     }
     filtered[10u * i + 9u] = rho;
 }

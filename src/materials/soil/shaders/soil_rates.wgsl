@@ -14,8 +14,8 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     if (i >= sizes.search.n || (kind_material[i] & 0xffu) != SOIL) {
         return;
     }
-    let m = (kind_material[i] >> 8u) * MATERIAL_STRIDE;
-    let c = materials[m + 6u];
+    let soil = soil_row(material(i));
+    let c = soil.wave_speed;
     let h = params.search.h;
     let support2 = params.search.support2;
     let rho_i = density(i);
@@ -107,7 +107,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         }
         var acc = sum + neighbour_terms[a] + params.gravity[a];
         if (sizes.damping == 1u) {
-            acc += -vi[a] * materials[m + 7u];
+            acc += -vi[a] * soil.damping_rate;
         }
         if (momentum_written()) {
             rates[o + V + a] = acc;
@@ -130,11 +130,11 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
         }
     }
     // Stress rate: Jaumann term + elastic rate - plastic correction.
-    let g = materials[m + 3u];
-    let bulk = materials[m + 4u];
-    let alpha_phi = materials[m];
-    let alpha_psi = materials[m + 1u];
-    let k_c = materials[m + 2u];
+    let g = soil.shear_modulus;
+    let bulk = soil.bulk_modulus;
+    let alpha_phi = soil.alpha_phi;
+    let alpha_psi = soil.alpha_psi;
+    let k_c = soil.k_c;
     var s: array<real, 9>;
     for (var k = 0u; k < 9u; k++) {
         s[k] = state[i * STATE_STRIDE + SIGMA + k];

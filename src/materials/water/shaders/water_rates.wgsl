@@ -13,10 +13,10 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
     if (i >= sizes.search.n || kind(i) != WATER) {
         return;
     }
-    let m = material_entry(i);
-    let rho0 = materials[m];
-    let nu = materials[m + 4u];
-    let c0 = materials[m + 6u];
+    let water = water_row(material(i));
+    let rho0 = water.density;
+    let nu = water.viscosity;
+    let c0 = water.sound_speed;
     let h = params.search.h;
     let support2 = params.search.support2;
     let rho_i = density(i);
