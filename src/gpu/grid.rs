@@ -2,7 +2,8 @@
 //! start offsets and cell-ordered particle indices as [`crate::neighbour::CellGrid::build`].
 
 use super::context::{Gpu, GpuError, groups};
-use super::params::{CellCounts, Count, GridParams, GridSizes, xyz};
+use super::params::{CellCounts, Count, GridParams, GridSizes, outside, outside_wgsl, xyz};
+use super::rates::u32_bytes;
 use crate::math::Vector;
 use crate::neighbour::OutsideGrid;
 use crate::shader_types::ShaderStruct;
@@ -79,9 +80,10 @@ impl GpuGrid {
         let cell_start = gpu.zeroed("cell_start", 4 * (ncells as u64 + 1));
         let cursor = gpu.zeroed("cursor", 4 * (ncells as u64 + 1));
         let sorted = gpu.zeroed("sorted", 4 * n as u64);
-        let outside = gpu.storage("outside", &u32::MAX.to_le_bytes());
+        let outside = gpu.storage("outside", &u32_bytes(&[u32::MAX; outside::COUNT]));
         let grid_source = format!(
-            "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}\n{}\n{}",
+            "const DIM: u32 = {D}u;\nconst X_STRIDE: u32 = {stride}u;\nconst X_OFFSET: u32 = {offset}u;\n{}{}\n{}\n{}",
+            outside_wgsl(),
             GridSizes::wgsl(),
             GridParams::wgsl(),
             include_str!("shaders/grid.wgsl")
@@ -205,24 +207,20 @@ impl GpuGrid {
     /// Rebuilds the cell list now; the error names the lowest-index particle outside the grid.
     pub fn build(&self, gpu: &Gpu) -> Result<Result<(), OutsideGrid>, GpuError> {
         gpu.queue
-            .write_buffer(&self.outside, 0, &u32::MAX.to_le_bytes());
+            .write_buffer(&self.outside, 0, &u32_bytes(&[u32::MAX; outside::COUNT]));
         let mut encoder = gpu.encoder();
         self.encode(&mut encoder);
         gpu.submit(encoder);
-        let outside = u32::from_le_bytes(gpu.read(&self.outside, 4)?.try_into().expect("4 bytes"));
-        Ok(if outside == u32::MAX {
-            Ok(())
-        } else {
-            Err(OutsideGrid {
-                index: outside as usize,
-            })
+        Ok(match self.read_outside(gpu)? {
+            None => Ok(()),
+            Some(index) => Err(OutsideGrid { index }),
         })
     }
 
     /// The lowest index of a particle found outside the grid by the builds since the last
     /// submission, read back.
     pub fn read_outside(&self, gpu: &Gpu) -> Result<Option<usize>, GpuError> {
-        let v = gpu.read_u32(&self.outside, 1)?[0];
+        let v = gpu.read_u32(&self.outside, outside::COUNT)?[outside::LOWEST];
         Ok((v != u32::MAX).then_some(v as usize))
     }
 

@@ -269,6 +269,64 @@ shader_struct! {
     }
 }
 
+/// The slots of the end-of-step flags, `u32` atomics that `signals.wgsl` sets and `step.rs`
+/// reads back: the host's indices and, through [`flags_wgsl`], the shader's constants.
+pub mod flags {
+    /// Lowest index of a particle in a non-physical state (`u32::MAX` if none).
+    pub const NON_PHYSICAL: usize = 0;
+    /// Wall collisions of the backstop.
+    pub const WALL_COLLISIONS: usize = 1;
+    /// Lowest index of a particle whose density is not positive (`u32::MAX` if none).
+    pub const NON_POSITIVE_DENSITY: usize = 2;
+    /// Particles removed beyond a face without a wall.
+    pub const REMOVED: usize = 3;
+    /// Slots.
+    pub const COUNT: usize = 4;
+    /// The slots before the first step: none found, nothing counted.
+    pub const INITIAL: [u32; COUNT] = {
+        let mut v = [0; COUNT];
+        v[NON_PHYSICAL] = u32::MAX;
+        v[NON_POSITIVE_DENSITY] = u32::MAX;
+        v
+    };
+    /// The shader's names of the slots.
+    pub(super) const NAMES: [(&str, usize); COUNT] = [
+        ("FLAG_NON_PHYSICAL", NON_PHYSICAL),
+        ("FLAG_WALL_COLLISIONS", WALL_COLLISIONS),
+        ("FLAG_NON_POSITIVE_DENSITY", NON_POSITIVE_DENSITY),
+        ("FLAG_REMOVED", REMOVED),
+    ];
+}
+
+/// The slots of the cell list's outside flag, a `u32` atomic that `grid.wgsl` sets and
+/// `grid.rs` reads back: the host's index and, through [`outside_wgsl`], the shader's constant.
+pub mod outside {
+    /// Lowest index of a particle outside the grid (`u32::MAX` if none).
+    pub const LOWEST: usize = 0;
+    /// Slots.
+    pub const COUNT: usize = 1;
+    /// The shader's names of the slots.
+    pub(super) const NAMES: [(&str, usize); COUNT] = [("OUTSIDE_LOWEST", LOWEST)];
+}
+
+/// WGSL constants `const NAME: u32 = index;` of the slots `names`.
+fn slot_constants(names: &[(&str, usize)]) -> String {
+    names
+        .iter()
+        .map(|(name, index)| format!("const {name}: u32 = {index}u;\n"))
+        .collect()
+}
+
+/// The WGSL constants of the [`flags`] slots.
+pub fn flags_wgsl() -> String {
+    slot_constants(&flags::NAMES)
+}
+
+/// The WGSL constant of the [`outside`] slot.
+pub fn outside_wgsl() -> String {
+    slot_constants(&outside::NAMES)
+}
+
 /// `v` as the three components of a WGSL vector of a struct (zero beyond the dimension).
 pub fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
     let mut out = [0.0; 3];
@@ -282,4 +340,22 @@ pub fn xyz<const D: usize>(v: &Vector<D>) -> [f64; 3] {
 /// whose members are reals), for reals of `real` bytes.
 pub fn clock_offset(offset: usize, real: u64) -> u64 {
     (offset / std::mem::size_of::<f64>()) as u64 * real
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every slot has one name, the slots are numbered from 0 without a gap, and the shader's
+    /// constants carry the host's indices.
+    #[test]
+    fn slots_are_named_once() {
+        for names in [&flags::NAMES[..], &outside::NAMES[..]] {
+            let mut indices: Vec<usize> = names.iter().map(|(_, i)| *i).collect();
+            indices.sort();
+            assert_eq!(indices, (0..names.len()).collect::<Vec<_>>());
+        }
+        assert!(flags_wgsl().contains("const FLAG_REMOVED: u32 = 3u;"));
+        assert_eq!(outside_wgsl(), "const OUTSIDE_LOWEST: u32 = 0u;\n");
+    }
 }

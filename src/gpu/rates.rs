@@ -36,6 +36,8 @@ pub enum Module<'a> {
     Search,
     /// The declarations of the pass's parameter structs ([`ShaderStruct::wgsl`]).
     Structs(String),
+    /// Constants generated on the host (the names of a buffer's slots: [`super::params`]).
+    Constants(String),
     /// The rows of the material table, for a pass that binds it as `materials`
     /// ([`crate::materials::device_rows_wgsl`]: `soil_row(m)`, `water_row(m)`, ...).
     MaterialRows,
@@ -57,7 +59,7 @@ pub fn compose<const D: usize>(particles: &DeviceParticles, modules: &[Module]) 
                 format!("const KERNEL: u32 = {code}u;")
             }
             Module::Search => include_str!("shaders/search.wgsl").to_string(),
-            Module::Structs(declarations) => declarations.clone(),
+            Module::Structs(declarations) | Module::Constants(declarations) => declarations.clone(),
             Module::MaterialRows => crate::materials::device_rows_wgsl(),
             Module::Wgsl(source) => source.to_string(),
         })

@@ -27,7 +27,7 @@ use super::grid::GpuGrid;
 use super::params::{
     AccumulateParams, AccumulateSizes, Clock, Count, FinishParams, FinishSizes, RegulariseParams,
     RegulariseSizes, SearchParams, SearchSizes, SignalParams, SignalSizes, UpdateParams,
-    UpdateSizes, WallParams, WallSizes, clock_offset, xyz,
+    UpdateSizes, WallParams, WallSizes, clock_offset, flags, flags_wgsl, xyz,
 };
 use super::rates::{Module, RatesPass, cell_size, compose, search_parameters, structs, u32_bytes};
 use crate::boundaries::WallCondition;
@@ -249,7 +249,7 @@ impl<const D: usize> GpuSimulation<D> {
             (&search_sizes, &search_params),
             &table,
         );
-        let (signals, finish, flags) = end_of_step_passes(&gpu, sim, &particles, &clock);
+        let (signals, finish, flag_buffer) = end_of_step_passes(&gpu, sim, &particles, &clock);
 
         Ok(GpuSimulation {
             gpu,
@@ -263,7 +263,7 @@ impl<const D: usize> GpuSimulation<D> {
             apply_filtered,
             signals,
             finish,
-            flags,
+            flags: flag_buffer,
             clock,
             bodies,
             gravity: physics.gravity,
@@ -493,13 +493,13 @@ impl<const D: usize> GpuSimulation<D> {
                     .map_err(device)?,
             ),
         );
-        let flags = gpu.read_u32(&self.flags, 4).map_err(device)?;
+        let flag = gpu.read_u32(&self.flags, flags::COUNT).map_err(device)?;
         sim.time = clock.time;
         sim.dt = clock.dt;
         sim.steps = self.steps;
-        sim.wall_collisions = self.wall_collisions_at_upload + flags[1] as u64;
+        sim.wall_collisions = self.wall_collisions_at_upload + flag[flags::WALL_COLLISIONS] as u64;
         sim.set_signals(clock.approach, clock.acceleration);
-        let removed = flags[3] as u64;
+        let removed = flag[flags::REMOVED] as u64;
         if removed == 0 {
             sim.particles.clone_from(&self.mirror);
         } else {
@@ -535,7 +535,7 @@ impl<const D: usize> GpuSimulation<D> {
                 sigma: keep_where(&previous.sigma, &keep),
             });
         }
-        for bad in [flags[0], flags[2]] {
+        for bad in [flag[flags::NON_PHYSICAL], flag[flags::NON_POSITIVE_DENSITY]] {
             if bad != u32::MAX {
                 let rates = crate::particles::Rates::zeros(0);
                 return Err(crate::simulation::check_finite(&self.mirror, &rates)
@@ -760,9 +760,7 @@ fn end_of_step_passes<const D: usize>(
             super::Precision::F64 => f64::MAX,
         },
     };
-    let flags = gpu.zeroed("flags", 16);
-    gpu.queue
-        .write_buffer(&flags, 0, &u32_bytes(&[u32::MAX, 0, u32::MAX, 0]));
+    let flag_buffer = gpu.storage("flags", &u32_bytes(&flags::INITIAL));
     let workgroups = groups(n) as usize;
     let partials = gpu.zeroed("partials", (2 * workgroups.max(1) * p.bytes()) as u64);
     let maxima = include_str!("shaders/maxima.wgsl");
@@ -774,6 +772,7 @@ fn end_of_step_passes<const D: usize>(
             &[
                 Module::Layout,
                 Module::Structs(structs::<SignalSizes, SignalParams>()),
+                Module::Constants(flags_wgsl()),
                 Module::Wgsl(maxima),
                 Module::Wgsl(include_str!("shaders/signals.wgsl")),
             ],
@@ -791,7 +790,7 @@ fn end_of_step_passes<const D: usize>(
             &particles.kind_material,
             &particles.state,
             &particles.rates,
-            &flags,
+            &flag_buffer,
             &partials,
         ],
         n,
@@ -837,7 +836,7 @@ fn end_of_step_passes<const D: usize>(
         ],
         1,
     );
-    (signals, finish, flags)
+    (signals, finish, flag_buffer)
 }
 
 /// The entries of `values` whose `keep` is true.

@@ -1,10 +1,11 @@
 // End of a step, per particle (see simulation/passes.rs): the wall backstop (a material particle
 // beyond a walled face of the domain is put back onto it without its outward velocity), the
 // removal of one beyond a face without a wall (its kind becomes REMOVED: every pass skips it,
-// and it stays where it is, inside the grid's margin; counted in flags[3]), the check
+// and it stays where it is, inside the grid's margin; counted in flags[FLAG_REMOVED]), the check
 // that every material particle is finite with a positive density (the lowest index of one that is
 // not), and the largest acceleration^2 and pair approach rate of the step's rates, reduced per
-// workgroup into `partials` for `finish` (finish.wgsl). DIM and the state layout are set by the host.
+// workgroup into `partials` for `finish` (finish.wgsl). DIM, the state layout and the names of
+// the flags' slots (FLAG_*, gpu/params.rs) are set by the host.
 
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
@@ -15,9 +16,9 @@ const REMOVED: u32 = 255u;
 @group(0) @binding(2) var<storage, read_write> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read_write> state: array<real>;
 @group(0) @binding(4) var<storage, read> rates: array<real>;
-// [0]: lowest index of a particle in a non-physical state (0xffffffff if none),
-// [1]: wall collisions, [2]: lowest index of a particle whose density is not positive,
-// [3]: particles removed
+// [FLAG_NON_PHYSICAL]: lowest index of a particle in a non-physical state (0xffffffff if none),
+// [FLAG_WALL_COLLISIONS]: wall collisions, [FLAG_NON_POSITIVE_DENSITY]: lowest index of a
+// particle whose density is not positive, [FLAG_REMOVED]: particles removed
 @group(0) @binding(5) var<storage, read_write> flags: array<atomic<u32>>;
 @group(0) @binding(6) var<storage, read_write> partials: array<real>;
 
@@ -51,7 +52,7 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
                 }
             }
             if (hit) {
-                atomicAdd(&flags[1], 1u);
+                atomicAdd(&flags[FLAG_WALL_COLLISIONS], 1u);
             }
             var beyond = false;
             for (var a = 0u; a < DIM; a++) {
@@ -62,7 +63,7 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
             }
             if (beyond) {
                 kind_material[i] = (kind_material[i] & 0xffffff00u) | REMOVED;
-                atomicAdd(&flags[3], 1u);
+                atomicAdd(&flags[FLAG_REMOVED], 1u);
             }
             var ok = finite(state[o + RHO]);
             for (var a = 0u; a < DIM; a++) {
@@ -72,9 +73,9 @@ fn signals(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: 
                 ok = ok && finite(state[o + SIGMA + c]);
             }
             if (!ok) {
-                atomicMin(&flags[0], i);
+                atomicMin(&flags[FLAG_NON_PHYSICAL], i);
             } else if (!(state[o + RHO] > 0.0)) {
-                atomicMin(&flags[2], i);
+                atomicMin(&flags[FLAG_NON_POSITIVE_DENSITY], i);
             }
             let r = i * RATE_STRIDE;
             for (var a = 0u; a < DIM; a++) {
