@@ -9,6 +9,8 @@
 //! - [`constitutive`]: the material table, the source of the integrators' update kernel, and the
 //!   constraint alone for its checks (the Drucker-Prager return mapping and the soil density
 //!   from the stress; water's equation of state);
+//! - [`equations`]: the pair terms of the discrete equations in WGSL, one function per function
+//!   of [`crate::dynamics::equations`], and a kernel runner to check them against the host;
 //! - [`rates`]: the right-hand side over the device cell list, a pass per kind of particle: soil
 //!   (velocity gradient, momentum with artificial viscosity, XSPH, damping, the Drucker-Prager
 //!   stress rate), water (continuity with delta-SPH diffusion, momentum with artificial and
@@ -29,6 +31,7 @@ pub mod bodies;
 pub mod constitutive;
 pub mod context;
 pub mod device;
+pub mod equations;
 pub mod grid;
 pub mod layout;
 pub mod params;

@@ -41,6 +41,9 @@ pub enum Module<'a> {
     /// The rows of the material table, for a pass that binds it as `materials`
     /// ([`crate::materials::device_rows_wgsl`]: `soil_row(m)`, `water_row(m)`, ...).
     MaterialRows,
+    /// The pair terms of the discrete equations (`equations.wgsl`, those of
+    /// [`crate::dynamics::equations`]).
+    Equations,
     /// A WGSL source file.
     Wgsl(&'a str),
 }
@@ -61,6 +64,7 @@ pub fn compose<const D: usize>(particles: &DeviceParticles, modules: &[Module]) 
             Module::Search => include_str!("shaders/search.wgsl").to_string(),
             Module::Structs(declarations) | Module::Constants(declarations) => declarations.clone(),
             Module::MaterialRows => crate::materials::device_rows_wgsl(),
+            Module::Equations => super::equations::SOURCE.to_string(),
             Module::Wgsl(source) => source.to_string(),
         })
         .collect();
@@ -171,6 +175,7 @@ impl RatesPass {
                     Module::Structs(structs::<RateSizes, RateParams>()),
                     Module::Search,
                     Module::MaterialRows,
+                    Module::Equations,
                     Module::Wgsl(shared),
                     Module::Wgsl(file),
                 ],

@@ -3,7 +3,7 @@
 // own equation writes it (stress form with the soil's wave speed for soil; pressure form with
 // c_0 and the laminar viscosity for water), so that m_b a_b is the exact reaction of what the
 // body does to the material. No body force. The bindings and accessors are those of
-// material_rates.wgsl.
+// material_rates.wgsl, the pair terms those of equations.wgsl.
 
 @compute @workgroup_size(64)
 fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -16,6 +16,7 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
     let support2 = params.search.support2;
     let rho_b = density(b);
     let inv_rho_b = 1.0 / rho_b;
+    let av = ArtificialViscosity(params.alpha, params.beta);
     var xb: array<real, 3>;
     var vb: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
@@ -27,13 +28,10 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
         vb[a] = vel(b, a);
     }
     let cell = cell_of_point(xb);
-    var soil_mass_gradient: array<real, 3>;
-    var soil_terms: array<real, 3>;
+    var soil = momentum_sums_zero();
     var water_mass_gradient: array<real, 3>;
     var water_terms: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
-        soil_mass_gradient[a] = 0.0;
-        soil_terms[a] = 0.0;
         water_mass_gradient[a] = 0.0;
         water_terms[a] = 0.0;
     }
@@ -55,56 +53,45 @@ fn boundary_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
             let rho_f = density(f);
             var grad_w: array<real, 3>;
             var v_bf: array<real, 3>;
-            var v_dot_r: real = 0.0;
             for (var a = 0u; a < DIM; a++) {
                 grad_w[a] = r_bf[a] * wf.y;
                 v_bf[a] = vb[a] - vel(f, a);
-                v_dot_r += v_bf[a] * r_bf[a];
             }
-            let inv_r2 = 1.0 / (r2 + 0.01 * h * h);
-            let approach = h * v_dot_r * inv_r2;
+            let inv_r2 = regularised_inverse_square(r2, h);
+            let approach = approach_rate(v_bf, r_bf, h, inv_r2);
             let m = material(f);
             var pi: real = 0.0;
             if (sizes.artificial_viscosity == 1u) {
-                let mu = min(approach, 0.0);
-                pi = (-params.alpha * material_wave_speed(m) * mu + params.beta * mu * mu)
-                    * (2.0 / (rho_b + rho_f));
+                pi = artificial_viscosity_pi(av, approach, material_wave_speed(m), 2.0 / (rho_b + rho_f));
             }
             if (k == SOIL) {
-                let inv_rho_f2 = (1.0 / rho_f) * (1.0 / rho_f);
-                for (var a = 0u; a < DIM; a++) {
-                    var sum: real = 0.0;
-                    for (var c = 0u; c < DIM; c++) {
-                        sum += stress(f, a, c) * inv_rho_f2 * (grad_w[c] * m_f);
-                    }
-                    soil_mass_gradient[a] += grad_w[a] * m_f;
-                    soil_terms[a] += sum - (grad_w[a] * m_f) * pi;
-                }
+                momentum_sums_add(&soil, m_f, scaled_stress(f), pi, grad_w);
             } else {
-                let p_f = pressure_over_rho2(f);
                 let nu = water_row(m).viscosity;
-                let laminar = (m_f * inv_rho_b + m_f * (1.0 / rho_f)) * wf.y * r2 * inv_r2;
+                var mg: array<real, 3>;
                 for (var a = 0u; a < DIM; a++) {
-                    let mg = grad_w[a] * m_f;
-                    water_mass_gradient[a] += mg;
-                    water_terms[a] += -mg * (p_f + pi);
+                    mg[a] = grad_w[a] * m_f;
+                    water_mass_gradient[a] += mg[a];
+                }
+                let pressure = pressure_momentum(pressure_over_rho2(f), pi, mg);
+                let laminar = laminar_viscosity(m_f, inv_rho_b, m_f * (1.0 / rho_f), v_bf, wf.y, r2,
+                                                inv_r2);
+                for (var a = 0u; a < DIM; a++) {
+                    water_terms[a] += pressure[a];
                     if (nu > 0.0) {
-                        water_terms[a] += v_bf[a] * laminar * nu;
+                        water_terms[a] += laminar[a] * nu;
                     }
                 }
             }
         }
     }
     let o = b * RATE_STRIDE;
-    let inv_rho_b2 = inv_rho_b * inv_rho_b;
     let p_b = pressure_over_rho2(b);
+    // The soil's pairs close as the soil's eq. (6) does, the water's pressure form after them.
+    let soil_acceleration = momentum_sums_acceleration(soil, scaled_stress(b));
     for (var a = 0u; a < DIM; a++) {
-        var sum: real = 0.0;
-        for (var c = 0u; c < DIM; c++) {
-            sum += stress(b, a, c) * inv_rho_b2 * soil_mass_gradient[c];
-        }
         if (momentum_written()) {
-            rates[o + V + a] = sum + soil_terms[a] + water_terms[a] - water_mass_gradient[a] * p_b;
+            rates[o + V + a] = soil_acceleration[a] + water_terms[a] - water_mass_gradient[a] * p_b;
         }
     }
 }

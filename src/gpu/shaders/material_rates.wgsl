@@ -1,8 +1,8 @@
 // What the rate passes of the materials share (soil_rates.wgsl, water_rates.wgsl,
 // boundary_rates.wgsl): their bindings and the accessors of the state. DIM and the state layout
 // (X, V, RHO, SIGMA, EPS_EQ, EPS_P, STATE_STRIDE, APPROACH, RHO_DIFFUSION, RATE_STRIDE), the
-// rows of the material table (MATERIAL_STRIDE, soil_row, water_row, material_wave_speed) are
-// set by the host.
+// rows of the material table (MATERIAL_STRIDE, soil_row, water_row, material_wave_speed) and
+// the pair terms of equations.wgsl are set by the host.
 //
 // Output per particle, RATE_STRIDE reals: the rate of each field at the field's offset, the
 // largest pair approach rate and the density-diffusion part of the density rate. With
@@ -55,6 +55,19 @@ fn density(i: u32) -> real {
 // Stress entry (a, b) (column-major).
 fn stress(j: u32, a: u32, b: u32) -> real {
     return state[j * STATE_STRIDE + SIGMA + 3u * b + a];
+}
+
+// sigma_j / rho_j^2, the scaled stress of the momentum equation (its leading DIM x DIM block).
+fn scaled_stress(j: u32) -> array<real, 9> {
+    let inv_rho = 1.0 / density(j);
+    let inv_rho2 = inv_rho * inv_rho;
+    var s: array<real, 9>;
+    for (var b = 0u; b < DIM; b++) {
+        for (var a = 0u; a < DIM; a++) {
+            s[3u * b + a] = stress(j, a, b) * inv_rho2;
+        }
+    }
+    return s;
 }
 
 // p / rho^2 with p = -tr(sigma) / 3.

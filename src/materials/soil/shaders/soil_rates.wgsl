@@ -3,7 +3,8 @@
 // cells of the counting-sort grid, the velocity gradient, the momentum terms with Monaghan's
 // artificial viscosity, the XSPH correction and the largest pair approach rate; the
 // Drucker-Prager model of Bui et al. (2008) then turns the strain rate and spin into the stress
-// rate. The bindings and accessors are those of material_rates.wgsl.
+// rate. The bindings and accessors are those of material_rates.wgsl, the pair terms those of
+// equations.wgsl.
 
 const SQRT3: real = 1.7320508075688772;
 
@@ -16,6 +17,7 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     }
     let soil = soil_row(material(i));
     let c = soil.wave_speed;
+    let av = ArtificialViscosity(params.alpha, params.beta);
     let h = params.search.h;
     let support2 = params.search.support2;
     let rho_i = density(i);
@@ -27,16 +29,13 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
     }
     let cell = cell_of_point(xi);
     var grad_v: array<real, 9>;
-    var mass_gradient: array<real, 3>;
-    var neighbour_terms: array<real, 3>;
+    var momentum = momentum_sums_zero();
     var xsph_sum: array<real, 3>;
     var max_approach: real = 0.0;
     for (var k = 0u; k < 9u; k++) {
         grad_v[k] = 0.0;
     }
     for (var a = 0u; a < 3u; a++) {
-        mass_gradient[a] = 0.0;
-        neighbour_terms[a] = 0.0;
         xsph_sum[a] = 0.0;
     }
     for (var row = 0; row < search_rows(); row++) {
@@ -56,70 +55,50 @@ fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nw
             let inv_rho_ij = 2.0 / (rho_i + rho_j);
             var grad_w: array<real, 3>;
             var v_ij: array<real, 3>;
-            var v_dot_r: real = 0.0;
             for (var a = 0u; a < DIM; a++) {
                 grad_w[a] = r_ij[a] * wf.y;
                 v_ij[a] = vi[a] - vel(j, a);
-                v_dot_r += v_ij[a] * r_ij[a];
             }
-            // Velocity gradient: L += -(v_ij (x) grad W) V_j.
+            // Velocity gradient, eq. (4).
+            let l = velocity_gradient(vol_j, v_ij, grad_w);
             for (var b = 0u; b < DIM; b++) {
                 for (var a = 0u; a < DIM; a++) {
-                    grad_v[3u * b + a] += -(v_ij[a] * grad_w[b]) * vol_j;
+                    grad_v[3u * b + a] += l[3u * b + a];
                 }
             }
             if (sizes.xsph == 1u && (kind_material[j] & 0xffu) == SOIL) {
-                let weight = params.xsph_epsilon * m_j * inv_rho_ij * wf.x;
+                let correction = xsph(params.xsph_epsilon, m_j, inv_rho_ij, v_ij, wf.x);
                 for (var a = 0u; a < DIM; a++) {
-                    xsph_sum[a] += -v_ij[a] * weight;
+                    xsph_sum[a] += correction[a];
                 }
             }
-            // Approach rate mu_ij = h v_ij . r_ij / (r^2 + 0.01 h^2) and viscosity Pi_ij.
-            let approach = h * v_dot_r * (1.0 / (r2 + 0.01 * h * h));
+            // Approach rate mu_ij and viscosity Pi_ij.
+            let approach = approach_rate(v_ij, r_ij, h, regularised_inverse_square(r2, h));
             max_approach = max(max_approach, abs(approach));
             var pi_ij: real = 0.0;
             if (sizes.artificial_viscosity == 1u) {
-                let mu = min(approach, 0.0);
-                pi_ij = (-params.alpha * c * mu + params.beta * mu * mu) * inv_rho_ij;
+                pi_ij = artificial_viscosity_pi(av, approach, c, inv_rho_ij);
             }
-            // Momentum: sum m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2 - Pi_ij) grad W.
-            let inv_rho_j2 = (1.0 / rho_j) * (1.0 / rho_j);
-            for (var a = 0u; a < DIM; a++) {
-                let mg = grad_w[a] * m_j;
-                mass_gradient[a] += mg;
-            }
-            for (var a = 0u; a < DIM; a++) {
-                var sum: real = 0.0;
-                for (var b = 0u; b < DIM; b++) {
-                    sum += stress(j, a, b) * inv_rho_j2 * (grad_w[b] * m_j);
-                }
-                neighbour_terms[a] += sum - (grad_w[a] * m_j) * pi_ij;
-            }
+            // Momentum, eq. (6): sum m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2 - Pi_ij) grad W.
+            momentum_sums_add(&momentum, m_j, scaled_stress(j), pi_ij, grad_w);
         }
     }
     let o = i * RATE_STRIDE;
-    // Acceleration.
-    let inv_rho_i2 = (1.0 / rho_i) * (1.0 / rho_i);
+    // Acceleration, eq. (6), with the body force and the damping.
+    let acceleration = momentum_sums_acceleration(momentum, scaled_stress(i));
+    let damping = viscous_damping(soil.damping_rate, vi);
     for (var a = 0u; a < DIM; a++) {
-        var sum: real = 0.0;
-        for (var b = 0u; b < DIM; b++) {
-            sum += stress(i, a, b) * inv_rho_i2 * mass_gradient[b];
-        }
-        var acc = sum + neighbour_terms[a] + params.gravity[a];
+        var acc = acceleration[a] + params.gravity[a];
         if (sizes.damping == 1u) {
-            acc += -vi[a] * soil.damping_rate;
+            acc += damping[a];
         }
         if (momentum_written()) {
             rates[o + V + a] = acc;
         }
         rates[o + X + a] = vi[a] + xsph_sum[a];
     }
-    // Continuity.
-    var trace_l: real = 0.0;
-    for (var a = 0u; a < DIM; a++) {
-        trace_l += grad_v[4u * a];
-    }
-    rates[o + RHO] = -rho_i * trace_l;
+    // Continuity, eq. (5).
+    rates[o + RHO] = continuity(rho_i, grad_v);
     // Strain rate d and spin w (3x3, plane strain in 2D: the out-of-plane row and column zero).
     var d: array<real, 9>;
     var w: array<real, 9>;

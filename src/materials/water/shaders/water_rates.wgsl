@@ -4,7 +4,7 @@
 // pressure form with Monaghan's artificial viscosity and the laminar viscosity of Morris et al.
 // (1997), XSPH among the water particles and the largest pair approach rate. The stress is not
 // integrated (the update sets it from the density), so its rate is zero. The bindings and
-// accessors are those of material_rates.wgsl.
+// accessors are those of material_rates.wgsl, the pair terms those of equations.wgsl.
 
 @compute @workgroup_size(64)
 fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -17,6 +17,7 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
     let rho0 = water.density;
     let nu = water.viscosity;
     let c0 = water.sound_speed;
+    let av = ArtificialViscosity(params.alpha, params.beta);
     let h = params.search.h;
     let support2 = params.search.support2;
     let rho_i = density(i);
@@ -68,44 +69,40 @@ fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) n
             let water_j = kind(j) == WATER;
             var grad_w: array<real, 3>;
             var v_ij: array<real, 3>;
-            var v_dot_grad: real = 0.0;
-            var v_dot_r: real = 0.0;
-            var hydro_r: real = 0.0;
             for (var a = 0u; a < DIM; a++) {
                 grad_w[a] = r_ij[a] * wf.y;
                 v_ij[a] = vi[a] - vel(j, a);
-                v_dot_grad += v_ij[a] * grad_w[a];
-                v_dot_r += v_ij[a] * r_ij[a];
-                hydro_r += hydrostatic[a] * r_ij[a];
             }
             // Continuity, and the diffusion D_ij = V_j (rho_i - rho_j - rho^H_ij) F_ij.
-            divergence += vol_j * v_dot_grad;
+            divergence += vol_j * dot_dim(v_ij, grad_w);
             if (water_j) {
-                diffusion += vol_j * (rho_i - rho_j - hydro_r) * wf.y;
+                diffusion += density_diffusion(vol_j, rho_i, rho_j, dot_dim(hydrostatic, r_ij), wf.y);
             }
             if (sizes.xsph == 1u && water_j) {
-                let weight = params.xsph_epsilon * m_j * (2.0 / (rho_i + rho_j)) * wf.x;
+                let correction = xsph(params.xsph_epsilon, m_j, 2.0 / (rho_i + rho_j), v_ij, wf.x);
                 for (var a = 0u; a < DIM; a++) {
-                    xsph_sum[a] += -v_ij[a] * weight;
+                    xsph_sum[a] += correction[a];
                 }
             }
             // Approach rate mu_ij, viscosity Pi_ij, pressure and laminar viscosity terms.
-            let inv_r2 = 1.0 / (r2 + 0.01 * h * h);
-            let approach = h * v_dot_r * inv_r2;
+            let inv_r2 = regularised_inverse_square(r2, h);
+            let approach = approach_rate(v_ij, r_ij, h, inv_r2);
             max_approach = max(max_approach, abs(approach));
             var pi_ij: real = 0.0;
             if (sizes.artificial_viscosity == 1u) {
-                let mu = min(approach, 0.0);
-                pi_ij = (-params.alpha * c0 * mu + params.beta * mu * mu) * (2.0 / (rho_i + rho_j));
+                pi_ij = artificial_viscosity_pi(av, approach, c0, 2.0 / (rho_i + rho_j));
             }
-            let p_j = pressure_over_rho2(j);
-            let laminar = (m_j * inv_rho_i + vol_j) * wf.y * r2 * inv_r2;
+            var mg: array<real, 3>;
             for (var a = 0u; a < DIM; a++) {
-                let mg = grad_w[a] * m_j;
-                mass_gradient[a] += mg;
-                neighbour_terms[a] += -mg * (p_j + pi_ij);
+                mg[a] = grad_w[a] * m_j;
+                mass_gradient[a] += mg[a];
+            }
+            let pressure = pressure_momentum(pressure_over_rho2(j), pi_ij, mg);
+            let laminar = laminar_viscosity(m_j, inv_rho_i, vol_j, v_ij, wf.y, r2, inv_r2);
+            for (var a = 0u; a < DIM; a++) {
+                neighbour_terms[a] += pressure[a];
                 if (nu > 0.0) {
-                    viscous[a] += v_ij[a] * laminar;
+                    viscous[a] += laminar[a];
                 }
             }
         }
