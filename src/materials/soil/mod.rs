@@ -274,7 +274,9 @@ impl MaterialModel for DruckerPrager {
         xi * (self.youngs_modulus / (self.density * h * h)).sqrt()
     }
 
-    #[inline(always)]
+    /// Compiled as a function of its own, so that the pair loop's code does not depend on what
+    /// surrounds the call (inlined into the rates pass, it ran 15-20% slower in some builds).
+    #[inline(never)]
     fn rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         &self,
         i: usize,

@@ -182,7 +182,9 @@ impl MaterialModel for Water {
         self.viscosity
     }
 
-    #[inline(always)]
+    /// Compiled as a function of its own, so that the pair loop's code does not depend on what
+    /// surrounds the call (inlined into the rates pass, it ran 15-20% slower in some builds).
+    #[inline(never)]
     fn rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         &self,
         i: usize,
