@@ -12,6 +12,9 @@
 //! They run where the build expects an adapter (the cfg `tisphi_gpu` of `build.rs`), and fail
 //! there if none is found; elsewhere `cargo test` reports them as ignored, with the reason.
 
+mod common;
+
+use common::gpu;
 use rand::{RngExt, SeedableRng};
 use tisphi::dynamics::equations::{
     ArtificialViscosity, MomentumSums, approach_rate, continuity, density_diffusion,
@@ -371,20 +374,6 @@ fn check_terms<const D: usize>(gpu: &Gpu, tolerance: f64) {
         }
     }
     assert!(failures.is_empty(), "beyond {tolerance:e}: {failures:?}");
-}
-
-/// The device of `precision`; a test that calls it fails, saying why, where there is none.
-fn gpu(precision: Precision) -> Gpu {
-    match Gpu::new(precision) {
-        Ok(g) => {
-            eprintln!("GPU tests ({precision:?}) on {}", g.adapter);
-            g
-        }
-        Err(e) => panic!(
-            "{e} (the build expected an adapter; TISPHI_GPU_TESTS=0 reports these tests as \
-             ignored instead)"
-        ),
-    }
 }
 
 #[test]

@@ -9,6 +9,9 @@
 //! driver manifest such as Mesa's lavapipe, macOS, Windows, or `TISPHI_GPU_TESTS=1`), and fail
 //! there if none is found; elsewhere `cargo test` reports them as ignored, with the reason.
 
+mod common;
+
+use common::gpu;
 use rand::{RngExt, SeedableRng};
 use tisphi::gpu::constitutive::ConstraintPass;
 use tisphi::gpu::grid::GpuGrid;
@@ -18,20 +21,6 @@ use tisphi::materials::{DruckerPrager, Material};
 use tisphi::math::{Tensor, Vector};
 use tisphi::neighbour::CellGrid;
 use tisphi::particles::{Kind, Particles};
-
-/// The device of `precision`; a test that calls it fails, saying why, where there is none.
-fn gpu(precision: Precision) -> Gpu {
-    match Gpu::new(precision) {
-        Ok(g) => {
-            eprintln!("GPU tests ({precision:?}) on {}", g.adapter);
-            g
-        }
-        Err(e) => panic!(
-            "{e} (the build expected an adapter; TISPHI_GPU_TESTS=0 reports these tests as \
-             ignored instead)"
-        ),
-    }
-}
 
 /// Rounds to the precision's `real`.
 fn round(p: Precision, v: f64) -> f64 {

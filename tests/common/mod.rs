@@ -1,8 +1,10 @@
-//! Helpers shared by the physics tests: run a bundled scene with overrides in memory.
+//! Helpers shared by the physics tests: run a bundled scene with overrides in memory, and the
+//! GPU device the device tests run on.
 
 #![allow(dead_code)]
 
 use tisphi::boundaries::extrapolation::{WallSetting, extrapolate_walls};
+use tisphi::gpu::{Gpu, Precision};
 use tisphi::particles::Kind;
 use tisphi::scenes::{Scene, build, parse_scene};
 use tisphi::simulation::Simulation;
@@ -61,5 +63,19 @@ pub fn run_until<const D: usize>(sim: &mut Simulation<D>, end: f64) {
     while sim.time < end {
         sim.step()
             .unwrap_or_else(|e| panic!("t = {}: {e}", sim.time));
+    }
+}
+
+/// The device of `precision`; a test that calls it fails, saying why, where there is none.
+pub fn gpu(precision: Precision) -> Gpu {
+    match Gpu::new(precision) {
+        Ok(g) => {
+            eprintln!("GPU tests ({precision:?}) on {}", g.adapter);
+            g
+        }
+        Err(e) => panic!(
+            "{e} (the build expected an adapter; TISPHI_GPU_TESTS=0 reports these tests as \
+             ignored instead)"
+        ),
     }
 }
