@@ -5,14 +5,18 @@
 //! whose terms all vanish. The partial sums are added up at the end in a fixed order, so a run
 //! is deterministic on a given machine.
 //!
-//! Which width pays depends on the processor: with AVX-512, four lanes (four doubles, one
-//! register) run the water pass of the dam break about 15% faster than one neighbour at a time;
-//! with only SSE2 or AVX2 the gathers of the neighbour data cost more than the arithmetic saves,
-//! and one lane (the plain loop) is fastest. [`LANES`] is chosen when compiling, from the
-//! processor the build targets (`.cargo/config.toml` builds for the machine's own). The widths
-//! add the same terms in a different order, so they agree to rounding, not bit for bit.
+//! Both pair loops, the water's (`materials/water/rates.rs`) and the solid's
+//! ([`solid_rates`](super::solid::solid_rates)), are written this way. Which width pays depends
+//! on the processor: with AVX-512, four lanes (four doubles, one register) run the water pass of
+//! the dam break about 15% faster than one neighbour at a time, and the soil column's step about
+//! 17% faster (eight lanes are slower than four); with only SSE2 or AVX2 the gathers of the
+//! neighbour data cost more than the arithmetic saves, and one lane (the plain loop) is fastest.
+//! [`LANES`] is chosen when compiling, from the processor the build targets
+//! (`.cargo/config.toml` builds for the machine's own). The widths add the same terms in a
+//! different order, so they agree to rounding, not bit for bit; one lane sums in the order of
+//! the neighbour list.
 
-use crate::math::Vector;
+use crate::math::{Matrix, Vector};
 
 /// Lanes of the pair loops: four where the build targets AVX-512, else one.
 pub const LANES: usize = if cfg!(target_feature = "avx512f") {
@@ -67,4 +71,103 @@ impl<const D: usize, const L: usize> LaneVectors<D, L> {
     pub fn sum(&self) -> Vector<D> {
         Vector::<D>::from_fn(|a, _| sum_lanes(&self.component[a]))
     }
+}
+
+/// A `D x D` matrix partial sum, one matrix per lane, stored entry by entry (each entry's lanes
+/// adjacent).
+#[derive(Clone, Copy, Debug)]
+pub struct LaneMatrices<const D: usize, const L: usize> {
+    entry: [[[f64; L]; D]; D],
+}
+
+impl<const D: usize, const L: usize> LaneMatrices<D, L> {
+    /// All lanes zero.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        LaneMatrices {
+            entry: [[[0.0; L]; D]; D],
+        }
+    }
+
+    /// Adds `m` to lane `l`.
+    #[inline(always)]
+    pub fn add(&mut self, l: usize, m: &Matrix<D>) {
+        for a in 0..D {
+            for b in 0..D {
+                self.entry[a][b][l] += m[(a, b)];
+            }
+        }
+    }
+
+    /// The sum over the lanes.
+    #[inline(always)]
+    pub fn sum(&self) -> Matrix<D> {
+        Matrix::<D>::from_fn(|a, b| sum_lanes(&self.entry[a][b]))
+    }
+}
+
+/// A disordered, moving block of `16 x 12` particles of `kind` (spacing `dx`, densities within
+/// 1% of `rest_density`, stresses `stress(x, rho)`) on three layers of wall, and its neighbour
+/// list of skin `skin`: rows of every length, some neighbours in the skin, for the lane tests
+/// of the pair loops.
+#[cfg(test)]
+pub fn disordered_block(
+    kind: crate::particles::Kind,
+    rest_density: f64,
+    dx: f64,
+    skin: f64,
+    kernel: &crate::kernel::Kernel,
+    stress: impl Fn(&Vector<2>, f64) -> crate::math::Tensor,
+) -> (
+    crate::particles::Particles<2>,
+    crate::neighbour::NeighbourList<2>,
+) {
+    use crate::math::Tensor;
+    use crate::neighbour::{CellGrid, NeighbourList};
+    use crate::particles::{Kind, Particles};
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+    let mut rng = StdRng::seed_from_u64(7);
+    let mut particles = Particles::<2>::default();
+    for a in 0..16 {
+        for b in 0..12 {
+            let x = Vector::<2>::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dx)
+                + Vector::<2>::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3)) * dx;
+            let v = Vector::<2>::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let rho = rest_density * (1.0 + rng.random_range(-0.01..0.01));
+            particles.push(
+                kind,
+                0,
+                x,
+                v,
+                rho,
+                dx * dx,
+                stress(&x, rho),
+                Vector::<2>::zeros(),
+            );
+        }
+    }
+    for a in 0..16 {
+        for layer in 1..=3 {
+            let x = Vector::<2>::new((a as f64 + 0.5) * dx, -(layer as f64 - 0.5) * dx);
+            particles.push(
+                Kind::Wall,
+                0,
+                x,
+                Vector::<2>::zeros(),
+                rest_density,
+                dx * dx,
+                Tensor::identity() * -50.0,
+                Vector::<2>::new(0.0, 1.0),
+            );
+        }
+    }
+    let mut grid = CellGrid::<2>::new(
+        Vector::<2>::new(-0.05, -0.05),
+        Vector::<2>::new(0.25, 0.2),
+        0.5 * (kernel.support_radius() + skin),
+    );
+    let mut list = NeighbourList::<2>::new(kernel.support_radius(), skin);
+    list.update(&mut grid, &particles.state.x, &particles.kind)
+        .unwrap();
+    (particles, list)
 }

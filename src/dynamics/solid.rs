@@ -4,9 +4,10 @@
 //! viscous damping, and the stress rate of the model's constitutive law ([`StressRateLaw`]).
 
 use super::equations::{
-    MomentumSums, approach_rate, continuity, regularised_inverse_square, velocity_gradient,
-    viscous_damping, xsph,
+    ArtificialViscosity, MomentumSums, approach_rate, continuity, regularised_inverse_square,
+    velocity_gradient, viscous_damping, xsph,
 };
+use super::lanes::{LANES, LaneMatrices, LaneVectors, lanes_of};
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};
 use crate::neighbour::NeighbourList;
@@ -58,7 +59,8 @@ pub fn jaumann_term<const D: usize>(sigma: &Tensor, w: &Tensor) -> Tensor {
 }
 
 /// Rates of solid particle `i` of constitutive law `material`; only the momentum or kinematic
-/// parts when the other flag is off.
+/// parts when the other flag is off. The neighbours are taken [`LANES`] at a time (see
+/// [`lanes`](super::lanes)).
 #[inline(always)]
 pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     i: usize,
@@ -68,43 +70,154 @@ pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
-    let s = &particles.state;
-    let h = ctx.kernel.smoothing_length();
+    solid_rates_in_lanes::<D, MOMENTUM, KINEMATICS, LANES>(
+        i, material, particles, inputs, neighbours, ctx,
+    )
+}
+
+/// [`solid_rates`] with the neighbours taken `L` at a time: any `L` gives the same rates to
+/// rounding, and `L = 1` the sums of one neighbour at a time in the order of the list.
+#[inline(always)]
+pub fn solid_rates_in_lanes<
+    const D: usize,
+    const MOMENTUM: bool,
+    const KINEMATICS: bool,
+    const L: usize,
+>(
+    i: usize,
+    material: &impl StressRateLaw,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    neighbours: &NeighbourList<D>,
+    ctx: &RatesContext<'_, D>,
+) -> ParticleRates<D> {
     let c = material.signal_speed();
-    let (vi, rho_i) = (s.v[i], s.rho[i]);
-    let mut grad_v = Matrix::<D>::zeros();
-    let mut momentum = MomentumSums::<D>::zero();
-    let mut xsph_correction = Vector::<D>::zeros();
-    let mut max_approach = 0.0f64;
-    neighbours.for_each_neighbour(i, &s.x, |j, r_ij, r2| {
-        let r = r2.sqrt();
-        let (w, factor) = ctx.kernel.value_and_gradient_factor(r);
-        let grad_w = r_ij * factor;
-        let (m_j, vol_j) = (particles.mass[j], inputs.packed[j].volume);
-        let v_ij = vi - s.v[j];
-        let inv_rho_ij = 2.0 / (rho_i + s.rho[j]);
-        if KINEMATICS {
-            grad_v += velocity_gradient(vol_j, &v_ij, &grad_w);
-            if let Some(eps) = ctx.xsph_epsilon
-                && particles.kind[j] == Kind::Soil
-            {
-                xsph_correction += xsph(eps, m_j, inv_rho_ij, &v_ij, w);
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+        pair_sums::<D, MOMENTUM, KINEMATICS, L>(i, c, particles, inputs, neighbours, ctx, kernel)
+    });
+    close_rates::<D, MOMENTUM, KINEMATICS>(i, material, particles, inputs, ctx, &sums)
+}
+
+/// What one pass over the neighbours of a solid particle sums.
+struct PairSums<const D: usize> {
+    grad_v: Matrix<D>,
+    momentum: MomentumSums<D>,
+    xsph_correction: Vector<D>,
+    max_approach: f64,
+}
+
+/// The pair sums of particle `i`, with the kernel's `(W, (dW/dr)/r)` given as `kernel` (zero
+/// beyond the support): every term computed for `L` neighbours side by side without a branch;
+/// the lanes past the end of a row take the particle itself, whose terms all vanish
+/// (`r_ij = 0`, `v_ij = 0`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const L: usize>(
+    i: usize,
+    signal_speed: f64,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    neighbours: &NeighbourList<D>,
+    ctx: &RatesContext<'_, D>,
+    kernel: impl Fn(f64) -> (f64, f64),
+) -> PairSums<D> {
+    let h = ctx.kernel.smoothing_length();
+    let r2max = ctx.kernel.support_radius().powi(2);
+    let me = &inputs.packed[i];
+    let (xi, vi, rho_i) = (me.x, me.v, me.rho);
+    // Without artificial viscosity Pi_ij is computed as zero rather than branched around.
+    let av = ctx.artificial_viscosity.unwrap_or(ArtificialViscosity {
+        alpha: 0.0,
+        beta: 0.0,
+    });
+    let xsph_epsilon = ctx.xsph_epsilon.unwrap_or(0.0);
+
+    // Partial sums, one per lane.
+    let mut grad_v = LaneMatrices::<D, L>::zero();
+    let mut mass_gradient = LaneVectors::<D, L>::zero();
+    let mut neighbour_terms = LaneVectors::<D, L>::zero();
+    let mut xsph_correction = LaneVectors::<D, L>::zero();
+    let mut max_approach = [0.0f64; L];
+    for chunk in neighbours.row(i).chunks(L) {
+        let j = lanes_of::<L>(chunk, i);
+        let pj = j.map(|j| inputs.packed[j]);
+        let scaled_stress = j.map(|j| in_plane(&inputs.stress_over_rho2[j]));
+        let is_soil = j.map(|j| f64::from(u8::from(particles.kind[j] == Kind::Soil)));
+        for l in 0..L {
+            let p = &pj[l];
+            let r_ij = xi - p.x;
+            let r2 = r_ij.norm_squared();
+            // A listed neighbour beyond the support (in the list's skin) has a zero kernel and
+            // so adds nothing, but must not count for the time step either.
+            let inside = r2 < r2max;
+            let (w, factor) = kernel(r2.sqrt());
+            let grad_w = r_ij * factor;
+            let v_ij = vi - p.v;
+            let inv_rho_ij = 2.0 / (rho_i + p.rho);
+            if KINEMATICS {
+                grad_v.add(l, &velocity_gradient(p.volume, &v_ij, &grad_w));
+                if xsph_epsilon > 0.0 {
+                    let correction = xsph(xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
+                    xsph_correction.add(l, &(correction * is_soil[l]));
+                }
+            }
+            if MOMENTUM {
+                let approach = approach_rate(&v_ij, &r_ij, h, regularised_inverse_square(r2, h));
+                let counted = if inside { approach.abs() } else { 0.0 };
+                max_approach[l] = max_approach[l].max(counted);
+                let pi_ij = av.pi(approach, signal_speed, inv_rho_ij);
+                let mg = grad_w * p.mass;
+                mass_gradient.add(l, &mg);
+                neighbour_terms.add(l, &(times(&scaled_stress[l], &mg) - mg * pi_ij));
             }
         }
-        if MOMENTUM {
-            let approach = approach_rate(&v_ij, &r_ij, h, regularised_inverse_square(r2, h));
-            max_approach = max_approach.max(approach.abs());
-            let pi_ij = match &ctx.artificial_viscosity {
-                Some(av) => av.pi(approach, c, inv_rho_ij),
-                None => 0.0,
-            };
-            momentum.add(m_j, &inputs.stress_over_rho2[j], pi_ij, &grad_w);
+    }
+    PairSums {
+        grad_v: grad_v.sum(),
+        momentum: MomentumSums {
+            mass_gradient: mass_gradient.sum(),
+            neighbour_terms: neighbour_terms.sum(),
+        },
+        xsph_correction: xsph_correction.sum(),
+        max_approach: max_approach.into_iter().fold(0.0, f64::max),
+    }
+}
+
+/// The leading `D x D` block of `t`, the part of a stress that acts in the flow.
+#[inline(always)]
+fn in_plane<const D: usize>(t: &Tensor) -> Matrix<D> {
+    Matrix::<D>::from_fn(|a, b| t[(a, b)])
+}
+
+/// `m v`, summed in the order of [`block_mul`].
+#[inline(always)]
+fn times<const D: usize>(m: &Matrix<D>, v: &Vector<D>) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| {
+        let mut s = 0.0;
+        for b in 0..D {
+            s += m[(a, b)] * v[b];
         }
-    });
+        s
+    })
+}
+
+/// The rates of particle `i` from its pair sums: the acceleration with gravity and damping, and
+/// the kinematics with the constitutive law's stress rate.
+#[inline(always)]
+fn close_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    i: usize,
+    material: &impl StressRateLaw,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+    sums: &PairSums<D>,
+) -> ParticleRates<D> {
+    let s = &particles.state;
+    let (vi, rho_i) = (s.v[i], s.rho[i]);
     let mut out = ParticleRates::zero();
     if MOMENTUM {
-        out.approach = max_approach;
-        let mut acc = momentum.acceleration(&inputs.stress_over_rho2[i]);
+        out.approach = sums.max_approach;
+        let mut acc = sums.momentum.acceleration(&inputs.stress_over_rho2[i]);
         acc += ctx.gravity;
         if let Some(mu) = ctx.damping {
             acc += viscous_damping(mu[particles.material[i] as usize], &vi);
@@ -112,15 +225,166 @@ pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
         out.v = acc;
     }
     if KINEMATICS {
-        let l = embed(&grad_v);
+        let l = embed(&sums.grad_v);
         let strain_rate = (l + l.transpose()) * 0.5;
         let spin = (l - l.transpose()) * 0.5;
         let constitutive = material.stress_rate::<D>(&s.sigma[i], &strain_rate, &spin);
-        out.x = vi + xsph_correction;
-        out.rho = continuity(rho_i, &grad_v);
+        out.x = vi + sums.xsph_correction;
+        out.rho = continuity(rho_i, &sums.grad_v);
         out.sigma = constitutive.rate;
         out.eps_eq = constitutive.equivalent_strain_rate;
         out.eps_p = constitutive.equivalent_plastic_strain_rate;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::lanes::disordered_block;
+    use crate::kernel::{Kernel, KernelKind};
+
+    /// The pair sums of every lane width against a brute-force sum over all pairs closer than
+    /// the support (no neighbour list), on a disordered, moving soil block beside a wall, with
+    /// a stress that varies in space.
+    #[test]
+    fn lane_widths_agree_with_a_sum_over_all_pairs() {
+        let dx = 0.01;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2);
+        let (particles, list) = disordered_block(Kind::Soil, 2040.0, dx, dx, &kernel, |x, _| {
+            let mut t = Tensor::identity() * (-2000.0 - 3e4 * x.y);
+            t[(0, 1)] = 400.0 * x.x;
+            t[(1, 0)] = 400.0 * x.x;
+            t
+        });
+        let mut inputs = PairInputs::default();
+        inputs.update(&particles);
+        let ctx = RatesContext {
+            kernel: &kernel,
+            gravity: Vector::<2>::new(0.0, -9.81),
+            artificial_viscosity: Some(ArtificialViscosity {
+                alpha: 0.1,
+                beta: 0.1,
+            }),
+            damping: None,
+            xsph_epsilon: Some(0.5),
+            density_diffusion: None,
+        };
+        let c = 61.5;
+        let sums = |i: usize, lanes: usize| {
+            let (p, n, x) = (&particles, &inputs, &ctx);
+            let k = |r| kernel.wendland_value_and_gradient_factor(r);
+            match lanes {
+                1 => pair_sums::<2, true, true, 1>(i, c, p, n, &list, x, k),
+                3 => pair_sums::<2, true, true, 3>(i, c, p, n, &list, x, k),
+                4 => pair_sums::<2, true, true, 4>(i, c, p, n, &list, x, k),
+                _ => pair_sums::<2, true, true, 8>(i, c, p, n, &list, x, k),
+            }
+        };
+        let s = &particles.state;
+        let av = ctx.artificial_viscosity.unwrap();
+        let h = kernel.smoothing_length();
+        let mut lengths = std::collections::BTreeSet::new();
+        for i in (0..particles.len()).filter(|&i| particles.kind[i] == Kind::Soil) {
+            lengths.insert(list.row(i).len() % 8);
+            let mut grad_v = Matrix::<2>::zeros();
+            let mut momentum = MomentumSums::<2>::zero();
+            let mut xsph_sum = Vector::<2>::zeros();
+            let mut max_approach = 0.0f64;
+            for j in (0..particles.len()).filter(|&j| j != i) {
+                let r_ij = s.x[i] - s.x[j];
+                let r2 = r_ij.norm_squared();
+                if r2 >= kernel.support_radius().powi(2) {
+                    continue;
+                }
+                let grad_w = kernel.gradient(&r_ij, r2.sqrt());
+                let v_ij = s.v[i] - s.v[j];
+                let inv_rho_ij = 2.0 / (s.rho[i] + s.rho[j]);
+                grad_v += velocity_gradient(particles.mass[j] / s.rho[j], &v_ij, &grad_w);
+                if particles.kind[j] == Kind::Soil {
+                    let w = kernel.value(r2.sqrt());
+                    xsph_sum += xsph(0.5, particles.mass[j], inv_rho_ij, &v_ij, w);
+                }
+                let approach = approach_rate(&v_ij, &r_ij, h, regularised_inverse_square(r2, h));
+                max_approach = max_approach.max(approach.abs());
+                let pi_ij = av.pi(approach, c, inv_rho_ij);
+                momentum.add(
+                    particles.mass[j],
+                    &(s.sigma[j] / s.rho[j].powi(2)),
+                    pi_ij,
+                    &grad_w,
+                );
+            }
+            for lanes in [1, 3, 4, 8] {
+                let got = sums(i, lanes);
+                let near = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale;
+                let scale = grad_v.norm().max(1.0);
+                assert!(
+                    (got.grad_v - grad_v).iter().all(|&e| near(e, 0.0, scale)),
+                    "{i} {lanes}: {} against {}",
+                    got.grad_v,
+                    grad_v
+                );
+                let a = momentum.acceleration(&Tensor::zeros());
+                let got_a = got.momentum.acceleration(&Tensor::zeros());
+                assert!(
+                    (got_a - a).norm() <= 1e-11 * a.norm().max(1.0),
+                    "{i} {lanes}"
+                );
+                let m = momentum.mass_gradient;
+                assert!((got.momentum.mass_gradient - m).norm() <= 1e-12 * m.norm().max(1.0));
+                assert!((got.xsph_correction - xsph_sum).norm() <= 1e-12 * xsph_sum.norm());
+                assert!(
+                    near(got.max_approach, max_approach, max_approach),
+                    "{i} {lanes}"
+                );
+            }
+            assert!(max_approach > 0.0 && xsph_sum.norm() > 0.0 && grad_v.norm() > 0.0);
+        }
+        assert!(lengths.len() >= 4, "rows of too few lengths: {lengths:?}");
+    }
+
+    /// A neighbour in the list's skin, beyond the support, adds nothing, not even to the time
+    /// step, however fast it approaches.
+    #[test]
+    fn a_neighbour_in_the_skin_adds_nothing() {
+        use crate::neighbour::{CellGrid, NeighbourList};
+        let dx = 0.01;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2);
+        let mut particles = Particles::<2>::default();
+        for (x, v) in [(0.0, 5.0), (kernel.support_radius() + 0.5 * dx, -5.0)] {
+            let sigma = Tensor::identity() * -1000.0;
+            let (x, v) = (Vector::<2>::new(x, 0.0), Vector::<2>::new(v, 0.0));
+            particles.push(Kind::Soil, 0, x, v, 2040.0, dx * dx, sigma, Vector::zeros());
+        }
+        let mut grid = CellGrid::<2>::new(
+            Vector::<2>::new(-0.1, -0.1),
+            Vector::<2>::new(0.1, 0.1),
+            0.5 * (kernel.support_radius() + dx),
+        );
+        let mut list = NeighbourList::<2>::new(kernel.support_radius(), dx);
+        list.update(&mut grid, &particles.state.x, &particles.kind)
+            .unwrap();
+        assert_eq!(list.row(0), &[1]);
+        let mut inputs = PairInputs::default();
+        inputs.update(&particles);
+        let ctx = RatesContext {
+            kernel: &kernel,
+            gravity: Vector::<2>::zeros(),
+            artificial_viscosity: Some(ArtificialViscosity {
+                alpha: 0.1,
+                beta: 0.1,
+            }),
+            damping: None,
+            xsph_epsilon: Some(0.5),
+            density_diffusion: None,
+        };
+        let k = |r| kernel.wendland_value_and_gradient_factor(r);
+        let sums = pair_sums::<2, true, true, 4>(0, 61.5, &particles, &inputs, &list, &ctx, k);
+        assert_eq!(sums.max_approach, 0.0);
+        assert_eq!(sums.grad_v.norm(), 0.0);
+        assert_eq!(sums.momentum.mass_gradient.norm(), 0.0);
+        assert_eq!(sums.momentum.neighbour_terms.norm(), 0.0);
+        assert_eq!(sums.xsph_correction.norm(), 0.0);
+    }
 }

@@ -156,5 +156,25 @@ impl Kernel {
     }
 }
 
+/// Evaluates `$body` with `$f` bound to the kernel's `(W(r), (dW/dr)/r)` as a closure the
+/// compiler inlines into a pair loop: the branch-free form for the Wendland kernel, the
+/// piecewise one for the cubic spline. The kernel is chosen once, outside the loop.
+#[macro_export]
+macro_rules! with_kernel_function {
+    ($kernel:expr, |$f:ident| $body:expr) => {{
+        let kernel: &$crate::kernel::Kernel = $kernel;
+        match kernel.kind() {
+            $crate::kernel::KernelKind::WendlandC2 => {
+                let $f = |r: f64| kernel.wendland_value_and_gradient_factor(r);
+                $body
+            }
+            $crate::kernel::KernelKind::CubicSpline => {
+                let $f = |r: f64| kernel.value_and_gradient_factor(r);
+                $body
+            }
+        }
+    }};
+}
+
 #[cfg(test)]
 mod tests;

@@ -26,7 +26,6 @@ use crate::dynamics::equations::{
 };
 use crate::dynamics::lanes::{LaneVectors, lanes_of, sum_lanes};
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
-use crate::kernel::KernelKind;
 use crate::math::Vector;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
@@ -43,29 +42,11 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool,
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
-    let kernel = ctx.kernel;
-    match kernel.kind() {
-        KernelKind::WendlandC2 => water_rates_with::<D, MOMENTUM, KINEMATICS, L>(
-            i,
-            water,
-            particles,
-            inputs,
-            neighbours,
-            ctx,
-            #[inline(always)]
-            |r| kernel.wendland_value_and_gradient_factor(r),
-        ),
-        KernelKind::CubicSpline => water_rates_with::<D, MOMENTUM, KINEMATICS, L>(
-            i,
-            water,
-            particles,
-            inputs,
-            neighbours,
-            ctx,
-            #[inline(always)]
-            |r| kernel.value_and_gradient_factor(r),
-        ),
-    }
+    crate::with_kernel_function!(ctx.kernel, |kernel| {
+        water_rates_with::<D, MOMENTUM, KINEMATICS, L>(
+            i, water, particles, inputs, neighbours, ctx, kernel,
+        )
+    })
 }
 
 /// [`water_rates`] with the kernel's `(W, (dW/dr)/r)` given as `kernel`, zero beyond the support.
@@ -179,11 +160,9 @@ mod tests {
     use super::*;
     use crate::dynamics::DensityDiffusion;
     use crate::dynamics::equations::ArtificialViscosity;
-    use crate::kernel::Kernel;
+    use crate::dynamics::lanes::disordered_block;
+    use crate::kernel::{Kernel, KernelKind};
     use crate::materials::water::WaterParameters;
-    use crate::math::Tensor;
-    use crate::neighbour::CellGrid;
-    use rand::{RngExt, SeedableRng, rngs::StdRng};
 
     /// Every lane width gives the rates of the plain loop (one lane) to rounding, on a
     /// disordered, moving water block beside a wall, rows of all lengths included.
@@ -198,50 +177,10 @@ mod tests {
             viscosity: 1e-3,
             tension: false,
         });
-        let mut rng = StdRng::seed_from_u64(7);
-        let mut particles = Particles::<2>::default();
-        for a in 0..16 {
-            for b in 0..12 {
-                let x = Vector::<2>::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dx)
-                    + Vector::<2>::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3))
-                        * dx;
-                let v = Vector::<2>::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-                let rho = 1000.0 * (1.0 + rng.random_range(-0.01..0.01));
-                particles.push(
-                    Kind::Water,
-                    0,
-                    x,
-                    v,
-                    rho,
-                    dx * dx,
-                    water.stress(rho),
-                    Vector::<2>::zeros(),
-                );
-            }
-        }
-        for a in 0..16 {
-            for layer in 1..=3 {
-                let x = Vector::<2>::new((a as f64 + 0.5) * dx, -(layer as f64 - 0.5) * dx);
-                particles.push(
-                    Kind::Wall,
-                    0,
-                    x,
-                    Vector::<2>::zeros(),
-                    1000.0,
-                    dx * dx,
-                    Tensor::identity() * -50.0,
-                    Vector::<2>::new(0.0, 1.0),
-                );
-            }
-        }
-        let mut grid = CellGrid::<2>::new(
-            Vector::<2>::new(-0.05, -0.05),
-            Vector::<2>::new(0.25, 0.2),
-            0.5 * (kernel.support_radius() + 0.1 * dx),
-        );
-        let mut list = NeighbourList::<2>::new(kernel.support_radius(), 0.1 * dx);
-        list.update(&mut grid, &particles.state.x, &particles.kind)
-            .unwrap();
+        let (particles, list) =
+            disordered_block(Kind::Water, 1000.0, dx, 0.1 * dx, &kernel, |_, rho| {
+                water.stress(rho)
+            });
         let mut inputs = PairInputs::default();
         inputs.update(&particles);
         let ctx = RatesContext {
