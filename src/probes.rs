@@ -275,6 +275,7 @@ impl<const D: usize> Probe<D> {
                 GlobalQuantity::MaxHeight => profile().height.iter().copied().fold(0.0, f64::max),
                 GlobalQuantity::MaxSpeed => crate::integrators::time_step::max_speed(p),
                 GlobalQuantity::SurgeFront => surge_front(p, grid, kernel, geo.spacing),
+                GlobalQuantity::AwakeShare => crate::simulation::sleep::awake_share(p),
             },
             Probe::SurfaceHeight(x) => profile().height_at(*x),
             Probe::Runout(thickness) => profile().runout(*thickness),

@@ -879,6 +879,11 @@ impl<const D: usize> StepBackend for DeviceStep<'_, D> {
         Ok(())
     }
 
+    /// Refused before the upload ([`crate::simulation::Pass::refusal`]) where it would act.
+    fn sleep(&mut self) -> Result<(), GpuError> {
+        Ok(())
+    }
+
     /// The device keeps its `dt` in its clock, set by the last step's end ([`Pass::Check`]).
     ///
     /// [`Pass::Check`]: crate::simulation::Pass::Check

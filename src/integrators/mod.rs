@@ -250,7 +250,8 @@ where
     }
 }
 
-/// `state = base + a * rates`, then `constrain`, for the particles whose motion is integrated.
+/// `state = base + a * rates`, then `constrain`, for the particles whose motion is integrated
+/// (material that is awake).
 pub fn advance<const D: usize>(
     particles: &mut Particles<D>,
     base: &State<D>,
@@ -258,12 +259,11 @@ pub fn advance<const D: usize>(
     rates: &Rates<D>,
     constrain: &impl Constrain,
 ) {
-    let kinds = &particles.kind;
-    let materials = &particles.material;
+    let (kinds, materials, asleep) = (&particles.kind, &particles.material, &particles.asleep);
     particles
         .state
         .par_for_each_mut(crate::parallel::STREAM_CHUNK, |i, mut f| {
-            if kinds[i].is_material() {
+            if kinds[i].is_material() && !asleep[i] {
                 f.advance_from(base, rates, i, a);
                 constrain(kinds[i], materials[i], f.rho, f.sigma, f.eps_p);
             }

@@ -23,9 +23,9 @@ pub const STAGES: &[Stage] = &[
     Stage::Drift,
 ];
 
-/// `v <- v + dt a` for the material particles.
+/// `v <- v + dt a` for the material particles that are awake.
 pub fn kick<const D: usize>(particles: &mut Particles<D>, rates: &Rates<D>, dt: f64) {
-    let kinds = &particles.kind;
+    let (kinds, asleep) = (&particles.kind, &particles.asleep);
     particles
         .state
         .v
@@ -33,26 +33,25 @@ pub fn kick<const D: usize>(particles: &mut Particles<D>, rates: &Rates<D>, dt: 
         .enumerate()
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, v)| {
-            if kinds[i].is_material() {
+            if kinds[i].is_material() && !asleep[i] {
                 *v += rates.v[i] * dt;
             }
         });
 }
 
 /// Position, density, stress and strains `<- + dt` their rates, then `constrain`, for the
-/// material particles.
+/// material particles that are awake.
 pub fn drift<const D: usize>(
     particles: &mut Particles<D>,
     rates: &Rates<D>,
     dt: f64,
     constrain: &impl Constrain,
 ) {
-    let kinds = &particles.kind;
-    let materials = &particles.material;
+    let (kinds, materials, asleep) = (&particles.kind, &particles.material, &particles.asleep);
     particles
         .state
         .par_for_each_mut(crate::parallel::STREAM_CHUNK, |i, mut f| {
-            if kinds[i].is_material() {
+            if kinds[i].is_material() && !asleep[i] {
                 f.add_scaled::<false>(rates, i, dt);
                 constrain(kinds[i], materials[i], f.rho, f.sigma, f.eps_p);
             }

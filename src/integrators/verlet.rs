@@ -58,7 +58,7 @@ pub fn update<const D: usize>(
     buffers.verlet_steps += 1;
     let rates = &buffers.rates;
     let previous = &mut buffers.base;
-    let kinds = &particles.kind;
+    let (kinds, asleep) = (&particles.kind, &particles.asleep);
     let materials = &particles.material;
     let s = &mut particles.state;
     let half_dt2 = 0.5 * dt * dt;
@@ -80,7 +80,7 @@ pub fn update<const D: usize>(
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(
             |(i, ((x, v, rho), (sigma, eps, eps_p), (v_old, rho_old, sigma_old)))| {
-                if !kinds[i].is_material() {
+                if !kinds[i].is_material() || asleep[i] {
                     return;
                 }
                 *x += rates.x[i] * dt + rates.v[i] * half_dt2;

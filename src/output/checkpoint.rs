@@ -15,7 +15,10 @@
 //! the number of rigid bodies `u64` and per body its position (D), orientation quaternion
 //! (w, i, j, k), velocity (D), angular velocity (3), acceleration (D), force (D) and moment (3)
 //! as `f64`; last a `u64` flag followed, when 1, by the positions (D per particle, `f64`) the
-//! neighbour list was last built on, so that the resumed run rebuilds the very same list.
+//! neighbour list was last built on, so that the resumed run rebuilds the very same list; and,
+//! only where some particle sleeps or is settling (`simulation/sleep.rs`), a `u64` 1 followed by
+//! each particle's settling time `f64` and sleep flag `u8` (a file that ends before it is of a
+//! run where every particle is awake).
 
 use super::write_atomic;
 use crate::integrators::VerletMemory;
@@ -120,6 +123,15 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Snapshot<D>) -> std::io
                 }
             }
         }
+        if p.asleep.iter().any(|&a| a) || p.quiet_for.iter().any(|&q| q != 0.0) {
+            w.write_all(&1u64.to_le_bytes())?;
+            for &q in &p.quiet_for {
+                f(w, q)?;
+            }
+            for &a in &p.asleep {
+                w.write_all(&[u8::from(a)])?;
+            }
+        }
         Ok(())
     })
 }
@@ -193,7 +205,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Snapshot<
     let n = r.u64()? as usize;
     let time = f64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes"));
     let steps = r.u64()?;
-    let particles = read_particles::<D>(&mut r, n)?;
+    let mut particles = read_particles::<D>(&mut r, n)?;
     let s = r.floats(2)?;
     let wall_collisions = r.u64()?;
     let verlet = read_verlet::<D>(&mut r, n)?;
@@ -203,6 +215,15 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Snapshot<
         1 => Some(r.vectors(n)?),
         f => return Err(invalid(format!("unknown neighbour list flag {f}"))),
     };
+    if r.at < r.bytes.len() {
+        match r.u64()? {
+            1 => {
+                particles.quiet_for = r.floats(n)?;
+                particles.asleep = r.take(n)?.iter().map(|&a| a != 0).collect();
+            }
+            f => return Err(invalid(format!("unknown sleep flag {f}"))),
+        }
+    }
     Ok(Snapshot {
         time,
         steps,
@@ -290,6 +311,8 @@ fn read_particles<const D: usize>(r: &mut Reader, n: usize) -> std::io::Result<P
     p.volume = r.floats(n)?;
     p.mass = r.floats(n)?;
     p.wall_normal = r.vectors(n)?;
+    p.asleep = vec![false; n];
+    p.quiet_for = vec![0.0; n];
     let mut fields = FieldReader {
         n,
         read: &mut |count| r.floats(count),

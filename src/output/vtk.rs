@@ -101,7 +101,8 @@ fn bytes_f64(v: &[f64]) -> Vec<u8> {
 }
 
 /// The arrays of the particles in the order they are appended: the points; kind, id, the vector
-/// and the scalar fields (from their declaration, [`field_arrays`]) and the mass; then the cells,
+/// and the scalar fields (from their declaration, [`field_arrays`]), the mass and whether the
+/// particle is awake; then the cells,
 /// one vertex (VTK type 1) per particle.
 fn appended_arrays<const D: usize>(p: &Particles<D>) -> AppendedArrays {
     let n = p.len();
@@ -116,6 +117,7 @@ fn appended_arrays<const D: usize>(p: &Particles<D>) -> AppendedArrays {
         }
     }
     scalars.push(("mass", p.mass.clone()));
+    scalars.push(("awake", awake(p)));
     let kind = p.kind.iter().map(|k| *k as i32);
     let id = p.id.iter().map(|&i| i as i32);
     let connectivity = 0..n as i64;
@@ -242,7 +244,16 @@ pub fn frame_of<const D: usize>(p: &Particles<D>, time: f64) -> Frame {
         (1, p.id.iter().map(|&i| f64::from(i)).collect()),
     );
     arrays.insert("mass".into(), (1, p.mass.clone()));
+    arrays.insert("awake".into(), (1, awake(p)));
     Frame { time, arrays }
+}
+
+/// 1 for a particle that is awake, 0 for one that sleeps (`[sleep]`).
+fn awake<const D: usize>(p: &Particles<D>) -> Vec<f64> {
+    p.asleep
+        .iter()
+        .map(|&a| if a { 0.0 } else { 1.0 })
+        .collect()
 }
 
 /// Reads a `.vtu` file written by [`write_vtu`] (raw appended binary, little endian, UInt64

@@ -73,6 +73,12 @@ pub struct Particles<const D: usize> {
     /// For a wall particle, +-1 along each axis whose domain face it lies beyond, pointing into
     /// the domain (zero for other kinds).
     pub wall_normal: Vec<Vector<D>>,
+    /// Whether the particle sleeps: a material particle at rest far from anything that moves,
+    /// whose fields are kept instead of integrated (see `simulation/sleep.rs`).
+    pub asleep: Vec<bool>,
+    /// How long, s, a material particle and everything within the wake margin of it have been
+    /// at rest; it falls asleep once this reaches the settling time.
+    pub quiet_for: Vec<f64>,
     /// Integrated fields.
     pub state: State<D>,
 }
@@ -108,6 +114,8 @@ impl<const D: usize> Particles<D> {
         self.volume.push(volume);
         self.mass.push(rho * volume);
         self.wall_normal.push(wall_normal);
+        self.asleep.push(false);
+        self.quiet_for.push(0.0);
         let s = &mut self.state;
         s.push_zero();
         let last = s.len() - 1;
@@ -178,7 +186,15 @@ impl<const D: usize> Particles<D> {
         retain(&mut self.volume, keep);
         retain(&mut self.mass, keep);
         retain(&mut self.wall_normal, keep);
+        retain(&mut self.asleep, keep);
+        retain(&mut self.quiet_for, keep);
         self.state.retain(keep);
+    }
+
+    /// Whether particle `i`'s fields are integrated: a material particle that is awake.
+    #[inline(always)]
+    pub fn integrated(&self, i: usize) -> bool {
+        self.kind[i].is_material() && !self.asleep[i]
     }
 
     /// Number of particles of a kind.
@@ -202,6 +218,8 @@ impl<const D: usize> Particles<D> {
             f64,
             f64_b,
             vector,
+            bool,
+            f64_c,
             state,
         } = scratch;
         let s = &mut self.state;
@@ -218,6 +236,8 @@ impl<const D: usize> Particles<D> {
                         gather(&mut self.volume, order, f64);
                         gather(&mut self.mass, order, f64_b);
                         gather(&mut self.wall_normal, order, vector);
+                        gather(&mut self.asleep, order, bool);
+                        gather(&mut self.quiet_for, order, f64_c);
                     },
                 )
             },
@@ -236,5 +256,7 @@ pub struct PermuteScratch<const D: usize> {
     f64: Vec<f64>,
     f64_b: Vec<f64>,
     vector: Vec<Vector<D>>,
+    bool: Vec<bool>,
+    f64_c: Vec<f64>,
     state: StateScratch<D>,
 }

@@ -155,6 +155,43 @@ impl<const D: usize> RigidBody<D> {
         s.velocity + from_3d(&s.angular_velocity.cross(&to_3d(&(x - s.position))))
     }
 
+    /// A bound on the speed of the body's particles in the step that starts at time `t`: the
+    /// larger of its current velocities and those its motion prescribes at `t` (free degrees of
+    /// freedom keep their current values), `|v| + |omega| r_max` with `r_max` the farthest
+    /// particle from the centre of mass.
+    pub fn speed_bound(&self, t: f64) -> f64 {
+        let s = &self.state;
+        let (prescribed, omega) = match &self.motion {
+            Motion::Driven {
+                velocity,
+                angular_velocity,
+                free,
+            } => {
+                let mut v = velocity.at(t);
+                for a in 0..D {
+                    if free[a] {
+                        v[a] = s.velocity[a];
+                    }
+                }
+                let mut w = *angular_velocity;
+                for k in 0..3 {
+                    if free[3 + k] {
+                        w[k] = s.angular_velocity[k];
+                    }
+                }
+                (v, w)
+            }
+            Motion::Table(table) => {
+                let (_, _, v, w) = table.at(t);
+                (v, w)
+            }
+        };
+        let reach = self.rest.iter().fold(0.0f64, |r, x| r.max(x.norm()));
+        let linear = s.velocity.norm().max(prescribed.norm());
+        let angular = s.angular_velocity.norm().max(omega.norm());
+        linear + angular * reach
+    }
+
     /// Inertia tensor in the current orientation.
     pub fn world_inertia(&self) -> Matrix3<f64> {
         let r = self.state.orientation.to_rotation_matrix();

@@ -6,6 +6,7 @@
 mod recorder;
 mod report;
 mod schedule;
+mod sleep_check;
 
 use crate::output::checkpoint::read_checkpoint;
 use crate::output::vtk::{Frame, frame_of};
@@ -14,6 +15,7 @@ use crate::simulation::{Simulation, StepError};
 use crate::world::{DEVICE_BATCH, WorldError, WorldOf};
 use recorder::Recorder;
 use schedule::Schedule;
+use sleep_check::SleepCheck;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -255,10 +257,11 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         observer.note("note: the live view shows runs on the CPU backend only");
     }
     let mut progress = Progress::new(world.simulation().escaped);
+    let mut check = SleepCheck::of(scene, schedule.probe_interval).filter(|_| !on_device);
     let failure = step_loop(
         &mut world,
         &mut schedule,
-        &mut recorder,
+        (&mut recorder, &mut check),
         &mut progress,
         observer,
         options,
@@ -280,6 +283,8 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         counts,
         dt_range: progress.dt_range,
         final_probes: recorder.final_probes(),
+        awake: recorder.awake.clone(),
+        sleep_check: check.and_then(|c| c.result),
         on_device,
         wall_layers: setup.wall_layers,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -378,7 +383,7 @@ impl Progress {
 fn step_loop<const D: usize>(
     world: &mut WorldOf<D>,
     schedule: &mut Schedule,
-    recorder: &mut Recorder<D>,
+    (recorder, check): (&mut Recorder<D>, &mut Option<SleepCheck>),
     progress: &mut Progress,
     observer: &dyn RunObserver,
     options: &RunOptions,
@@ -410,6 +415,11 @@ fn step_loop<const D: usize>(
             recorder.sample_probes(sim);
             recorder.sample_bodies(sim);
             schedule.probe_taken(sim.time);
+            if let Some(check) = check {
+                check.sampled(sim, observer)?;
+                let (names, rows) = recorder.bodies();
+                check.compare(names, rows, observer);
+            }
         }
         if schedule.frame_interval > 0.0
             && schedule.due(schedule.next_frame, sim.time, next_event, reached)

@@ -8,10 +8,26 @@ use crate::output::vtk::{write_pvd, write_vtu};
 use crate::probes::{Probe, ProbeGeometry};
 use crate::scenes::Scene;
 use crate::simulation::Simulation;
+use crate::simulation::sleep::awake_share;
 use std::path::{Path, PathBuf};
 
 /// A time and the values sampled at it.
 pub type Row = (f64, Vec<f64>);
+
+/// The [`BODY_COLUMNS`] of every body of `sim` in turn.
+pub fn body_row<const D: usize>(sim: &Simulation<D>) -> Vec<f64> {
+    let mut values = Vec::with_capacity(sim.bodies.len() * BODY_COLUMNS.len());
+    for b in &sim.bodies {
+        let s = &b.state;
+        values.extend(to_xyz(&s.position));
+        values.extend(to_xyz(&s.velocity));
+        values.extend(to_xyz(&s.force));
+        values.extend(s.moment.iter());
+        values.extend(s.orientation.scaled_axis().iter());
+        values.extend(s.angular_velocity.iter());
+    }
+    values
+}
 
 /// The records of a run into its output folder.
 pub struct Recorder<const D: usize> {
@@ -27,6 +43,8 @@ pub struct Recorder<const D: usize> {
     body_rows: Vec<Row>,
     /// The frames so far: time and file.
     pub frames: Vec<(f64, String)>,
+    /// The share of the material awake at each probe time (runs with `[sleep]`).
+    pub awake: Vec<(f64, f64)>,
 }
 
 impl<const D: usize> Recorder<D> {
@@ -57,6 +75,7 @@ impl<const D: usize> Recorder<D> {
             body_names: sim.bodies.iter().map(|b| b.name.clone()).collect(),
             body_rows: Vec::new(),
             frames: Vec::new(),
+            awake: Vec::new(),
         }
     }
 
@@ -82,8 +101,11 @@ impl<const D: usize> Recorder<D> {
     }
 
     /// A row of every probe (none if there are no probes, or where the particles have left
-    /// the grid).
+    /// the grid), and with `[sleep]` the share of the material awake.
     pub fn sample_probes(&mut self, sim: &mut Simulation<D>) {
+        if sim.physics.sleep.is_some() {
+            self.awake.push((sim.time, awake_share(&sim.particles)));
+        }
         if self.probes.is_empty() || sim.rebuild_grid().is_err() {
             return;
         }
@@ -107,17 +129,12 @@ impl<const D: usize> Recorder<D> {
         if sim.bodies.is_empty() {
             return;
         }
-        let mut values = Vec::with_capacity(sim.bodies.len() * BODY_COLUMNS.len());
-        for b in &sim.bodies {
-            let s = &b.state;
-            values.extend(to_xyz(&s.position));
-            values.extend(to_xyz(&s.velocity));
-            values.extend(to_xyz(&s.force));
-            values.extend(s.moment.iter());
-            values.extend(s.orientation.scaled_axis().iter());
-            values.extend(s.angular_velocity.iter());
-        }
-        self.body_rows.push((sim.time, values));
+        self.body_rows.push((sim.time, body_row(sim)));
+    }
+
+    /// The bodies' names and their rows so far (the [`BODY_COLUMNS`] of each body in turn).
+    pub fn bodies(&self) -> (&[String], &[Row]) {
+        (&self.body_names, &self.body_rows)
     }
 
     /// The probes and the bodies sampled, unless they already were at the simulation's time.

@@ -20,6 +20,10 @@ pub struct RunFacts {
     pub dt_range: (f64, f64),
     /// Final probe values by name.
     pub final_probes: Vec<(String, f64)>,
+    /// The share of the material awake at each probe time (runs with `[sleep]`).
+    pub awake: Vec<(f64, f64)>,
+    /// What the sleep check found (`[sleep] check`), once its window has passed.
+    pub sleep_check: Option<serde_json::Value>,
     /// Whether the steps ran on the device.
     pub on_device: bool,
     /// Layers of wall particles.
@@ -108,6 +112,22 @@ fn run_json<const D: usize>(
         "threads": rayon::current_num_threads(),
         "wall_seconds": facts.wall_seconds,
         "final_probes": facts.final_probes.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
+        "sleep": sleep_json(facts),
+    })
+}
+
+/// What `run.json` says of sleeping: null without `[sleep]`; else the share of the material
+/// awake over time (`[time, share]` at each probe time of this invocation) and its mean, and
+/// the sleep check's comparison if the scene asked for one.
+fn sleep_json(facts: &RunFacts) -> serde_json::Value {
+    if facts.awake.is_empty() {
+        return serde_json::Value::Null;
+    }
+    let mean = facts.awake.iter().map(|(_, s)| s).sum::<f64>() / facts.awake.len() as f64;
+    json!({
+        "mean_awake_share": mean,
+        "awake_share": facts.awake.iter().map(|&(t, s)| [t, s]).collect::<Vec<_>>(),
+        "check": facts.sleep_check,
     })
 }
 

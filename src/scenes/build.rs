@@ -12,6 +12,7 @@ use crate::materials::{DruckerPrager, Material, Water};
 use crate::math::{Tensor, Vector, lattice_block, vector_from_slice};
 use crate::particles::{Kind, Particles};
 use crate::rigid::{RigidBody, Shape};
+use crate::simulation::sleep::SleepSettings;
 use crate::simulation::{Physics, Simulation};
 use std::collections::HashSet;
 
@@ -310,5 +311,10 @@ fn physics_of<const D: usize>(
         time_step: sim.time_step,
         reorder_every: sim.reorder_every,
         neighbour_skin: sim.neighbour_skin * kernel.smoothing_length(),
+        sleep: scene.sleep.enabled.then_some(SleepSettings {
+            speed: scene.sleep.speed,
+            settle_time: scene.sleep.settle_time,
+            margin: scene.sleep.margin,
+        }),
     }
 }

@@ -82,6 +82,7 @@ impl Scene {
                 blocks: Vec::new(),
                 bodies: Vec::new(),
                 stabilisation: StabilisationSection::default(),
+                sleep: Default::default(),
                 output: OutputSection::default(),
                 probes: Vec::new(),
             },

@@ -4,7 +4,7 @@
 
 use super::schema::{
     BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
-    SimulationSection, SoilDensityMethod, StabilisationSection,
+    SimulationSection, SleepSection, SoilDensityMethod, StabilisationSection,
 };
 use crate::boundaries::Side;
 use std::fmt;
@@ -223,6 +223,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     }
     validate_blocks(scene)?;
     validate_stabilisation(&scene.stabilisation)?;
+    validate_sleep(&scene.sleep, scene.simulation.end_time)?;
     validate_output(&scene.output)?;
     validate_probes(&scene.probes, dim)?;
     // The bodies, and (once their shapes are read, before they are voxelised) the memory.
@@ -253,6 +254,30 @@ fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     }
     if let Some(g) = &sim.gravity {
         check_vector("simulation.gravity", g, sim.dimension)?;
+    }
+    Ok(())
+}
+
+/// The `[sleep]` numbers: speed and settling time positive, a margin of at least one row, and a
+/// check window inside the run.
+fn validate_sleep(sleep: &SleepSection, end_time: f64) -> Result<(), SceneError> {
+    positive("sleep.speed", sleep.speed)?;
+    positive("sleep.settle_time", sleep.settle_time)?;
+    if sleep.margin == 0 {
+        return Err(SceneError::new(
+            "sleep.margin",
+            "must be at least 1 (rows of the neighbour list)",
+        ));
+    }
+    if let Some([start, end]) = sleep.check
+        && !(start >= 0.0 && start < end && end <= end_time)
+    {
+        return Err(SceneError::new(
+            "sleep.check",
+            format!(
+                "must be [start, end] with 0 <= start < end <= simulation.end_time ({end_time}) (got [{start}, {end}])"
+            ),
+        ));
     }
     Ok(())
 }

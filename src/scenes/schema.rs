@@ -32,6 +32,9 @@ pub struct Scene {
     /// Artificial viscosity, damping, regularisation, XSPH.
     #[serde(default)]
     pub stabilisation: StabilisationSection,
+    /// Material at rest that sleeps.
+    #[serde(default)]
+    pub sleep: SleepSection,
     /// What is written and how often.
     #[serde(default)]
     pub output: OutputSection,
@@ -254,6 +257,54 @@ pub struct BodySection {
     /// `time,x,y,angle` (2D, angle about z in rad) or `time,x,y,z,rx,ry,rz` (3D rotation vector).
     #[serde(default)]
     pub table: Option<String>,
+}
+
+/// `[sleep]`: material at rest, far from anything moving, stops being integrated until motion
+/// comes near (`simulation/sleep.rs`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SleepSection {
+    /// Whether material sleeps (default false).
+    #[serde(default)]
+    pub enabled: bool,
+    /// Speed below which a particle is at rest, m/s (default 0.001).
+    #[serde(default = "default_sleep_speed")]
+    pub speed: f64,
+    /// How long a particle and its surroundings must have been at rest before it sleeps, s
+    /// (default 0.02).
+    #[serde(default = "default_sleep_settle_time")]
+    pub settle_time: f64,
+    /// The wake margin, in rows of the neighbour list (kernel support plus skin; default 2).
+    #[serde(default = "default_sleep_margin")]
+    pub margin: u32,
+    /// `[start, end]`, s: run this window twice from the state at `start`, with and without
+    /// sleeping, print how far the bodies' forces and positions differ, and go on with sleeping.
+    #[serde(default)]
+    pub check: Option<[f64; 2]>,
+}
+
+impl Default for SleepSection {
+    fn default() -> Self {
+        SleepSection {
+            enabled: false,
+            speed: default_sleep_speed(),
+            settle_time: default_sleep_settle_time(),
+            margin: default_sleep_margin(),
+            check: None,
+        }
+    }
+}
+
+fn default_sleep_speed() -> f64 {
+    crate::simulation::sleep::SleepSettings::DEFAULT.speed
+}
+
+fn default_sleep_settle_time() -> f64 {
+    crate::simulation::sleep::SleepSettings::DEFAULT.settle_time
+}
+
+fn default_sleep_margin() -> u32 {
+    crate::simulation::sleep::SleepSettings::DEFAULT.margin
 }
 
 /// `[stabilisation]`.
@@ -500,6 +551,8 @@ pub enum GlobalQuantity {
     /// Surge front of the water: largest x of a water particle with another water particle
     /// behind it (smaller x) within the kernel support, m.
     SurgeFront,
+    /// Share of the material particles that are awake (1 where nothing sleeps, see `[sleep]`).
+    AwakeShare,
 }
 
 /// `[[probes]]`, tagged by `type`.

@@ -10,6 +10,7 @@
 mod errors;
 mod passes;
 pub mod rates;
+pub mod sleep;
 mod snapshot;
 
 pub use errors::{StepError, check_finite};
@@ -72,6 +73,8 @@ pub struct Physics<const D: usize> {
     /// Skin of the neighbour list, m: the list is rebuilt once some particle has moved half of
     /// it.
     pub neighbour_skin: f64,
+    /// When material at rest sleeps, if it does ([`sleep`]).
+    pub sleep: Option<sleep::SleepSettings>,
 }
 
 /// A running simulation in `D` dimensions.
@@ -104,6 +107,7 @@ pub struct Simulation<const D: usize> {
     sigma_buffer: Vec<Tensor>,
     rho_buffer: Vec<f64>,
     scratch: PermuteScratch<D>,
+    sleep_buffers: sleep::SleepBuffers,
     damping_rates: Vec<f64>,
     wave_speed: f64,
     viscosity: f64,
@@ -159,6 +163,7 @@ impl<const D: usize> Simulation<D> {
             sigma_buffer: Vec::new(),
             rho_buffer: Vec::new(),
             scratch: PermuteScratch::default(),
+            sleep_buffers: sleep::SleepBuffers::default(),
             signals,
             damping_rates,
             wave_speed,

@@ -10,6 +10,7 @@
 //! [`Pass::refusal`] is the one place that says what a backend cannot run.
 
 use super::rates::material_rates;
+use super::sleep::update_sleep;
 use super::{Physics, Simulation, StepError, check_finite, left_domain};
 use crate::boundaries::collision::enforce_walls;
 use crate::boundaries::extrapolation::{
@@ -55,6 +56,9 @@ pub enum Pass {
     RegulariseStress,
     /// For `soil_density = "shepard"`, re-initialise the soil density every `every` steps.
     ShepardDensity,
+    /// With `[sleep]`, put to sleep the material at rest far from anything moving and wake what
+    /// motion has come near ([`super::sleep`]).
+    Sleep,
     /// The time step: adaptive (CFL, force and viscous conditions on the last step) or fixed.
     TimeStep,
     /// The integrator's stage table; each rate evaluation brings the neighbour list up to date,
@@ -73,10 +77,11 @@ pub enum Pass {
 }
 
 /// The passes of one step, in order.
-pub const STEP: [Pass; 9] = [
+pub const STEP: [Pass; 10] = [
     Pass::Reorder,
     Pass::RegulariseStress,
     Pass::ShepardDensity,
+    Pass::Sleep,
     Pass::TimeStep,
     Pass::Integrate,
     Pass::MoveBodies,
@@ -92,6 +97,7 @@ impl Pass {
             Pass::Reorder => "reorder",
             Pass::RegulariseStress => "regularise_stress",
             Pass::ShepardDensity => "shepard_density",
+            Pass::Sleep => "sleep",
             Pass::TimeStep => "time_step",
             Pass::Integrate => "integrate",
             Pass::MoveBodies => "move_bodies",
@@ -108,6 +114,7 @@ impl Pass {
             Pass::Reorder => &[Field("x")],
             Pass::RegulariseStress => &[Field("x"), Field("sigma"), Field("eps_p"), Attributes],
             Pass::ShepardDensity => &[Field("x"), Field("rho"), Attributes],
+            Pass::Sleep => &[Field("x"), Field("v"), Attributes, Bodies, Clock],
             Pass::TimeStep => &[Clock],
             Pass::Integrate => &[State, Attributes, Bodies, Integrator],
             Pass::MoveBodies => &[Field("x"), Attributes, Integrator, Bodies],
@@ -124,6 +131,7 @@ impl Pass {
             Pass::Reorder => &[State, Attributes, Integrator, Neighbours],
             Pass::RegulariseStress => &[Field("sigma"), Field("rho"), Neighbours],
             Pass::ShepardDensity => &[Field("rho"), Neighbours],
+            Pass::Sleep => &[Attributes, Neighbours],
             Pass::TimeStep => &[],
             Pass::Integrate => &[State, Integrator, Neighbours],
             Pass::MoveBodies => &[Field("x"), Field("v"), Bodies],
@@ -186,6 +194,11 @@ impl Pass {
                         .to_string()
                 })
             }
+            (BackendKind::Device, Pass::Sleep) => physics.sleep.is_some().then(|| {
+                "the GPU backend does not run [sleep] (soil that sleeps) yet; remove the \
+                 section or run on the CPU"
+                    .to_string()
+            }),
             (BackendKind::Device, Pass::Integrate) => {
                 if let Some(body) = sim.bodies.iter().find(|b| b.surface_friction.is_some()) {
                     return Some(format!(
@@ -227,6 +240,8 @@ pub trait StepBackend {
     fn regularise_stress(&mut self) -> Result<(), Self::Error>;
     /// [`Pass::ShepardDensity`].
     fn shepard_density(&mut self) -> Result<(), Self::Error>;
+    /// [`Pass::Sleep`].
+    fn sleep(&mut self) -> Result<(), Self::Error>;
     /// [`Pass::TimeStep`]: the step's length, at most `max_dt`.
     fn time_step(&mut self, max_dt: f64) -> f64;
     /// [`Pass::Integrate`].
@@ -253,6 +268,7 @@ pub fn run_step<B: StepBackend>(backend: &mut B, max_dt: f64) -> Result<(), B::E
             Pass::Reorder => backend.reorder()?,
             Pass::RegulariseStress => backend.regularise_stress()?,
             Pass::ShepardDensity => backend.shepard_density()?,
+            Pass::Sleep => backend.sleep()?,
             Pass::TimeStep => dt = backend.time_step(max_dt),
             Pass::Integrate => backend.integrate(dt)?,
             Pass::MoveBodies => backend.move_bodies(dt)?,
@@ -281,6 +297,10 @@ impl<const D: usize> StepBackend for Simulation<D> {
 
     fn shepard_density(&mut self) -> Result<(), StepError> {
         self.reinitialise_density()
+    }
+
+    fn sleep(&mut self) -> Result<(), StepError> {
+        Simulation::sleep(self)
     }
 
     fn time_step(&mut self, max_dt: f64) -> f64 {
@@ -365,6 +385,23 @@ impl<const D: usize> Simulation<D> {
             &self.neighbours,
             &self.physics.kernel,
             &mut self.rho_buffer,
+        );
+        Ok(())
+    }
+
+    /// [`Pass::Sleep`].
+    pub(super) fn sleep(&mut self) -> Result<(), StepError> {
+        let Some(settings) = self.physics.sleep else {
+            return Ok(());
+        };
+        self.refresh_neighbours()?;
+        update_sleep(
+            &mut self.particles,
+            &self.neighbours,
+            &self.bodies,
+            &settings,
+            (self.time, self.dt),
+            &mut self.sleep_buffers,
         );
         Ok(())
     }

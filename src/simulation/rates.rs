@@ -9,9 +9,9 @@ use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles, Rates};
 use rayon::prelude::*;
 
-/// Fills `rates` for every material particle from the current state (wall values must already
+/// Fills `rates` for every material particle that is awake from the current state (wall values must already
 /// be extrapolated and `inputs` updated), and the acceleration of every rigid-body particle from
-/// the material; entries of other particles are zeroed. With
+/// the material; entries of other particles (walls, sleeping material) are zeroed. With
 /// [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
 pub fn material_rates<const D: usize>(
     particles: &Particles<D>,
@@ -60,7 +60,7 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         .for_each(
             |(i, (dx, dv, drho, dsigma, deps, deps_p, drho_diffusion, approach))| {
                 let kind = particles.kind[i];
-                let r = if kind.is_material() {
+                let r = if particles.integrated(i) {
                     materials[particles.material[i] as usize]
                         .rates::<D, MOMENTUM, KINEMATICS>(i, particles, inputs, neighbours, ctx)
                 } else if kind == Kind::Rigid && MOMENTUM {

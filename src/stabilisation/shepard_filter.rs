@@ -10,8 +10,8 @@ use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 use std::ops::{AddAssign, Div, Mul};
 
-/// The Shepard average of `values` (one per particle) at every soil particle, written to `out`;
-/// the other particles keep their value.
+/// The Shepard average of `values` (one per particle) at every soil particle that is awake,
+/// written to `out`; the other particles (sleeping soil included) keep their value.
 pub fn shepard_filter<const D: usize, T>(
     p: &Particles<D>,
     neighbours: &NeighbourList<D>,
@@ -28,7 +28,7 @@ pub fn shepard_filter<const D: usize, T>(
         .enumerate()
         .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
         .for_each(|(i, out)| {
-            if p.kind[i] != Kind::Soil {
+            if p.kind[i] != Kind::Soil || p.asleep[i] {
                 *out = values[i];
                 return;
             }

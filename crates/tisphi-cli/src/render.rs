@@ -60,6 +60,7 @@ pub fn label_of(field: &str) -> (String, &'static str) {
         "eps_eq" => ("equivalent strain ε_eq".into(), "-"),
         "eps_p" => ("equivalent plastic strain ε_p".into(), "-"),
         "mass" => ("mass".into(), "kg"),
+        "awake" => ("awake (1) or asleep (0)".into(), "-"),
         "x" | "y" | "z" => (format!("position {field}"), "m"),
         other => (other.to_string(), ""),
     }

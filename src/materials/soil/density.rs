@@ -51,11 +51,12 @@ impl SoilDensity {
     }
 }
 
-/// Sets the density of every soil particle from its stress and plastic strain where its model
+/// Sets the density of every soil particle that is awake from its stress and plastic strain where its model
 /// says how ([`crate::materials::MaterialModel::density_of_stress`]); used after a pass that
 /// changes the stress outside the integrator (the stress regularisation).
 pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, materials: &[Material]) {
     let (kinds, material) = (&particles.kind, &particles.material);
+    let particles_asleep = &particles.asleep;
     let s = &mut particles.state;
     (s.rho.par_iter_mut(), s.sigma.par_iter(), s.eps_p.par_iter())
         .into_par_iter()
@@ -63,6 +64,7 @@ pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, mater
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (rho, sigma, eps_p))| {
             if kinds[i] == Kind::Soil
+                && !particles_asleep[i]
                 && let Some(density) =
                     materials[material[i] as usize].density_of_stress(sigma, *eps_p)
             {

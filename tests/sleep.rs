@@ -1,0 +1,162 @@
+//! Soil that sleeps (`[sleep]`, `simulation/sleep.rs`): a coarse wheel reads the same forces and
+//! sinkage with sleeping as without while much of its bed sleeps; a body that starts moving wakes
+//! the soil beside it within one step; the scene's check window compares both ways.
+
+use tisphi::WorldOf;
+use tisphi::particles::Kind;
+use tisphi::scenes::parse_scene;
+use tisphi::simulation::sleep::awake_share;
+
+const WHEEL: &str = include_str!("../scenes/wheel.toml");
+const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
+
+/// The mean over the last tenth of a series.
+fn last_tenth(v: &[f64]) -> f64 {
+    let tail = (v.len() / 10).max(1);
+    v[v.len() - tail..].iter().sum::<f64>() / tail as f64
+}
+
+/// The wheel at dx = 0.008 m on a 1 m bed for 0.4 s, sampled every 2 ms: the wheel's horizontal
+/// and vertical force and its height, and the share of the soil awake.
+fn coarse_wheel(sleep: bool) -> (Vec<[f64; 3]>, f64) {
+    let overrides: Vec<String> = [
+        "simulation.spacing=0.008",
+        "domain.max=[1.0, 0.2]",
+        "blocks.0.max=[1.0, 0.08]",
+        "simulation.end_time=0.4",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([format!("sleep.enabled={sleep}")])
+    .collect();
+    let scene = parse_scene(WHEEL, &overrides).unwrap();
+    let mut world = WorldOf::<2>::from_scene(&scene).unwrap();
+    let (mut samples, mut awake) = (Vec::new(), Vec::new());
+    for _ in 0..200 {
+        world.advance(0.002).unwrap();
+        let b = world.body(0).unwrap();
+        samples.push([b.mean_force[0], b.mean_force[1], b.position[1]]);
+        awake.push(awake_share(&world.simulation().particles));
+    }
+    (samples, awake.iter().sum::<f64>() / awake.len() as f64)
+}
+
+/// A sleeping run of a coarse wheel equals the full run within 1% in force and sinkage (means
+/// over the last tenth; the horizontal force, which changes sign, within 1% of the vertical
+/// force), with most of the bed asleep on average.
+#[test]
+fn a_sleeping_coarse_wheel_reads_the_forces_and_sinkage_of_the_full_run() {
+    let (full, full_awake) = coarse_wheel(false);
+    let (slept, awake) = coarse_wheel(true);
+    assert_eq!(full_awake, 1.0);
+    assert!(
+        awake < 0.6,
+        "the bed hardly slept: mean awake share {awake}"
+    );
+    let column = |s: &[[f64; 3]], k: usize| s.iter().map(|r| r[k]).collect::<Vec<_>>();
+    let (fx, fy, y) = (0, 1, 2);
+    let fy_full = last_tenth(&column(&full, fy));
+    let fy_slept = last_tenth(&column(&slept, fy));
+    assert!(
+        (fy_slept - fy_full).abs() <= 0.01 * fy_full.abs(),
+        "vertical force {fy_slept} against {fy_full}"
+    );
+    let fx_full = last_tenth(&column(&full, fx));
+    let fx_slept = last_tenth(&column(&slept, fx));
+    assert!(
+        (fx_slept - fx_full).abs() <= 0.01 * fy_full.abs(),
+        "horizontal force {fx_slept} against {fx_full} (vertical {fy_full})"
+    );
+    let y0 = full[0][y];
+    let sinkage_full = y0 - last_tenth(&column(&full, y));
+    let sinkage_slept = y0 - last_tenth(&column(&slept, y));
+    eprintln!(
+        "mean awake share {awake:.3}; fx {fx_slept:.5} against {fx_full:.5} N/m, fy {fy_slept:.5} \
+         against {fy_full:.5} N/m, sinkage {sinkage_slept:.6} against {sinkage_full:.6} m"
+    );
+    assert!(sinkage_full > 0.0);
+    assert!(
+        (sinkage_slept - sinkage_full).abs() <= 0.01 * sinkage_full,
+        "sinkage {sinkage_slept} against {sinkage_full}"
+    );
+}
+
+/// A plate at rest in a bed that has fallen asleep around it: once commanded to move, the soil
+/// within a kernel support of it is awake after one step.
+#[test]
+fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
+    let scene = parse_scene(
+        PLATE_DRAG,
+        &[
+            "simulation.spacing=0.004".into(),
+            "sleep.enabled=true".into(),
+            "sleep.settle_time=0.005".into(),
+        ],
+    )
+    .unwrap();
+    let mut world = WorldOf::<2>::from_scene(&scene).unwrap();
+    let plate = world.body_index("plate").unwrap();
+    let nan = f64::NAN;
+    world
+        .set_body_velocity(plate, &[0.0, 0.0], &[nan, nan, 0.0])
+        .unwrap();
+    let support = 2.0 * world.simulation().physics.kernel.smoothing_length();
+    let near_plate = |world: &WorldOf<2>| -> Vec<usize> {
+        let p = &world.simulation().particles;
+        let plate: Vec<_> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Rigid).collect();
+        (0..p.len())
+            .filter(|&i| {
+                p.kind[i] == Kind::Soil
+                    && plate
+                        .iter()
+                        .any(|&j| (p.state.x[i] - p.state.x[j]).norm() < support)
+            })
+            .collect()
+    };
+    let mut asleep_near = 0;
+    for _ in 0..100 {
+        world.advance(0.001).unwrap();
+        let p = &world.simulation().particles;
+        asleep_near = near_plate(&world).iter().filter(|&&i| p.asleep[i]).count();
+        if asleep_near > 0 {
+            break;
+        }
+    }
+    assert!(
+        asleep_near > 0,
+        "no soil beside the plate fell asleep in 0.1 s"
+    );
+    world
+        .set_body_velocity(plate, &[0.05, 0.0], &[nan, nan, 0.0])
+        .unwrap();
+    let dt = world.simulation().stable_time_step();
+    world.advance(dt).unwrap();
+    assert_eq!(world.simulation().steps > 0, true);
+    let p = &world.simulation().particles;
+    let near = near_plate(&world);
+    let still_asleep = near.iter().filter(|&&i| p.asleep[i]).count();
+    assert_eq!(
+        still_asleep,
+        0,
+        "{still_asleep} of {} particles beside the plate still sleep",
+        near.len()
+    );
+}
+
+/// Bad `[sleep]` settings are refused with the key that is wrong.
+#[test]
+fn bad_sleep_settings_name_the_key() {
+    for (set, key) in [
+        ("sleep.speed=0", "sleep.speed"),
+        ("sleep.settle_time=-1", "sleep.settle_time"),
+        ("sleep.margin=0", "sleep.margin"),
+        ("sleep.check=[0.2, 0.1]", "sleep.check"),
+        ("sleep.check=[0.0, 9.0]", "sleep.check"),
+    ] {
+        let error = parse_scene(WHEEL, &[set.to_string()])
+            .err()
+            .expect("refused")
+            .to_string();
+        assert!(error.contains(key), "{set}: {error}");
+    }
+}
