@@ -16,8 +16,9 @@ fn last_tenth(v: &[f64]) -> f64 {
     v[v.len() - tail..].iter().sum::<f64>() / tail as f64
 }
 
-/// The wheel at dx = 0.008 m on a 1 m bed for 0.4 s, sampled every 2 ms: the wheel's horizontal
-/// and vertical force and its height, and the share of the soil awake.
+/// The wheel at dx = 0.008 m on a 1 m bed for 0.4 s (at rest below 1 mm/s: at this spacing the
+/// bed rings above the default 0.3 mm/s), sampled every 2 ms: the wheel's horizontal and
+/// vertical force and its height, and the share of the soil awake.
 fn coarse_wheel(sleep: bool) -> (Vec<[f64; 3]>, f64) {
     let overrides: Vec<String> = [
         "simulation.spacing=0.008",
@@ -27,7 +28,7 @@ fn coarse_wheel(sleep: bool) -> (Vec<[f64; 3]>, f64) {
     ]
     .iter()
     .map(|s| s.to_string())
-    .chain([format!("sleep.enabled={sleep}")])
+    .chain([format!("sleep.enabled={sleep}"), "sleep.speed=0.001".into()])
     .collect();
     let scene = parse_scene(WHEEL, &overrides).unwrap();
     let mut world = WorldOf::<2>::from_scene(&scene).unwrap();
@@ -90,6 +91,7 @@ fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
         &[
             "simulation.spacing=0.004".into(),
             "sleep.enabled=true".into(),
+            "sleep.speed=0.001".into(),
             "sleep.settle_time=0.005".into(),
         ],
     )
@@ -159,4 +161,44 @@ fn bad_sleep_settings_name_the_key() {
             .to_string();
         assert!(error.contains(key), "{set}: {error}");
     }
+}
+
+/// `[sleep] check` reruns its window without sleeping and reports, in `run.json`, how far each
+/// body's force and position differ; the report also holds the awake share over time.
+#[test]
+fn the_check_window_reports_the_difference_in_run_json() {
+    use tisphi::runner::{RunOptions, run_scene};
+    let scene = parse_scene(
+        WHEEL,
+        &[
+            "simulation.spacing=0.008".into(),
+            "simulation.end_time=0.2".into(),
+            "output.vtk=false".into(),
+            "sleep.enabled=true".into(),
+            "sleep.speed=0.001".into(),
+            "sleep.check=[0.1, 0.2]".into(),
+        ],
+    )
+    .unwrap();
+    let out = std::env::temp_dir().join(format!("tisphi-sleep-check-{}", std::process::id()));
+    run_scene(&scene, &RunOptions::new(out.clone())).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&out).ok();
+    let sleep = &report["sleep"];
+    let history = sleep["awake_share"].as_array().unwrap();
+    assert!(history.len() > 10);
+    assert!(sleep["mean_awake_share"].as_f64().unwrap() < 1.0);
+    let check = &sleep["check"];
+    assert_eq!(check["window"], serde_json::json!([0.1, 0.2]));
+    assert!(check["samples"].as_u64().unwrap() > 10);
+    let fy = &check["bodies"][0]["columns"]["fy"];
+    let with = fy["mean_last_tenth"].as_f64().unwrap();
+    let without = fy["mean_last_tenth_without_sleeping"].as_f64().unwrap();
+    assert!(with > 10.0 && without > 10.0, "{fy}");
+    // On this short bed the waves of the grousers reach the walls and the sleeping soil: the
+    // sampled vertical force differs by about 2% of its peak at one sample, 0.4% in the mean.
+    let history = fy["history_difference_percent_of_peak"].as_f64().unwrap();
+    let mean = fy["mean_difference_percent"].as_f64().unwrap();
+    assert!(history > 0.0 && history < 5.0 && mean.abs() < 1.0, "{fy}");
 }

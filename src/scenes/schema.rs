@@ -267,7 +267,7 @@ pub struct SleepSection {
     /// Whether material sleeps (default false).
     #[serde(default)]
     pub enabled: bool,
-    /// Speed below which a particle is at rest, m/s (default 0.001).
+    /// Speed below which a particle is at rest, m/s (default 0.0003).
     #[serde(default = "default_sleep_speed")]
     pub speed: f64,
     /// How long a particle and its surroundings must have been at rest before it sleeps, s

@@ -42,9 +42,9 @@ pub struct SleepSettings {
 }
 
 impl SleepSettings {
-    /// The defaults: at rest below 1 mm/s for 20 ms, a margin of two rows.
+    /// The defaults: at rest below 0.3 mm/s for 20 ms, a margin of two rows.
     pub const DEFAULT: SleepSettings = SleepSettings {
-        speed: 1e-3,
+        speed: 3e-4,
         settle_time: 0.02,
         margin: 2,
     };

@@ -7,15 +7,16 @@ use std::path::Path;
 use std::process::Command;
 
 fn run(out: &Path, end_time: &str, resume: bool) {
-    run_scene("column_collapse.toml", "0.01", out, end_time, resume);
+    run_scene("column_collapse.toml", "0.01", &[], out, end_time, resume);
 }
 
-fn run_scene(scene: &str, spacing: &str, out: &Path, end_time: &str, resume: bool) {
-    let sets = [
+fn run_scene(scene: &str, spacing: &str, more: &[&str], out: &Path, end_time: &str, resume: bool) {
+    let mut sets = vec![
         format!("simulation.spacing={spacing}"),
         format!("simulation.end_time={end_time}"),
         "output.interval=0.01".to_string(),
     ];
+    sets.extend(more.iter().map(|s| s.to_string()));
     let extra: &[&str] = if resume { &["--resume"] } else { &[] };
     common::run_binary(scene, &sets, extra, out);
 }
@@ -78,23 +79,23 @@ fn resumed_run_matches_an_uninterrupted_one() {
 /// Runs `scene` straight to `end` and, in a second folder, to `stop` (a probe time of the whole
 /// run, where both land) and then resumed to `end`;
 /// each of `files` must have more than `min_lines` lines and be identical in both folders.
+/// Returns the uninterrupted run's `run.json`.
 fn assert_resumed_run_matches(
-    scene: &str,
-    spacing: &str,
+    (scene, spacing, more): (&str, &str, &[&str]),
     stop: &str,
     end: &str,
     files: &[&str],
     min_lines: usize,
-) {
+) -> String {
     let base = std::env::temp_dir().join(format!(
         "tisphi-ckpt-{}-{}",
         scene.trim_end_matches(".toml"),
         std::process::id()
     ));
     let (straight, split) = (base.join("straight"), base.join("split"));
-    run_scene(scene, spacing, &straight, end, false);
-    run_scene(scene, spacing, &split, stop, false);
-    run_scene(scene, spacing, &split, end, true);
+    run_scene(scene, spacing, more, &straight, end, false);
+    run_scene(scene, spacing, more, &split, stop, false);
+    run_scene(scene, spacing, more, &split, end, true);
     for file in files {
         let a = std::fs::read_to_string(straight.join(file)).unwrap();
         let b = std::fs::read_to_string(split.join(file)).unwrap();
@@ -104,7 +105,9 @@ fn assert_resumed_run_matches(
             "{scene}: {file} of the resumed run differs from the uninterrupted one"
         );
     }
+    let report = std::fs::read_to_string(straight.join("run.json")).unwrap();
     std::fs::remove_dir_all(&base).ok();
+    report
 }
 
 #[test]
@@ -112,9 +115,8 @@ fn resumed_verlet_water_run_matches_an_uninterrupted_one() {
     // The Verlet scheme remembers the previous step; the checkpoint keeps that memory. A run
     // lands on its end time as on its probe times, so the first part ends on a probe time of the
     // whole run (every 0.002 s), where the uninterrupted run also lands.
-    assert_resumed_run_matches(
-        "dambreak_ko.toml",
-        "0.0146",
+    let _ = assert_resumed_run_matches(
+        ("dambreak_ko.toml", "0.0146", &[]),
         "0.016",
         "0.03",
         &["final.csv"],
@@ -125,12 +127,31 @@ fn resumed_verlet_water_run_matches_an_uninterrupted_one() {
 #[test]
 fn resumed_run_with_a_free_body_matches_an_uninterrupted_one() {
     // The body's pose, velocities and last force are in the checkpoint; its history resumes.
-    assert_resumed_run_matches(
-        "cylinder_drop.toml",
-        "0.005",
+    let _ = assert_resumed_run_matches(
+        ("cylinder_drop.toml", "0.005", &[]),
         "0.1",
         "0.12",
         &["final.csv", "bodies.csv"],
         50,
     );
+}
+
+#[test]
+fn resumed_run_with_sleeping_soil_matches_an_uninterrupted_one() {
+    // Which particles sleep, and how long the others have been at rest, are in the checkpoint.
+    let sleep = [
+        "sleep.enabled=true",
+        "sleep.speed=0.001",
+        "sleep.settle_time=0.01",
+    ];
+    let report = assert_resumed_run_matches(
+        ("wheel.toml", "0.008", &sleep),
+        "0.05",
+        "0.08",
+        &["final.csv", "bodies.csv", "probes.csv"],
+        30,
+    );
+    let report: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let awake = report["sleep"]["mean_awake_share"].as_f64().unwrap();
+    assert!(awake < 0.9, "too little slept to test the resume: {awake}");
 }
