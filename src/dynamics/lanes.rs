@@ -36,6 +36,17 @@ pub fn lanes_of<const L: usize>(chunk: &[u32], own: usize) -> [usize; L] {
     j
 }
 
+/// `f(j[l])` for each lane `l`, as a loop the compiler keeps inline (`[T; L]::map` it may
+/// call out of line, which costs the pair loops a third of their time).
+#[inline(always)]
+pub fn per_lane<T: Copy, const L: usize>(j: &[usize; L], f: impl Fn(usize) -> T) -> [T; L] {
+    let mut out = [f(j[0]); L];
+    for l in 1..L {
+        out[l] = f(j[l]);
+    }
+    out
+}
+
 /// Sum of the lanes of a scalar partial sum.
 #[inline(always)]
 pub fn sum_lanes<const L: usize>(s: &[f64; L]) -> f64 {

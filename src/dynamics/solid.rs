@@ -7,7 +7,7 @@ use super::equations::{
     ArtificialViscosity, MomentumSums, approach_rate, continuity, regularised_inverse_square,
     velocity_gradient, viscous_damping, xsph,
 };
-use super::lanes::{LANES, LaneMatrices, LaneVectors, lanes_of};
+use super::lanes::{LANES, LaneMatrices, LaneVectors, lanes_of, per_lane};
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};
 use crate::neighbour::NeighbourList;
@@ -140,9 +140,9 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
     let mut max_approach = [0.0f64; L];
     for chunk in neighbours.row(i).chunks(L) {
         let j = lanes_of::<L>(chunk, i);
-        let pj = j.map(|j| inputs.packed[j]);
-        let scaled_stress = j.map(|j| in_plane(&inputs.stress_over_rho2[j]));
-        let is_soil = j.map(|j| f64::from(u8::from(particles.kind[j] == Kind::Soil)));
+        let pj = per_lane(&j, |j| inputs.packed[j]);
+        let scaled_stress = per_lane(&j, |j| in_plane(&inputs.stress_over_rho2[j]));
+        let is_soil = per_lane(&j, |j| f64::from(u8::from(particles.kind[j] == Kind::Soil)));
         for l in 0..L {
             let p = &pj[l];
             let r_ij = xi - p.x;

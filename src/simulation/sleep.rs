@@ -14,12 +14,14 @@
 //!    outside it the settling time grows by the last step, and the particle sleeps once it
 //!    reaches `settle_time`.
 //!
-//! Information in SPH travels one kernel support per evaluation of the rates; the margin is two
-//! rows (the integrators evaluate at most four times per step, but each evaluation moves a
-//! particle by `dt` times its rates, a fraction of the CFL distance), so a disturbance reaches
-//! sleeping material only through particles that are awake. A steady imbalance of force `a`
-//! lifts a particle above `speed` within `speed / a`, so a particle that stays below `speed`
-//! for `settle_time` is in equilibrium to within `speed / settle_time`.
+//! Information in SPH crosses one kernel support per evaluation of the rates, and a step makes
+//! at most a few evaluations, each moving the particles a fraction of the CFL distance; with a
+//! margin of two rows a disturbance reaches sleeping material only through particles that are
+//! awake, which wake what lies within the margin at the next step. A steady imbalance of force
+//! `a` lifts a particle above `speed` within `speed / a`, so a particle that stays below `speed`
+//! for `settle_time` is in equilibrium to within `speed / settle_time`. What the threshold does
+//! not see is slower: the creep of soil loaded far below `speed` (the consolidation under a
+//! footing) and elastic waves weaker than `rho c speed`; both are what `check` measures.
 //!
 //! Sleeping changes a run by what the sleeping particles would have done below `speed`; the
 //! scene's `[sleep] check` runs a window both ways and prints the difference (`runner`).

@@ -24,7 +24,7 @@ use crate::dynamics::equations::{
     ArtificialViscosity, approach_rate, density_diffusion, laminar_viscosity, pressure_momentum,
     regularised_inverse_square, xsph,
 };
-use crate::dynamics::lanes::{LaneVectors, lanes_of, sum_lanes};
+use crate::dynamics::lanes::{LaneVectors, lanes_of, per_lane, sum_lanes};
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::math::Vector;
 use crate::neighbour::NeighbourList;
@@ -97,8 +97,10 @@ fn water_rates_with<
         // Lanes past the end of the row take the particle itself, all of whose terms are
         // exactly zero (r_ij = 0, v_ij = 0).
         let j = lanes_of::<L>(chunk, i);
-        let pj = j.map(|j| inputs.packed[j]);
-        let is_water = j.map(|j| f64::from(u8::from(particles.kind[j] == Kind::Water)));
+        let pj = per_lane(&j, |j| inputs.packed[j]);
+        let is_water = per_lane(&j, |j| {
+            f64::from(u8::from(particles.kind[j] == Kind::Water))
+        });
         for l in 0..L {
             let p = &pj[l];
             let r_ij = xi - p.x;
