@@ -60,7 +60,8 @@ pub fn jaumann_term<const D: usize>(sigma: &Tensor, w: &Tensor) -> Tensor {
 
 /// Rates of solid particle `i` of constitutive law `material`; only the momentum or kinematic
 /// parts when the other flag is off. The neighbours are taken [`LANES`] at a time (see
-/// [`lanes`](super::lanes)).
+/// [`lanes`](super::lanes); any width gives the same rates to rounding, one lane the sums of one
+/// neighbour at a time in the order of the list).
 #[inline(always)]
 pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     i: usize,
@@ -70,30 +71,11 @@ pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
-    solid_rates_in_lanes::<D, MOMENTUM, KINEMATICS, LANES>(
-        i, material, particles, inputs, neighbours, ctx,
-    )
-}
-
-/// [`solid_rates`] with the neighbours taken `L` at a time: any `L` gives the same rates to
-/// rounding, and `L = 1` the sums of one neighbour at a time in the order of the list.
-#[inline(always)]
-pub fn solid_rates_in_lanes<
-    const D: usize,
-    const MOMENTUM: bool,
-    const KINEMATICS: bool,
-    const L: usize,
->(
-    i: usize,
-    material: &impl StressRateLaw,
-    particles: &Particles<D>,
-    inputs: &PairInputs<D>,
-    neighbours: &NeighbourList<D>,
-    ctx: &RatesContext<'_, D>,
-) -> ParticleRates<D> {
     let c = material.signal_speed();
     let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
-        pair_sums::<D, MOMENTUM, KINEMATICS, L>(i, c, particles, inputs, neighbours, ctx, kernel)
+        pair_sums::<D, MOMENTUM, KINEMATICS, LANES>(
+            i, c, particles, inputs, neighbours, ctx, kernel,
+        )
     });
     close_rates::<D, MOMENTUM, KINEMATICS>(i, material, particles, inputs, ctx, &sums)
 }
@@ -244,6 +226,21 @@ mod tests {
     use crate::dynamics::lanes::disordered_block;
     use crate::kernel::{Kernel, KernelKind};
 
+    /// Gravity, Monaghan viscosity (alpha = beta = 0.1) and XSPH 0.5, as the soil scenes have.
+    fn context(kernel: &Kernel) -> RatesContext<'_, 2> {
+        RatesContext {
+            kernel,
+            gravity: Vector::<2>::new(0.0, -9.81),
+            artificial_viscosity: Some(ArtificialViscosity {
+                alpha: 0.1,
+                beta: 0.1,
+            }),
+            damping: None,
+            xsph_epsilon: Some(0.5),
+            density_diffusion: None,
+        }
+    }
+
     /// The pair sums of every lane width against a brute-force sum over all pairs closer than
     /// the support (no neighbour list), on a disordered, moving soil block beside a wall, with
     /// a stress that varies in space.
@@ -259,17 +256,7 @@ mod tests {
         });
         let mut inputs = PairInputs::default();
         inputs.update(&particles);
-        let ctx = RatesContext {
-            kernel: &kernel,
-            gravity: Vector::<2>::new(0.0, -9.81),
-            artificial_viscosity: Some(ArtificialViscosity {
-                alpha: 0.1,
-                beta: 0.1,
-            }),
-            damping: None,
-            xsph_epsilon: Some(0.5),
-            density_diffusion: None,
-        };
+        let ctx = context(&kernel);
         let c = 61.5;
         let sums = |i: usize, lanes: usize| {
             let (p, n, x) = (&particles, &inputs, &ctx);
@@ -368,17 +355,7 @@ mod tests {
         assert_eq!(list.row(0), &[1]);
         let mut inputs = PairInputs::default();
         inputs.update(&particles);
-        let ctx = RatesContext {
-            kernel: &kernel,
-            gravity: Vector::<2>::zeros(),
-            artificial_viscosity: Some(ArtificialViscosity {
-                alpha: 0.1,
-                beta: 0.1,
-            }),
-            damping: None,
-            xsph_epsilon: Some(0.5),
-            density_diffusion: None,
-        };
+        let ctx = context(&kernel);
         let k = |r| kernel.wendland_value_and_gradient_factor(r);
         let sums = pair_sums::<2, true, true, 4>(0, 61.5, &particles, &inputs, &list, &ctx, k);
         assert_eq!(sums.max_approach, 0.0);
