@@ -55,6 +55,8 @@ pub struct RigidBody<const D: usize> {
     pub first_id: u32,
     /// Rest offsets of the particles from the rest centre of mass, by `id - first_id`.
     rest: Vec<Vector<D>>,
+    /// Distance of the farthest particle from the centre of mass, m.
+    reach: f64,
     /// Current index of each particle in the particle arrays, by `id - first_id`.
     members: Vec<u32>,
     /// Positions moved along the rigid velocity before shape matching.
@@ -124,6 +126,7 @@ impl<const D: usize> RigidBody<D> {
             },
             first_id,
             rest: x.iter().map(|p| p - centre).collect(),
+            reach: x.iter().fold(0.0f64, |r, p| r.max((p - centre).norm())),
             members: (0..x.len() as u32).collect(),
             predicted: vec![Vector::<D>::zeros(); x.len()],
             clearance,
@@ -186,10 +189,9 @@ impl<const D: usize> RigidBody<D> {
                 (v, w)
             }
         };
-        let reach = self.rest.iter().fold(0.0f64, |r, x| r.max(x.norm()));
         let linear = s.velocity.norm().max(prescribed.norm());
         let angular = s.angular_velocity.norm().max(omega.norm());
-        linear + angular * reach
+        linear + angular * self.reach
     }
 
     /// Inertia tensor in the current orientation.

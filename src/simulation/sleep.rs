@@ -55,6 +55,7 @@ impl SleepSettings {
 /// Work arrays of the sleep pass, kept between steps.
 #[derive(Debug, Default)]
 pub struct SleepBuffers {
+    body_moves: Vec<bool>,
     near: Vec<bool>,
     grown: Vec<bool>,
 }
@@ -72,28 +73,36 @@ pub fn update_sleep<const D: usize>(
 ) {
     let n = particles.len();
     let speed2 = settings.speed * settings.speed;
-    let body_moves: Vec<bool> = bodies
-        .iter()
-        .map(|b| b.speed_bound(t) >= settings.speed)
-        .collect();
+    buffers.body_moves.clear();
+    buffers
+        .body_moves
+        .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
+    let body_moves = &buffers.body_moves;
     let p = &*particles;
-    buffers.near.clear();
+    buffers.near.resize(n, false);
+    buffers.grown.resize(n, false);
     buffers
         .near
-        .par_extend((0..n).into_par_iter().map(|i| match p.kind[i] {
-            Kind::Soil | Kind::Water => !p.asleep[i] && p.state.v[i].norm_squared() >= speed2,
-            Kind::Rigid => body_moves[p.body[i] as usize],
-            Kind::Wall => false,
-        }));
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(i, near)| {
+            *near = match p.kind[i] {
+                Kind::Soil | Kind::Water => !p.asleep[i] && p.state.v[i].norm_squared() >= speed2,
+                Kind::Rigid => body_moves[p.body[i] as usize],
+                Kind::Wall => false,
+            }
+        });
     for _ in 0..settings.margin {
         let near = &buffers.near;
-        buffers.grown.clear();
-        buffers.grown.par_extend(
-            (0..n)
-                .into_par_iter()
-                .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-                .map(|i| near[i] || neighbours.row(i).iter().any(|&j| near[j as usize])),
-        );
+        buffers
+            .grown
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
+            .for_each(|(i, grown)| {
+                *grown = near[i] || neighbours.row(i).iter().any(|&j| near[j as usize]);
+            });
         std::mem::swap(&mut buffers.near, &mut buffers.grown);
     }
     let near = &buffers.near;
