@@ -16,7 +16,9 @@
 //! different order, so they agree to rounding, not bit for bit; one lane sums in the order of
 //! the neighbour list.
 
+use super::PairState;
 use crate::math::{Matrix, Vector};
+use crate::particles::Kind;
 
 /// Lanes of the pair loops: four where the build targets AVX-512, else one.
 pub const LANES: usize = if cfg!(target_feature = "avx512f") {
@@ -45,6 +47,58 @@ pub fn per_lane<T: Copy, const L: usize>(j: &[usize; L], f: impl Fn(usize) -> T)
         out[l] = f(j[l]);
     }
     out
+}
+
+/// 1 in the lanes whose neighbour is of `kind`, 0 in the others: a mask that multiplies a term
+/// taken among particles of one kind only.
+#[inline(always)]
+pub fn kind_mask<const L: usize>(j: &[usize; L], kinds: &[Kind], kind: Kind) -> [f64; L] {
+    per_lane(j, |j| f64::from(u8::from(kinds[j] == kind)))
+}
+
+/// What every pair loop computes first of one neighbour `p` of a particle at `xi` moving at
+/// `vi`: the separation, whether it lies inside the support (a listed neighbour in the skin
+/// has a zero kernel and adds nothing, but must not count for the time step either), the
+/// kernel `(W, (dW/dr)/r)`, its gradient and the relative velocity.
+#[derive(Clone, Copy, Debug)]
+pub struct LanePair<const D: usize> {
+    /// `x_i - x_j`.
+    pub r_ij: Vector<D>,
+    /// `|r_ij|^2`.
+    pub r2: f64,
+    /// `r_ij` shorter than the support.
+    pub inside: bool,
+    /// `W_ij`.
+    pub w: f64,
+    /// `(dW/dr)/r`, which turns `r_ij` into `grad_i W_ij`.
+    pub factor: f64,
+    /// `grad_i W_ij`.
+    pub grad_w: Vector<D>,
+    /// `v_i - v_j`.
+    pub v_ij: Vector<D>,
+}
+
+/// The [`LanePair`] of neighbour `p`, with the kernel's `(W, (dW/dr)/r)` given as `kernel`
+/// (zero beyond the support) and `r2max` the square of the support.
+#[inline(always)]
+pub fn lane_pair<const D: usize>(
+    (xi, vi): (&Vector<D>, &Vector<D>),
+    p: &PairState<D>,
+    r2max: f64,
+    kernel: &impl Fn(f64) -> (f64, f64),
+) -> LanePair<D> {
+    let r_ij = xi - p.x;
+    let r2 = r_ij.norm_squared();
+    let (w, factor) = kernel(r2.sqrt());
+    LanePair {
+        r_ij,
+        r2,
+        inside: r2 < r2max,
+        w,
+        factor,
+        grad_w: r_ij * factor,
+        v_ij: vi - p.v,
+    }
 }
 
 /// Sum of the lanes of a scalar partial sum.

@@ -7,7 +7,9 @@ use super::equations::{
     ArtificialViscosity, MomentumSums, approach_rate, continuity, regularised_inverse_square,
     velocity_gradient, viscous_damping, xsph,
 };
-use super::lanes::{LANES, LaneMatrices, LaneVectors, lanes_of, per_lane};
+use super::lanes::{
+    LANES, LaneMatrices, LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane,
+};
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};
 use crate::neighbour::NeighbourList;
@@ -124,17 +126,18 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
         let j = lanes_of::<L>(chunk, i);
         let pj = per_lane(&j, |j| inputs.packed[j]);
         let scaled_stress = per_lane(&j, |j| in_plane(&inputs.stress_over_rho2[j]));
-        let is_soil = per_lane(&j, |j| f64::from(u8::from(particles.kind[j] == Kind::Soil)));
+        let is_soil = kind_mask(&j, &particles.kind, Kind::Soil);
         for l in 0..L {
             let p = &pj[l];
-            let r_ij = xi - p.x;
-            let r2 = r_ij.norm_squared();
-            // A listed neighbour beyond the support (in the list's skin) has a zero kernel and
-            // so adds nothing, but must not count for the time step either.
-            let inside = r2 < r2max;
-            let (w, factor) = kernel(r2.sqrt());
-            let grad_w = r_ij * factor;
-            let v_ij = vi - p.v;
+            let LanePair {
+                r_ij,
+                r2,
+                inside,
+                w,
+                grad_w,
+                v_ij,
+                ..
+            } = lane_pair((&xi, &vi), p, r2max, &kernel);
             let inv_rho_ij = 2.0 / (rho_i + p.rho);
             if KINEMATICS {
                 grad_v.add(l, &velocity_gradient(p.volume, &v_ij, &grad_w));

@@ -24,7 +24,9 @@ use crate::dynamics::equations::{
     ArtificialViscosity, approach_rate, density_diffusion, laminar_viscosity, pressure_momentum,
     regularised_inverse_square, xsph,
 };
-use crate::dynamics::lanes::{LaneVectors, lanes_of, per_lane, sum_lanes};
+use crate::dynamics::lanes::{
+    LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane, sum_lanes,
+};
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::math::Vector;
 use crate::neighbour::NeighbourList;
@@ -98,19 +100,18 @@ fn water_rates_with<
         // exactly zero (r_ij = 0, v_ij = 0).
         let j = lanes_of::<L>(chunk, i);
         let pj = per_lane(&j, |j| inputs.packed[j]);
-        let is_water = per_lane(&j, |j| {
-            f64::from(u8::from(particles.kind[j] == Kind::Water))
-        });
+        let is_water = kind_mask(&j, &particles.kind, Kind::Water);
         for l in 0..L {
             let p = &pj[l];
-            let r_ij = xi - p.x;
-            let r2 = r_ij.norm_squared();
-            // A listed neighbour beyond the support (in the list's skin) has a zero kernel and
-            // so adds nothing, but must not count for the time step either.
-            let inside = r2 < r2max;
-            let (w, factor) = kernel(r2.sqrt());
-            let grad_w = r_ij * factor;
-            let v_ij = vi - p.v;
+            let LanePair {
+                r_ij,
+                r2,
+                inside,
+                w,
+                factor,
+                grad_w,
+                v_ij,
+            } = lane_pair((&xi, &vi), p, r2max, &kernel);
             if KINEMATICS {
                 divergence[l] += p.volume * v_ij.dot(&grad_w);
                 diffusion[l] += is_water[l]
