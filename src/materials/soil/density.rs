@@ -51,12 +51,11 @@ impl SoilDensity {
     }
 }
 
-/// Sets the density of every soil particle that is awake from its stress and plastic strain where its model
-/// says how ([`crate::materials::MaterialModel::density_of_stress`]); used after a pass that
-/// changes the stress outside the integrator (the stress regularisation).
+/// Sets the density of every soil particle that is awake from its stress and plastic strain
+/// where its model says how ([`crate::materials::MaterialModel::density_of_stress`]); used
+/// after a pass that changes the stress outside the integrator (the stress regularisation).
 pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, materials: &[Material]) {
-    let (kinds, material) = (&particles.kind, &particles.material);
-    let particles_asleep = &particles.asleep;
+    let (kinds, material, asleep) = (&particles.kind, &particles.material, &particles.asleep);
     let s = &mut particles.state;
     (s.rho.par_iter_mut(), s.sigma.par_iter(), s.eps_p.par_iter())
         .into_par_iter()
@@ -64,7 +63,7 @@ pub fn densities_from_stress<const D: usize>(particles: &mut Particles<D>, mater
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (rho, sigma, eps_p))| {
             if kinds[i] == Kind::Soil
-                && !particles_asleep[i]
+                && !asleep[i]
                 && let Some(density) =
                     materials[material[i] as usize].density_of_stress(sigma, *eps_p)
             {
