@@ -145,21 +145,35 @@ fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
     );
 }
 
-/// Bad `[sleep]` settings are refused with the key that is wrong.
+/// Bad `[sleep]` settings are refused with the key that is wrong; a check window needs sleeping
+/// on and bodies to compare.
 #[test]
 fn bad_sleep_settings_name_the_key() {
-    for (set, key) in [
-        ("sleep.speed=0", "sleep.speed"),
-        ("sleep.settle_time=-1", "sleep.settle_time"),
-        ("sleep.margin=0", "sleep.margin"),
-        ("sleep.check=[0.2, 0.1]", "sleep.check"),
-        ("sleep.check=[0.0, 9.0]", "sleep.check"),
+    const HYDROSTATIC: &str = include_str!("../scenes/hydrostatic.toml");
+    let on = "sleep.enabled=true";
+    for (scene, sets, expected) in [
+        (WHEEL, vec!["sleep.speed=0"], "sleep.speed"),
+        (WHEEL, vec!["sleep.settle_time=-1"], "sleep.settle_time"),
+        (WHEEL, vec!["sleep.margin=0"], "sleep.margin"),
+        (WHEEL, vec![on, "sleep.check=[0.2, 0.1]"], "sleep.check"),
+        (WHEEL, vec![on, "sleep.check=[0.0, 9.0]"], "sleep.check"),
+        (
+            WHEEL,
+            vec!["sleep.check=[0.1, 0.2]"],
+            "sleep.enabled = true",
+        ),
+        (
+            HYDROSTATIC,
+            vec![on, "sleep.check=[0.1, 0.2]"],
+            "no [[bodies]]",
+        ),
     ] {
-        let error = parse_scene(WHEEL, &[set.to_string()])
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let error = parse_scene(scene, &sets)
             .err()
             .expect("refused")
             .to_string();
-        assert!(error.contains(key), "{set}: {error}");
+        assert!(error.contains(expected), "{sets:?}: {error}");
     }
 }
 

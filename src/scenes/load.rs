@@ -223,7 +223,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     }
     validate_blocks(scene)?;
     validate_stabilisation(&scene.stabilisation)?;
-    validate_sleep(&scene.sleep, scene.simulation.end_time)?;
+    validate_sleep(scene)?;
     validate_output(&scene.output)?;
     validate_probes(&scene.probes, dim)?;
     // The bodies, and (once their shapes are read, before they are voxelised) the memory.
@@ -258,9 +258,11 @@ fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// The `[sleep]` numbers: speed and settling time positive, a margin of at least one row, and a
-/// check window inside the run.
-fn validate_sleep(sleep: &SleepSection, end_time: f64) -> Result<(), SceneError> {
+/// The `[sleep]` numbers: speed and settling time positive, a margin of at least one row; a
+/// check window inside the run, in a scene that sleeps and has bodies to compare.
+fn validate_sleep(scene: &Scene) -> Result<(), SceneError> {
+    let sleep = &scene.sleep;
+    let end_time = scene.simulation.end_time;
     positive("sleep.speed", sleep.speed)?;
     positive("sleep.settle_time", sleep.settle_time)?;
     if sleep.margin == 0 {
@@ -269,14 +271,27 @@ fn validate_sleep(sleep: &SleepSection, end_time: f64) -> Result<(), SceneError>
             "must be at least 1 (rows of the neighbour list)",
         ));
     }
-    if let Some([start, end]) = sleep.check
-        && !(start >= 0.0 && start < end && end <= end_time)
-    {
+    let Some([start, end]) = sleep.check else {
+        return Ok(());
+    };
+    if !(start >= 0.0 && start < end && end <= end_time) {
         return Err(SceneError::new(
             "sleep.check",
             format!(
                 "must be [start, end] with 0 <= start < end <= simulation.end_time ({end_time}) (got [{start}, {end}])"
             ),
+        ));
+    }
+    if !sleep.enabled {
+        return Err(SceneError::new(
+            "sleep.check",
+            "compares a run with sleeping against one without: set sleep.enabled = true",
+        ));
+    }
+    if scene.bodies.is_empty() {
+        return Err(SceneError::new(
+            "sleep.check",
+            "compares the bodies' forces and positions, and the scene has no [[bodies]]",
         ));
     }
     Ok(())
