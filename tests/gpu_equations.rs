@@ -379,7 +379,7 @@ fn check_terms<const D: usize>(gpu: &Gpu, tolerance: f64) {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn terms_f64() {
     let gpu = gpu(Precision::F64);
@@ -390,7 +390,7 @@ fn terms_f64() {
 #[test]
 #[cfg_attr(
     not(tisphi_gpu),
-    ignore = "no GPU adapter here: no Vulkan driver (see build.rs)"
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn terms_f32() {
     let gpu = gpu(Precision::F32);

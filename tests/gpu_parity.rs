@@ -693,6 +693,20 @@ fn unsupported_scenes_are_refused_by_name() {
         .expect("the Shepard soil density is not on the device");
     let message = e.to_string();
     assert!(message.contains("shepard"), "{message}");
+    let scene = parse_scene(
+        include_str!("../scenes/wheel.toml"),
+        &[
+            "simulation.spacing=0.008".into(),
+            "sleep.enabled=true".into(),
+        ],
+    )
+    .unwrap();
+    let sim = build::<2>(&scene).simulation;
+    let e = GpuSimulation::new(common::gpu(Precision::F32), &sim)
+        .err()
+        .expect("sleeping is not on the device");
+    let message = e.to_string();
+    assert!(message.contains("[sleep]"), "{message}");
 }
 
 /// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is
