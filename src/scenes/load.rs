@@ -4,7 +4,7 @@
 
 use super::schema::{
     BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
-    SimulationSection, SleepSection, SoilDensityMethod, StabilisationSection,
+    SimulationSection, SoilDensityMethod, StabilisationSection,
 };
 use crate::boundaries::Side;
 use std::fmt;
