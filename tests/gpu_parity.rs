@@ -551,6 +551,7 @@ fn whole_scene_steps(
     assert_eq!(on_device.steps, cpu.steps);
     let rel_time = (on_device.time - cpu.time).abs() / cpu.time;
     let (mut worst_x, mut worst_sigma, mut moving) = (0.0f64, 0.0f64, 0);
+    let (mut asleep, mut asleep_differs) = (0, 0);
     let sigma_scale = cpu
         .particles
         .state
@@ -570,6 +571,8 @@ fn whole_scene_steps(
         if cpu.particles.state.v[i].norm() > min_moving.1 {
             moving += 1;
         }
+        asleep += usize::from(cpu.particles.asleep[i]);
+        asleep_differs += usize::from(cpu.particles.asleep[i] != on_device.particles.asleep[j]);
     }
     let mut bodies = String::new();
     let mut bodies_agree = true;
@@ -588,7 +591,7 @@ fn whole_scene_steps(
         assert!(*scale > 0.0, "the body feels the material");
     }
     eprintln!(
-        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than {} m/s; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
+        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than {} m/s, {asleep} asleep ({asleep_differs} asleep on one backend only); largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
         cpu.time, on_device.time, min_moving.1
     );
     assert!(
@@ -596,6 +599,46 @@ fn whole_scene_steps(
         "{moving} particles moving, not {min_moving:?}"
     );
     assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol && bodies_agree);
+    assert_eq!(asleep_differs, 0, "the backends put different particles to sleep");
+}
+
+/// Soil that sleeps (`[sleep]`): the coarse wheel on a 1 m bed, settling in 5 ms, through the
+/// steps in which most of the bed falls asleep while the wheel lands and rolls: the same particles
+/// asleep on both backends, and the same flow and forces.
+#[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
+)]
+fn whole_sleeping_wheel_steps_f64() {
+    let overrides: Vec<String> = [
+        "simulation.spacing=0.008",
+        "domain.max=[1.0, 0.2]",
+        "blocks.0.max=[1.0, 0.08]",
+        "sleep.enabled=true",
+        "sleep.speed=0.001",
+        "sleep.settle_time=0.005",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scene = tisphi::scenes::parse_scene(include_str!("../scenes/wheel.toml"), &overrides)
+        .unwrap();
+    let mut probe = tisphi::scenes::build::<2>(&scene).simulation;
+    let steps = 800;
+    for _ in 0..steps {
+        probe.step().unwrap();
+    }
+    let share = tisphi::simulation::sleep::awake_share(&probe.particles);
+    assert!(share < 0.7, "too little of the bed sleeps to test it: {share} awake");
+    whole_scene_steps(
+        Precision::F64,
+        include_str!("../scenes/wheel.toml"),
+        &overrides,
+        steps,
+        1e-12,
+        Moving(10, 0.05),
+    );
 }
 
 #[test]
@@ -693,20 +736,6 @@ fn unsupported_scenes_are_refused_by_name() {
         .expect("the Shepard soil density is not on the device");
     let message = e.to_string();
     assert!(message.contains("shepard"), "{message}");
-    let scene = parse_scene(
-        include_str!("../scenes/wheel.toml"),
-        &[
-            "simulation.spacing=0.008".into(),
-            "sleep.enabled=true".into(),
-        ],
-    )
-    .unwrap();
-    let sim = build::<2>(&scene).simulation;
-    let e = GpuSimulation::new(common::gpu(Precision::F32), &sim)
-        .err()
-        .expect("sleeping is not on the device");
-    let message = e.to_string();
-    assert!(message.contains("[sleep]"), "{message}");
 }
 
 /// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is

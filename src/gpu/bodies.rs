@@ -48,6 +48,8 @@ pub struct DeviceBodies<const D: usize> {
     pub bodies: Vec<RigidBody<D>>,
     /// Their table on the device ([`body_table`]).
     pub table: wgpu::Buffer,
+    /// The time the bodies have been advanced to, s (the start of the coming step).
+    pub time: f64,
     sums_pipeline: wgpu::ComputePipeline,
     sums_bind: wgpu::BindGroup,
     place_pipeline: wgpu::ComputePipeline,
@@ -71,7 +73,7 @@ impl<const D: usize> DeviceBodies<D> {
         host: &Particles<D>,
         particles: &DeviceParticles,
         rates: &wgpu::Buffer,
-        clock: &wgpu::Buffer,
+        (clock, time): (&wgpu::Buffer, f64),
     ) -> DeviceBodies<D> {
         let p = gpu.precision;
         let n = host.len();
@@ -142,6 +144,7 @@ impl<const D: usize> DeviceBodies<D> {
             place_bind,
             sums,
             exchange,
+            time,
             clock: clock.clone(),
             n,
         }
@@ -186,6 +189,7 @@ impl<const D: usize> DeviceBodies<D> {
                 &mut s.v,
             );
         }
+        self.time = time + dt;
         gpu.queue
             .write_buffer(&self.table, 0, &p.encode(&body_table(&self.bodies)));
         Ok(())

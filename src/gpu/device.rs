@@ -1,6 +1,6 @@
 //! The particles resident on the device: the packed integrated fields ([`StateLayout`]), the
 //! integrator's saved state, rates and sum of rates, and the per-particle attributes the passes
-//! read (kind and material, mass, volume, wall normal).
+//! read (kind and material, mass, volume, wall normal) and the sleep flags of soil that sleeps.
 
 use super::context::{Gpu, GpuError};
 use super::layout::StateLayout;
@@ -29,6 +29,10 @@ pub struct DeviceParticles {
     pub kind_material: wgpu::Buffer,
     /// Wall normal, `D` reals per particle.
     pub wall_normal: wgpu::Buffer,
+    /// 1 where a material particle sleeps ([`Particles::asleep`]), one `u32` per particle.
+    pub asleep: wgpu::Buffer,
+    /// How long each particle has been at rest, s ([`Particles::quiet_for`]).
+    pub quiet_for: wgpu::Buffer,
 }
 
 impl DeviceParticles {
@@ -56,6 +60,9 @@ impl DeviceParticles {
             .flat_map(|v| v.iter().copied())
             .collect();
         let wall_normal = gpu.storage("wall normal", &enc(&normals));
+        let asleep: Vec<u32> = p.asleep.iter().map(|&a| u32::from(a)).collect();
+        let asleep = gpu.storage("asleep", &super::rates::u32_bytes(&asleep));
+        let quiet_for = gpu.storage("quiet for", &enc(&p.quiet_for));
         DeviceParticles {
             n,
             layout,
@@ -67,6 +74,8 @@ impl DeviceParticles {
             volume,
             kind_material,
             wall_normal,
+            asleep,
+            quiet_for,
         }
     }
 
@@ -81,13 +90,16 @@ impl DeviceParticles {
             &self.volume,
             &self.kind_material,
             &self.wall_normal,
+            &self.asleep,
+            &self.quiet_for,
         ]
         .iter()
         .map(|b| b.size())
         .sum()
     }
 
-    /// Reads the integrated fields and the masses back into `p` (of the same particles).
+    /// Reads the integrated fields, the masses and the sleep flags back into `p` (of the same
+    /// particles).
     pub fn download<const D: usize>(
         &self,
         gpu: &Gpu,
@@ -98,6 +110,11 @@ impl DeviceParticles {
         p.mass = gpu
             .precision
             .decode(&gpu.read(&self.mass, real * self.n as u64)?);
+        let asleep = gpu.read_u32(&self.asleep, self.n)?;
+        p.asleep = asleep.iter().map(|&a| a != 0).collect();
+        p.quiet_for = gpu
+            .precision
+            .decode(&gpu.read(&self.quiet_for, real * self.n as u64)?);
         Ok(())
     }
 

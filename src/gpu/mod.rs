@@ -17,6 +17,7 @@
 //!   laminar viscosity, XSPH) and the particles of rigid bodies (the material's force on them);
 //! - [`bodies`]: the rigid bodies' force and moment reduced on the device, their update on the
 //!   host, their particles placed on the device;
+//! - [`sleep`]: soil that sleeps, the CPU's sleep pass as three sweeps on the device;
 //! - [`step`]: the whole step, the integrator's stage table run by compute passes.
 //!
 //! Shaders are written once against a scalar type `real`, which the host sets to `f32` on every
@@ -36,6 +37,7 @@ pub mod grid;
 pub mod layout;
 pub mod params;
 pub mod rates;
+pub mod sleep;
 pub mod step;
 
 pub use context::{AdapterSummary, Gpu, GpuError, adapters};

@@ -226,6 +226,34 @@ shader_struct! {
         until: f64,
         /// 1 if the steps land on `until`.
         landing: f64,
+        /// The last step, s (the settling time of soil that sleeps grows by it).
+        last_dt: f64,
+    }
+}
+
+shader_struct! {
+    /// The thresholds of the sleep pass (`simulation/sleep/shaders`).
+    pub struct SleepParams: f64 {
+        /// Square of the speed below which a particle is at rest, m^2/s^2.
+        speed2: f64,
+        /// How long a particle must have been at rest to sleep, s.
+        settle_time: f64,
+    }
+}
+
+shader_struct! {
+    /// The neighbour search of the sleep pass's growth (`grow.wgsl`).
+    pub struct SleepGrowSizes: u32 {
+        /// The neighbour search.
+        search: SearchSizes,
+    }
+}
+
+shader_struct! {
+    /// The geometry of the sleep pass's growth: a neighbour counts within the support.
+    pub struct SleepGrowParams: f64 {
+        /// The neighbour search.
+        search: SearchParams,
     }
 }
 

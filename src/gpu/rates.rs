@@ -182,20 +182,21 @@ impl RatesPass {
             );
             let pipeline = gpu.pipeline(entry, &source, entry);
             let bind = |sizes: &wgpu::Buffer| {
-                gpu.bind(
-                    &pipeline,
-                    &[
-                        sizes,
-                        &params,
-                        &table,
-                        &particles.kind_material,
-                        &particles.state,
-                        &particles.mass,
-                        &grid.cell_start,
-                        &grid.sorted,
-                        &particles.rates,
-                    ],
-                )
+                let mut buffers = vec![
+                    sizes,
+                    &params,
+                    &table,
+                    &particles.kind_material,
+                    &particles.state,
+                    &particles.mass,
+                    &grid.cell_start,
+                    &grid.sorted,
+                    &particles.rates,
+                ];
+                if kind.is_material() {
+                    buffers.push(&particles.asleep);
+                }
+                gpu.bind(&pipeline, &buffers)
             };
             binds.push([bind(&all), bind(&kinematics)]);
             pipelines.push(pipeline);

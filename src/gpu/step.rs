@@ -30,6 +30,7 @@ use super::params::{
     UpdateSizes, WallParams, WallSizes, clock_offset, flags, flags_wgsl, xyz,
 };
 use super::rates::{Module, RatesPass, cell_size, compose, search_parameters, structs, u32_bytes};
+use super::sleep::DeviceSleep;
 use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::shaders as boundary_shaders;
@@ -95,14 +96,14 @@ impl Update {
 }
 
 /// One compute pass with its bindings, dispatched over `items` invocations.
-struct ComputePass {
+pub(super) struct ComputePass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
     items: usize,
 }
 
 impl ComputePass {
-    fn new(
+    pub(super) fn new(
         gpu: &Gpu,
         label: &str,
         source: &str,
@@ -119,7 +120,7 @@ impl ComputePass {
         }
     }
 
-    fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
+    pub(super) fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
         Gpu::dispatch(encoder, &self.pipeline, &self.bind, groups(self.items));
     }
 
@@ -148,6 +149,7 @@ pub struct GpuSimulation<const D: usize> {
     flags: wgpu::Buffer,
     clock: wgpu::Buffer,
     bodies: Option<DeviceBodies<D>>,
+    sleep: Option<DeviceSleep>,
     gravity: Vector<D>,
     walls_box: WallBox<D>,
     integrator: IntegratorKind,
@@ -211,6 +213,7 @@ impl<const D: usize> GpuSimulation<D> {
             &Clock {
                 dt: sim.stable_time_step(),
                 time: sim.time,
+                last_dt: sim.dt,
                 ..Clock::default()
             },
         );
@@ -219,7 +222,24 @@ impl<const D: usize> GpuSimulation<D> {
                 RateSlot::Latest => &particles.rates,
                 RateSlot::Sum => &particles.sum,
             };
-            DeviceBodies::new(&gpu, &sim.bodies, &sim.particles, &particles, rates, &clock)
+            DeviceBodies::new(
+                &gpu,
+                &sim.bodies,
+                &sim.particles,
+                &particles,
+                rates,
+                (&clock, sim.time),
+            )
+        });
+        let sleep = physics.sleep.map(|settings| {
+            DeviceSleep::new::<D>(
+                &gpu,
+                &settings,
+                &particles,
+                (&grid, &search_sizes, &search_params),
+                physics.kernel.kind(),
+                (sim.bodies.len(), &clock),
+            )
         });
         let walls = Self::walls_pass(
             &gpu,
@@ -266,6 +286,7 @@ impl<const D: usize> GpuSimulation<D> {
             flags: flag_buffer,
             clock,
             bodies,
+            sleep,
             gravity: physics.gravity,
             walls_box: physics.walls.clone(),
             integrator: physics.integrator,
@@ -597,6 +618,7 @@ fn update_passes<const D: usize>(
                     &particles.base,
                     rates,
                     &particles.state,
+                    &particles.asleep,
                 ],
                 n,
             );
@@ -706,6 +728,7 @@ fn regularisation_passes<const D: usize>(
             &grid.cell_start,
             &grid.sorted,
             &filtered,
+            &particles.asleep,
         ],
         n,
     );
@@ -879,8 +902,18 @@ impl<const D: usize> StepBackend for DeviceStep<'_, D> {
         Ok(())
     }
 
-    /// Refused before the upload ([`crate::simulation::Pass::refusal`]) where it would act.
+    /// The bodies' flags from the host, the cell list of the current positions and the three
+    /// sweeps ([`DeviceSleep`]).
     fn sleep(&mut self) -> Result<(), GpuError> {
+        let sim = &*self.sim;
+        let Some(sleep) = &sim.sleep else {
+            return Ok(());
+        };
+        if let Some(bodies) = &sim.bodies {
+            sleep.set_bodies(&sim.gpu, &bodies.bodies, bodies.time);
+        }
+        sim.grid.encode(&mut self.encoder);
+        sleep.encode(&mut self.encoder);
         Ok(())
     }
 

@@ -268,7 +268,7 @@ fn validate_sleep(scene: &Scene) -> Result<(), SceneError> {
     if sleep.margin == 0 {
         return Err(SceneError::new(
             "sleep.margin",
-            "must be at least 1 (rows of the neighbour list)",
+            "must be at least 1 (kernel supports)",
         ));
     }
     let Some([start, end]) = sleep.check else {

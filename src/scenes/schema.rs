@@ -274,7 +274,7 @@ pub struct SleepSection {
     /// (default 0.02).
     #[serde(default = "default_sleep_settle_time")]
     pub settle_time: f64,
-    /// The wake margin, in rows of the neighbour list (kernel support plus skin; default 2).
+    /// The wake margin, in kernel supports (default 2).
     #[serde(default = "default_sleep_margin")]
     pub margin: u32,
     /// `[start, end]`, s: run this window twice from the state at `start`, with and without

@@ -194,11 +194,6 @@ impl Pass {
                         .to_string()
                 })
             }
-            (BackendKind::Device, Pass::Sleep) => physics.sleep.is_some().then(|| {
-                "the GPU backend does not run [sleep] (soil that sleeps) yet; remove the \
-                 section or run on the CPU"
-                    .to_string()
-            }),
             (BackendKind::Device, Pass::Integrate) => {
                 if let Some(body) = sim.bodies.iter().find(|b| b.surface_friction.is_some()) {
                     return Some(format!(
@@ -398,6 +393,7 @@ impl<const D: usize> Simulation<D> {
         update_sleep(
             &mut self.particles,
             &self.neighbours,
+            self.physics.kernel.support_radius(),
             &self.bodies,
             &settings,
             (self.time, self.dt),

@@ -26,6 +26,8 @@ const REMOVED: u32 = 255u;
 @group(0) @binding(6) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(7) var<storage, read> sorted: array<u32>;
 @group(0) @binding(8) var<storage, read_write> rates: array<real>;
+// 1 where a material particle sleeps (simulation/sleep; bound for the soil and water passes)
+@group(0) @binding(9) var<storage, read> asleep: array<u32>;
 
 fn kind(i: u32) -> u32 {
     return kind_material[i] & 0xffu;
@@ -38,6 +40,22 @@ fn material(i: u32) -> u32 {
 
 fn momentum_written() -> bool {
     return sizes.kinematics_only == 0u;
+}
+
+// A sleeping material particle (simulation/sleep) has zero rates: those of the variant's terms
+// are written as zero, and the pass returns.
+fn rests(i: u32) -> bool {
+    if (asleep[i] == 0u) {
+        return false;
+    }
+    let o = i * RATE_STRIDE;
+    for (var k = 0u; k < RATE_STRIDE; k++) {
+        let momentum = (k >= V && k < V + DIM) || k == APPROACH;
+        if (!momentum || momentum_written()) {
+            rates[o + k] = 0.0;
+        }
+    }
+    return true;
 }
 
 fn coord(i: u32, a: u32) -> real {

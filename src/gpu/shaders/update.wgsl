@@ -23,6 +23,8 @@ const WATER: u32 = 1u;
 @group(0) @binding(5) var<storage, read_write> base: array<real>;
 @group(0) @binding(6) var<storage, read> rates: array<real>;
 @group(0) @binding(7) var<storage, read_write> state: array<real>;
+// 1 where a material particle sleeps (simulation/sleep): the update leaves it as it is
+@group(0) @binding(8) var<storage, read> asleep: array<u32>;
 
 // P for particle i (record at o) of kind k.
 fn constrain(i: u32, o: u32, k: u32) {
@@ -70,7 +72,7 @@ fn update(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
         return;
     }
     let k = kind_material[i] & 0xffu;
-    if (k != SOIL && k != WATER) {
+    if ((k != SOIL && k != WATER) || asleep[i] != 0u) {
         return;
     }
     let dt = clock.dt;

@@ -17,6 +17,8 @@ const SOIL: u32 = 0u;
 @group(0) @binding(6) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(7) var<storage, read> sorted: array<u32>;
 @group(0) @binding(8) var<storage, read_write> filtered: array<real>;
+// 1 where a particle sleeps (simulation/sleep): its stress and density are kept
+@group(0) @binding(9) var<storage, read> asleep: array<u32>;
 
 @compute @workgroup_size(64)
 fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -26,6 +28,13 @@ fn shepard_stress(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups
         return;
     }
     let oi = i * STATE_STRIDE;
+    if (asleep[i] != 0u) {
+        for (var k = 0u; k < 9u; k++) {
+            filtered[10u * i + k] = state[oi + SIGMA + k];
+        }
+        filtered[10u * i + 9u] = state[oi + RHO];
+        return;
+    }
     let self_weight = mass[i] / state[oi + RHO] * params.search.kernel_norm;
     var sum: array<real, 9>;
     for (var k = 0u; k < 9u; k++) {

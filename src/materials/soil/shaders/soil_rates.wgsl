@@ -12,7 +12,7 @@ const SQRT3: real = 1.7320508075688772;
 fn soil_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
               @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes.search.n || (kind_material[i] & 0xffu) != SOIL) {
+    if (i >= sizes.search.n || (kind_material[i] & 0xffu) != SOIL || rests(i)) {
         return;
     }
     let soil = soil_row(material(i));

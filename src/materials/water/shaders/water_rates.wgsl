@@ -10,7 +10,7 @@
 fn water_rates(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
                @builtin(local_invocation_index) lid: u32) {
     let i = linear_index(wid, nwg, lid);
-    if (i >= sizes.search.n || kind(i) != WATER) {
+    if (i >= sizes.search.n || kind(i) != WATER || rests(i)) {
         return;
     }
     let water = water_row(material(i));

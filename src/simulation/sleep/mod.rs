@@ -8,8 +8,10 @@
 //! 1. a particle is *moving* if it is an awake material particle at `|v| >= speed`, or a
 //!    particle of a body whose particles may move at `speed` or faster in the coming step (its
 //!    current or its commanded velocities, [`RigidBody::speed_bound`]); walls do not move;
-//! 2. the set of moving particles is grown `margin` times by one row of the neighbour list (the
-//!    kernel support plus the skin): what lies within the margin of a moving particle;
+//! 2. the set of moving particles is grown `margin` times by one kernel support (the neighbours
+//!    closer than the support radius; the list's skin does not count, so that the device, which
+//!    searches its cells at the support, grows the same set): what lies within the margin of a
+//!    moving particle;
 //! 3. a material particle inside that set is awake and its settling time restarts from zero;
 //!    outside it the settling time grows by the last step, and the particle sleeps once it
 //!    reaches `settle_time`.
@@ -26,6 +28,16 @@
 //! Sleeping changes a run by what the sleeping particles would have done below `speed`; the
 //! scene's `[sleep] check` runs a window both ways and prints the difference (`runner`).
 
+/// The sleep pass on the device (`gpu::sleep`), its three sweeps.
+pub mod shaders {
+    /// The `moving` sweep: the particles that move.
+    pub const MOVING: &str = include_str!("shaders/moving.wgsl");
+    /// The `grow` sweep: the set grown by a kernel support.
+    pub const GROW: &str = include_str!("shaders/grow.wgsl");
+    /// The `settle` sweep: asleep or awake, and the settling time.
+    pub const SETTLE: &str = include_str!("shaders/settle.wgsl");
+}
+
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use crate::rigid::RigidBody;
@@ -39,7 +51,7 @@ pub struct SleepSettings {
     /// How long a particle and everything within the margin of it must have been at rest
     /// before it sleeps, s.
     pub settle_time: f64,
-    /// The wake margin, in rows of the neighbour list (each the kernel support plus the skin).
+    /// The wake margin, in kernel supports.
     pub margin: u32,
 }
 
@@ -62,10 +74,11 @@ pub struct SleepBuffers {
 
 /// The sleep pass: which material particles sleep in the step that starts at time `t`, from the
 /// current velocities and those of the `bodies` (a valid neighbour list for the current
-/// positions is needed), after a last step of `dt`.
+/// positions is needed, `support` its kernel's support radius), after a last step of `dt`.
 pub fn update_sleep<const D: usize>(
     particles: &mut Particles<D>,
     neighbours: &NeighbourList<D>,
+    support: f64,
     bodies: &[RigidBody<D>],
     settings: &SleepSettings,
     (t, dt): (f64, f64),
@@ -93,6 +106,8 @@ pub fn update_sleep<const D: usize>(
                 Kind::Wall => false,
             }
         });
+    let support2 = support * support;
+    let x = &particles.state.x;
     for _ in 0..settings.margin {
         let near = &buffers.near;
         buffers
@@ -101,7 +116,11 @@ pub fn update_sleep<const D: usize>(
             .enumerate()
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
             .for_each(|(i, grown)| {
-                *grown = near[i] || neighbours.row(i).iter().any(|&j| near[j as usize]);
+                *grown = near[i]
+                    || neighbours.row(i).iter().any(|&j| {
+                        let j = j as usize;
+                        near[j] && (x[i] - x[j]).norm_squared() < support2
+                    });
             });
         std::mem::swap(&mut buffers.near, &mut buffers.grown);
     }

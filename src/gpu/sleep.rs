@@ -1,0 +1,177 @@
+//! Soil that sleeps, on the device: the three sweeps of [`update_sleep`] as compute passes
+//! (`simulation/sleep/shaders`): the moving particles (the bodies' flags set by the host from
+//! [`RigidBody::speed_bound`], a few words per step), `margin` growths of that set by a kernel
+//! support over the device cell list, and the settling that puts to sleep or wakes each material
+//! particle. The flags live in [`DeviceParticles::asleep`]; the rate, update and filter passes
+//! leave a sleeping particle as it is, as the CPU's do.
+//!
+//! [`update_sleep`]: crate::simulation::sleep::update_sleep
+
+use super::context::Gpu;
+use super::device::DeviceParticles;
+use super::grid::GpuGrid;
+use super::params::{
+    Clock, Count, SearchParams, SearchSizes, SleepGrowParams, SleepGrowSizes, SleepParams,
+};
+use super::rates::{Module, compose, structs, u32_bytes};
+use super::step::ComputePass;
+use crate::kernel::KernelKind;
+use crate::rigid::RigidBody;
+use crate::shader_types::ShaderStruct;
+use crate::simulation::sleep::{SleepSettings, shaders};
+
+/// The sleep pass of a simulation on the device.
+pub struct DeviceSleep {
+    speed: f64,
+    /// 1 for each body whose particles may move at `speed` or faster in the coming step.
+    body_moves: wgpu::Buffer,
+    moving: ComputePass,
+    /// The growths, alternating between the two sets (the first reads the moving set).
+    grow: [ComputePass; 2],
+    margin: u32,
+    /// The settling, reading the set the last growth wrote.
+    settle: ComputePass,
+}
+
+impl DeviceSleep {
+    /// The passes over `particles` with neighbours in `grid`, for `bodies` bodies.
+    pub fn new<const D: usize>(
+        gpu: &Gpu,
+        settings: &SleepSettings,
+        particles: &DeviceParticles,
+        (grid, search_sizes, search_params): (&GpuGrid, &SearchSizes, &SearchParams),
+        kernel: KernelKind,
+        (bodies, clock): (usize, &wgpu::Buffer),
+    ) -> DeviceSleep {
+        let n = particles.n;
+        let count = gpu.u32_struct("sleep count", &Count { n: n as u32 });
+        let params = gpu.real_struct(
+            "sleep params",
+            &SleepParams {
+                speed2: settings.speed * settings.speed,
+                settle_time: settings.settle_time,
+            },
+        );
+        let body_moves = gpu.storage("body moves", &u32_bytes(&vec![0; bodies.max(1)]));
+        let sets = [gpu.zeroed("near", 4 * n as u64), gpu.zeroed("grown", 4 * n as u64)];
+        let moving = ComputePass::new(
+            gpu,
+            "sleep_moving",
+            &compose::<D>(
+                particles,
+                &[
+                    Module::Layout,
+                    Module::Structs(structs::<Count, SleepParams>()),
+                    Module::Wgsl(shaders::MOVING),
+                ],
+            ),
+            "moving",
+            &[
+                &count,
+                &params,
+                &particles.kind_material,
+                &particles.state,
+                &body_moves,
+                &particles.asleep,
+                &sets[0],
+            ],
+            n,
+        );
+        let grow_sizes = gpu.u32_struct(
+            "sleep grow sizes",
+            &SleepGrowSizes {
+                search: *search_sizes,
+            },
+        );
+        let grow_params = gpu.real_struct(
+            "sleep grow params",
+            &SleepGrowParams {
+                search: *search_params,
+            },
+        );
+        let grow_source = compose::<D>(
+            particles,
+            &[
+                Module::Layout,
+                Module::Kernel(kernel),
+                Module::Structs(structs::<SleepGrowSizes, SleepGrowParams>()),
+                Module::Search,
+                Module::Wgsl(shaders::GROW),
+            ],
+        );
+        let grow = [(0, 1), (1, 0)].map(|(from, to)| {
+            ComputePass::new(
+                gpu,
+                "sleep_grow",
+                &grow_source,
+                "grow",
+                &[
+                    &grow_sizes,
+                    &grow_params,
+                    &particles.kind_material,
+                    &particles.state,
+                    &grid.cell_start,
+                    &grid.sorted,
+                    &sets[from],
+                    &sets[to],
+                ],
+                n,
+            )
+        });
+        let margin = settings.margin;
+        let settle = ComputePass::new(
+            gpu,
+            "sleep_settle",
+            &compose::<D>(
+                particles,
+                &[
+                    Module::Layout,
+                    Module::Structs(structs::<Count, SleepParams>()),
+                    Module::Structs(Clock::wgsl()),
+                    Module::Wgsl(shaders::SETTLE),
+                ],
+            ),
+            "settle",
+            &[
+                &count,
+                &params,
+                &particles.kind_material,
+                clock,
+                &sets[(margin % 2) as usize],
+                &particles.asleep,
+                &particles.quiet_for,
+            ],
+            n,
+        );
+        DeviceSleep {
+            speed: settings.speed,
+            body_moves,
+            moving,
+            grow,
+            margin,
+            settle,
+        }
+    }
+
+    /// Sets the bodies' flags for the step that starts at time `t` (written before the next
+    /// submission, which holds that step's sleep pass).
+    pub fn set_bodies<const D: usize>(&self, gpu: &Gpu, bodies: &[RigidBody<D>], t: f64) {
+        if bodies.is_empty() {
+            return;
+        }
+        let flags: Vec<u32> = bodies
+            .iter()
+            .map(|b| u32::from(b.speed_bound(t) >= self.speed))
+            .collect();
+        gpu.queue.write_buffer(&self.body_moves, 0, &u32_bytes(&flags));
+    }
+
+    /// Records the sweeps (the grid must hold the current positions).
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.moving.encode(encoder);
+        for k in 0..self.margin {
+            self.grow[(k % 2) as usize].encode(encoder);
+        }
+        self.settle.encode(encoder);
+    }
+}

@@ -1,0 +1,33 @@
+// The last sweep of the sleep pass (simulation/sleep/mod.rs, `update_sleep`, step 3): a material
+// particle within the margin of something moving is awake and its settling time restarts; one
+// outside it adds the last step to its settling time and sleeps once that reaches
+// `settle_time`.
+
+const SOIL: u32 = 0u;
+const WATER: u32 = 1u;
+
+@group(0) @binding(0) var<storage, read> sizes: Count;
+@group(0) @binding(1) var<storage, read> params: SleepParams;
+@group(0) @binding(2) var<storage, read> kind_material: array<u32>;
+@group(0) @binding(3) var<storage, read> clock: Clock;
+@group(0) @binding(4) var<storage, read> near: array<u32>;
+@group(0) @binding(5) var<storage, read_write> asleep: array<u32>;
+@group(0) @binding(6) var<storage, read_write> quiet_for: array<real>;
+
+@compute @workgroup_size(64)
+fn settle(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+          @builtin(local_invocation_index) lid: u32) {
+    let i = linear_index(wid, nwg, lid);
+    if (i >= sizes.n) {
+        return;
+    }
+    let k = kind_material[i] & 0xffu;
+    if ((k != SOIL && k != WATER) || near[i] == 1u) {
+        quiet_for[i] = 0.0;
+        asleep[i] = 0u;
+        return;
+    }
+    let quiet = quiet_for[i] + clock.last_dt;
+    quiet_for[i] = quiet;
+    asleep[i] = select(0u, 1u, quiet >= params.settle_time);
+}
