@@ -257,7 +257,13 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         observer.note("note: the live view shows runs on the CPU backend only");
     }
     let mut progress = Progress::new(world.simulation().escaped);
-    let mut check = SleepCheck::of(scene, schedule.probe_interval).filter(|_| !on_device);
+    let mut check = SleepCheck::of(scene, schedule.probe_interval);
+    if on_device && check.is_some() {
+        observer.note(
+            "note: the sleep check's run without sleeping goes on the CPU (f64), from the \
+             device's state at the start of its window",
+        );
+    }
     let failure = step_loop(
         &mut world,
         &mut schedule,

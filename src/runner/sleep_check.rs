@@ -3,6 +3,8 @@
 //! without sleeping, which is stepped to `end` and sampled at the same probe times; when the run
 //! itself reaches `end`, each body's force and position over the window are compared with that
 //! reference, printed, and written to `run.json` (`sleep_check`). The run goes on with sleeping.
+//! The reference runs on the CPU whatever the run's backend (on the device in f64 the two agree
+//! to rounding without sleeping, `tests/gpu_parity.rs`; in f32 the difference includes f32's).
 
 use super::recorder::Row;
 use super::{RunError, RunObserver};
