@@ -122,11 +122,16 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
     let mut neighbour_terms = LaneVectors::<D, L>::zero();
     let mut xsph_correction = LaneVectors::<D, L>::zero();
     let mut max_approach = [0.0f64; L];
+    // The neighbour arrays cut to one length, so that one bounds check per neighbour covers
+    // the three reads.
+    let packed = &inputs.packed[..];
+    let stress = &inputs.stress_over_rho2[..packed.len()];
+    let kinds = &particles.kind[..packed.len()];
     for chunk in neighbours.row(i).chunks(L) {
         let j = lanes_of::<L>(chunk, i);
-        let pj = per_lane(&j, |j| inputs.packed[j]);
-        let scaled_stress = per_lane(&j, |j| in_plane(&inputs.stress_over_rho2[j]));
-        let is_soil = kind_mask(&j, &particles.kind, Kind::Soil);
+        let pj = per_lane(&j, |j| packed[j]);
+        let scaled_stress = per_lane(&j, |j| in_plane(&stress[j]));
+        let is_soil = kind_mask(&j, kinds, Kind::Soil);
         for l in 0..L {
             let p = &pj[l];
             let LanePair {

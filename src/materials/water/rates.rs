@@ -95,12 +95,15 @@ fn water_rates_with<
     let mut neighbour_terms = LaneVectors::<D, L>::zero();
     let mut viscous = LaneVectors::<D, L>::zero();
     let mut xsph_correction = LaneVectors::<D, L>::zero();
+    // The neighbour arrays cut to one length: one bounds check per neighbour covers both reads.
+    let packed = &inputs.packed[..];
+    let kinds = &particles.kind[..packed.len()];
     for chunk in neighbours.row(i).chunks(L) {
         // Lanes past the end of the row take the particle itself, all of whose terms are
         // exactly zero (r_ij = 0, v_ij = 0).
         let j = lanes_of::<L>(chunk, i);
-        let pj = per_lane(&j, |j| inputs.packed[j]);
-        let is_water = kind_mask(&j, &particles.kind, Kind::Water);
+        let pj = per_lane(&j, |j| packed[j]);
+        let is_water = kind_mask(&j, kinds, Kind::Water);
         for l in 0..L {
             let p = &pj[l];
             let LanePair {
