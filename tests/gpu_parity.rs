@@ -1245,3 +1245,42 @@ fn a_device_run_samples_at_the_cpu_steps() {
     }
     assert!(force_scale > 10.0, "the cylinder has landed");
 }
+
+/// A run on the device with `[sleep] check` (its reference without sleeping on the CPU) writes
+/// the comparison to `run.json`, as on the CPU (tests/sleep.rs); the device's sleeping follows the
+/// run into the awake-share history.
+#[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
+)]
+fn the_sleep_check_runs_on_the_device() {
+    use tisphi::runner::{Backend, RunOptions, run_scene};
+    let scene = tisphi::scenes::parse_scene(
+        include_str!("../scenes/wheel.toml"),
+        &[
+            "simulation.spacing=0.008".into(),
+            "simulation.end_time=0.1".into(),
+            "simulation.precision=f64".into(),
+            "output.vtk=false".into(),
+            "sleep.enabled=true".into(),
+            "sleep.speed=0.001".into(),
+            "sleep.check=[0.06, 0.1]".into(),
+        ],
+    )
+    .unwrap();
+    let out = std::env::temp_dir().join(format!("tisphi-gpu-sleep-check-{}", std::process::id()));
+    let mut options = RunOptions::new(out.clone());
+    options.backend = Backend::Gpu;
+    run_scene(&scene, &options).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    std::fs::remove_dir_all(&out).ok();
+    assert!(report["backend"].as_str().unwrap().contains("gpu"), "{}", report["backend"]);
+    let sleep = &report["sleep"];
+    assert!(sleep["mean_awake_share"].as_f64().unwrap() < 0.9, "{sleep}");
+    let fy = &sleep["check"]["bodies"][0]["columns"]["fy"];
+    let with = fy["mean_last_tenth"].as_f64().unwrap();
+    let without = fy["mean_last_tenth_without_sleeping"].as_f64().unwrap();
+    assert!(with > 10.0 && (with - without).abs() < 0.02 * without, "{fy}");
+}
