@@ -27,6 +27,12 @@ pub const LANES: usize = if cfg!(target_feature = "avx512f") {
     1
 };
 
+/// Lanes of the solid's pair loop in 3D: one. Its partial sums (a 3 x 3 velocity gradient and
+/// three vectors) and the gathered 3 x 3 stresses do not fit the registers in lanes: four lanes
+/// cost the 3D column 24% more per step than one, two lanes 30% more (`tisphi bench`, column 3D
+/// dx = 0.005 m, this repository's 2-core AVX-512 VM, 2026-12-16).
+pub const SOLID_LANES_3D: usize = 1;
+
 /// The neighbour indices of one chunk of a row (at most `L` long), the missing lanes filled with
 /// `own`, the particle itself.
 #[inline(always)]

@@ -8,7 +8,7 @@ use super::equations::{
     velocity_gradient, viscous_damping, xsph,
 };
 use super::lanes::{
-    LANES, LaneMatrices, LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane,
+    LANES, LaneMatrices, SOLID_LANES_3D, LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};
@@ -61,9 +61,9 @@ pub fn jaumann_term<const D: usize>(sigma: &Tensor, w: &Tensor) -> Tensor {
 }
 
 /// Rates of solid particle `i` of constitutive law `material`; only the momentum or kinematic
-/// parts when the other flag is off. The neighbours are taken [`LANES`] at a time (see
-/// [`lanes`](super::lanes); any width gives the same rates to rounding, one lane the sums of one
-/// neighbour at a time in the order of the list).
+/// parts when the other flag is off. The neighbours are taken [`LANES`] at a time in 2D and
+/// [`SOLID_LANES_3D`] at a time in 3D (see [`lanes`](super::lanes); any width gives the same
+/// rates to rounding, one lane the sums of one neighbour at a time in the order of the list).
 #[inline(always)]
 pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     i: usize,
@@ -75,9 +75,15 @@ pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
 ) -> ParticleRates<D> {
     let c = material.signal_speed();
     let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
-        pair_sums::<D, MOMENTUM, KINEMATICS, LANES>(
-            i, c, particles, inputs, neighbours, ctx, kernel,
-        )
+        if D == 3 {
+            pair_sums::<D, MOMENTUM, KINEMATICS, SOLID_LANES_3D>(
+                i, c, particles, inputs, neighbours, ctx, kernel,
+            )
+        } else {
+            pair_sums::<D, MOMENTUM, KINEMATICS, LANES>(
+                i, c, particles, inputs, neighbours, ctx, kernel,
+            )
+        }
     });
     close_rates::<D, MOMENTUM, KINEMATICS>(i, material, particles, inputs, ctx, &sums)
 }
