@@ -599,7 +599,10 @@ fn whole_scene_steps(
         "{moving} particles moving, not {min_moving:?}"
     );
     assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol && bodies_agree);
-    assert_eq!(asleep_differs, 0, "the backends put different particles to sleep");
+    assert_eq!(
+        asleep_differs, 0,
+        "the backends put different particles to sleep"
+    );
 }
 
 /// Soil that sleeps (`[sleep]`): the coarse wheel on a 1 m bed, settling in 5 ms, through the
@@ -622,15 +625,18 @@ fn whole_sleeping_wheel_steps_f64() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let scene = tisphi::scenes::parse_scene(include_str!("../scenes/wheel.toml"), &overrides)
-        .unwrap();
+    let scene =
+        tisphi::scenes::parse_scene(include_str!("../scenes/wheel.toml"), &overrides).unwrap();
     let mut probe = tisphi::scenes::build::<2>(&scene).simulation;
     let steps = 800;
     for _ in 0..steps {
         probe.step().unwrap();
     }
     let share = tisphi::simulation::sleep::awake_share(&probe.particles);
-    assert!(share < 0.7, "too little of the bed sleeps to test it: {share} awake");
+    assert!(
+        share < 0.7,
+        "too little of the bed sleeps to test it: {share} awake"
+    );
     whole_scene_steps(
         Precision::F64,
         include_str!("../scenes/wheel.toml"),
@@ -1276,11 +1282,18 @@ fn the_sleep_check_runs_on_the_device() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     std::fs::remove_dir_all(&out).ok();
-    assert!(report["backend"].as_str().unwrap().contains("gpu"), "{}", report["backend"]);
+    assert!(
+        report["backend"].as_str().unwrap().contains("gpu"),
+        "{}",
+        report["backend"]
+    );
     let sleep = &report["sleep"];
     assert!(sleep["mean_awake_share"].as_f64().unwrap() < 0.9, "{sleep}");
     let fy = &sleep["check"]["bodies"][0]["columns"]["fy"];
     let with = fy["mean_last_tenth"].as_f64().unwrap();
     let without = fy["mean_last_tenth_without_sleeping"].as_f64().unwrap();
-    assert!(with > 10.0 && (with - without).abs() < 0.02 * without, "{fy}");
+    assert!(
+        with > 10.0 && (with - without).abs() < 0.02 * without,
+        "{fy}"
+    );
 }

@@ -8,7 +8,8 @@ use super::equations::{
     velocity_gradient, viscous_damping, xsph,
 };
 use super::lanes::{
-    LANES, LaneMatrices, SOLID_LANES_3D, LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane,
+    LANES, LaneMatrices, LanePair, LaneVectors, SOLID_LANES_3D, kind_mask, lane_pair, lanes_of,
+    per_lane,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};

@@ -53,7 +53,10 @@ impl DeviceSleep {
             },
         );
         let body_moves = gpu.storage("body moves", &u32_bytes(&vec![0; bodies.max(1)]));
-        let sets = [gpu.zeroed("near", 4 * n as u64), gpu.zeroed("grown", 4 * n as u64)];
+        let sets = [
+            gpu.zeroed("near", 4 * n as u64),
+            gpu.zeroed("grown", 4 * n as u64),
+        ];
         let moving = ComputePass::new(
             gpu,
             "sleep_moving",
@@ -77,47 +80,13 @@ impl DeviceSleep {
             ],
             n,
         );
-        let grow_sizes = gpu.u32_struct(
-            "sleep grow sizes",
-            &SleepGrowSizes {
-                search: *search_sizes,
-            },
-        );
-        let grow_params = gpu.real_struct(
-            "sleep grow params",
-            &SleepGrowParams {
-                search: *search_params,
-            },
-        );
-        let grow_source = compose::<D>(
+        let grow = grow_passes::<D>(
+            gpu,
             particles,
-            &[
-                Module::Layout,
-                Module::Kernel(kernel),
-                Module::Structs(structs::<SleepGrowSizes, SleepGrowParams>()),
-                Module::Search,
-                Module::Wgsl(shaders::GROW),
-            ],
+            (grid, search_sizes, search_params),
+            kernel,
+            &sets,
         );
-        let grow = [(0, 1), (1, 0)].map(|(from, to)| {
-            ComputePass::new(
-                gpu,
-                "sleep_grow",
-                &grow_source,
-                "grow",
-                &[
-                    &grow_sizes,
-                    &grow_params,
-                    &particles.kind_material,
-                    &particles.state,
-                    &grid.cell_start,
-                    &grid.sorted,
-                    &sets[from],
-                    &sets[to],
-                ],
-                n,
-            )
-        });
         let margin = settings.margin;
         let settle = ComputePass::new(
             gpu,
@@ -163,7 +132,8 @@ impl DeviceSleep {
             .iter()
             .map(|b| u32::from(b.speed_bound(t) >= self.speed))
             .collect();
-        gpu.queue.write_buffer(&self.body_moves, 0, &u32_bytes(&flags));
+        gpu.queue
+            .write_buffer(&self.body_moves, 0, &u32_bytes(&flags));
     }
 
     /// Records the sweeps (the grid must hold the current positions).
@@ -174,4 +144,57 @@ impl DeviceSleep {
         }
         self.settle.encode(encoder);
     }
+}
+
+/// The two growths of the moving set by a kernel support (`grow.wgsl`), from `sets[0]` into
+/// `sets[1]` and back.
+fn grow_passes<const D: usize>(
+    gpu: &Gpu,
+    particles: &DeviceParticles,
+    (grid, search_sizes, search_params): (&GpuGrid, &SearchSizes, &SearchParams),
+    kernel: KernelKind,
+    sets: &[wgpu::Buffer; 2],
+) -> [ComputePass; 2] {
+    let n = particles.n;
+    let grow_sizes = gpu.u32_struct(
+        "sleep grow sizes",
+        &SleepGrowSizes {
+            search: *search_sizes,
+        },
+    );
+    let grow_params = gpu.real_struct(
+        "sleep grow params",
+        &SleepGrowParams {
+            search: *search_params,
+        },
+    );
+    let grow_source = compose::<D>(
+        particles,
+        &[
+            Module::Layout,
+            Module::Kernel(kernel),
+            Module::Structs(structs::<SleepGrowSizes, SleepGrowParams>()),
+            Module::Search,
+            Module::Wgsl(shaders::GROW),
+        ],
+    );
+    [(0, 1), (1, 0)].map(|(from, to)| {
+        ComputePass::new(
+            gpu,
+            "sleep_grow",
+            &grow_source,
+            "grow",
+            &[
+                &grow_sizes,
+                &grow_params,
+                &particles.kind_material,
+                &particles.state,
+                &grid.cell_start,
+                &grid.sorted,
+                &sets[from],
+                &sets[to],
+            ],
+            n,
+        )
+    })
 }

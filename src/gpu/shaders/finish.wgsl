@@ -2,8 +2,9 @@
 // advances by the step's dt (compensated summation, so that f32 keeps the time to its
 // resolution), and the next dt is the adaptive one of integrators/time_step.rs from the maxima
 // in `partials` (signals.wgsl): min(cfl h / (c + mu_max), 0.25 sqrt(h / a_max), 0.125 h^2 / nu),
-// or the fixed one (the step taken kept as `last_dt`); with a target time set, the step that would pass it is shortened to land on
-// it (integrators/time_step.rs, `landing_step`, with the precision's LANDING_TOLERANCE). One workgroup.
+// or the fixed one; the step taken is kept as `last_dt`. With a target time set, the step that
+// would pass it is shortened to land on it (integrators/time_step.rs, `landing_step`, with the
+// precision's LANDING_TOLERANCE). One workgroup.
 
 @group(0) @binding(0) var<storage, read> sizes: FinishSizes;
 @group(0) @binding(1) var<storage, read> params: FinishParams;
