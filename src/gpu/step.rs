@@ -178,18 +178,7 @@ impl<const D: usize> GpuSimulation<D> {
         let stages = physics.integrator.stages();
         let with_sum = stages.iter().any(|s| matches!(s, Stage::Accumulate { .. }));
         let particles = DeviceParticles::upload(&gpu, &sim.particles, with_sum);
-        let verlet = sim.verlet_memory();
-        if let Some(memory) = &verlet {
-            let mut previous = sim.particles.state.clone();
-            previous.v.clone_from(&memory.v);
-            previous.rho.clone_from(&memory.rho);
-            previous.sigma.clone_from(&memory.sigma);
-            gpu.queue.write_buffer(
-                &particles.base,
-                0,
-                &p.encode(&particles.layout.pack(&previous)),
-            );
-        }
+        let verlet = upload_verlet_memory(&gpu, sim, &particles);
         let (lower, upper) = sim.region;
         let x_offset = 0;
         let grid = GpuGrid::new(
@@ -217,20 +206,7 @@ impl<const D: usize> GpuSimulation<D> {
                 ..Clock::default()
             },
         );
-        let bodies = (!sim.bodies.is_empty()).then(|| {
-            let rates = match physics.integrator.body_rates() {
-                RateSlot::Latest => &particles.rates,
-                RateSlot::Sum => &particles.sum,
-            };
-            DeviceBodies::new(
-                &gpu,
-                &sim.bodies,
-                &sim.particles,
-                &particles,
-                rates,
-                (&clock, sim.time),
-            )
-        });
+        let bodies = device_bodies(&gpu, sim, &particles, &clock);
         let sleep = physics.sleep.map(|settings| {
             DeviceSleep::new::<D>(
                 &gpu,
@@ -576,6 +552,52 @@ impl<const D: usize> GpuSimulation<D> {
         }
         Ok(())
     }
+}
+
+/// The Verlet scheme's memory of `sim` (the state of the step before), if it has one, written
+/// into the device's saved state.
+fn upload_verlet_memory<const D: usize>(
+    gpu: &Gpu,
+    sim: &Simulation<D>,
+    particles: &DeviceParticles,
+) -> Option<VerletMemory<D>> {
+    let verlet = sim.verlet_memory();
+    if let Some(memory) = &verlet {
+        let mut previous = sim.particles.state.clone();
+        previous.v.clone_from(&memory.v);
+        previous.rho.clone_from(&memory.rho);
+        previous.sigma.clone_from(&memory.sigma);
+        gpu.queue.write_buffer(
+            &particles.base,
+            0,
+            &gpu.precision.encode(&particles.layout.pack(&previous)),
+        );
+    }
+    verlet
+}
+
+/// The device side of `sim`'s rigid bodies, if it has any, their forces taken from the
+/// integrator's body-rate slot.
+fn device_bodies<const D: usize>(
+    gpu: &Gpu,
+    sim: &Simulation<D>,
+    particles: &DeviceParticles,
+    clock: &wgpu::Buffer,
+) -> Option<DeviceBodies<D>> {
+    (!sim.bodies.is_empty()).then(|| {
+        let rates = match sim.physics.integrator.body_rates() {
+            RateSlot::Latest => &particles.rates,
+            RateSlot::Sum => &particles.sum,
+        };
+        DeviceBodies::new(
+            gpu,
+            &sim.bodies,
+            &sim.particles,
+            particles,
+            rates,
+            (clock, sim.time),
+        )
+    })
 }
 
 /// The update kernels of a stage table (`shaders/update.wgsl`), one per operation it uses.
