@@ -2,20 +2,35 @@
 //! steps. A counting global allocator checks it for each integrator, with regularisation and
 //! reordering active. The pool has one thread so that the count is deterministic: with more, the
 //! pool's own work-stealing deques may still grow now and then, which is rayon's memory, not the
-//! step's.
+//! step's. Only that thread's allocations count (the test harness's own threads allocate when
+//! they please: under load one did, inside a measured window).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use tisphi::scenes::{build, parse_scene};
 
 struct Counting;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Whether this thread's allocations are counted.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+/// Whether the calling thread is being counted (not while its thread-locals are torn down).
+fn counted() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
+
+/// Counts (or stops counting) the calling thread's allocations.
+fn count_here(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(layout) }
@@ -24,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counted() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -92,9 +107,9 @@ fn count_step_allocations<const D: usize>(scene: &tisphi::scenes::Scene) -> usiz
     let mut sim = build::<D>(scene).simulation;
     // The first step sizes the work arrays: the counter must see that.
     ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    count_here(true);
     sim.step().unwrap();
-    COUNTING.store(false, Ordering::Relaxed);
+    count_here(false);
     assert!(
         ALLOCATIONS.load(Ordering::Relaxed) > 0,
         "the counter sees nothing"
@@ -104,10 +119,10 @@ fn count_step_allocations<const D: usize>(scene: &tisphi::scenes::Scene) -> usiz
         sim.step().unwrap();
     }
     ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    count_here(true);
     for _ in 0..20 {
         sim.step().unwrap();
     }
-    COUNTING.store(false, Ordering::Relaxed);
+    count_here(false);
     ALLOCATIONS.load(Ordering::Relaxed)
 }

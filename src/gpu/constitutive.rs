@@ -94,6 +94,7 @@ impl<const D: usize> ConstraintPass<D> {
                 &device.base,
                 &device.rates,
                 &device.state,
+                &device.asleep,
             ],
         );
         ConstraintPass {
