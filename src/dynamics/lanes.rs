@@ -8,9 +8,10 @@
 //! Both pair loops, the water's (`materials/water/rates.rs`) and the solid's
 //! ([`solid_rates`](super::solid::solid_rates)), are written this way. Which width pays depends
 //! on the processor: with AVX-512, four lanes (four doubles, one register) run the water pass of
-//! the dam break about 15% faster than one neighbour at a time, and the soil column's step about
-//! 17% faster (eight lanes are slower than four); with only SSE2 or AVX2 the gathers of the
-//! neighbour data cost more than the arithmetic saves, and one lane (the plain loop) is fastest.
+//! the dam break about 15% faster than one neighbour at a time, and the 2D soil column's step
+//! about 25% faster (eight lanes are slower than four; in 3D the solid's loop keeps one lane,
+//! [`SOLID_LANES_3D`]); with only SSE2 or AVX2 the gathers of the neighbour data cost more than
+//! the arithmetic saves, and one lane (the plain loop) is fastest.
 //! [`LANES`] is chosen when compiling, from the processor the build targets
 //! (`.cargo/config.toml` builds for the machine's own). The widths add the same terms in a
 //! different order, so they agree to rounding, not bit for bit; one lane sums in the order of
