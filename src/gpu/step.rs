@@ -11,9 +11,10 @@
 //!
 //! Everything the CPU runs, runs here (soil, water, walls, rigid bodies, the four integrators,
 //! soil that sleeps: [`super::sleep`]), except the periodic Shepard re-initialisation of the
-//! soil density, which is refused with a message ([`GpuSimulation::new`]). A material particle beyond a face without a wall is removed,
-//! as on the CPU (it stays on the device, marked, and is left out of what is read back); the
-//! Verlet scheme carries on across such a removal with its two-step rule, where the CPU, its
+//! soil density, which is refused with a message ([`GpuSimulation::new`]). A material particle
+//! beyond a face without a wall is removed, as on the CPU (it stays on the device, marked, and is
+//! left out of what is read back); the Verlet scheme carries on across such a removal with its
+//! two-step rule, where the CPU, its
 //! arrays rebuilt, takes an Euler step.
 //!
 //! With rigid bodies each step is two submissions: the host reads the bodies' force sums and the
