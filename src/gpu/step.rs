@@ -14,8 +14,7 @@
 //! soil density, which is refused with a message ([`GpuSimulation::new`]). A material particle
 //! beyond a face without a wall is removed, as on the CPU (it stays on the device, marked, and is
 //! left out of what is read back); the Verlet scheme carries on across such a removal with its
-//! two-step rule, where the CPU, its
-//! arrays rebuilt, takes an Euler step.
+//! two-step rule, where the CPU, its arrays rebuilt, takes an Euler step.
 //!
 //! With rigid bodies each step is two submissions: the host reads the bodies' force sums and the
 //! step's `dt` between them (a few numbers per body) to advance the bodies, as the CPU does.
