@@ -12,8 +12,7 @@ use rayon::prelude::*;
 /// Fills `rates` for every material particle that is awake from the current state (wall values
 /// must already be extrapolated and `inputs` updated), and the acceleration of every rigid-body
 /// particle from the material; entries of other particles (walls, sleeping material) are
-/// zeroed. With
-/// [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
+/// zeroed. With [`Terms::Momentum`] or [`Terms::Kinematics`] only those rates are written.
 pub fn material_rates<const D: usize>(
     particles: &Particles<D>,
     materials: &[Material],

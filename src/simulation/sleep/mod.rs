@@ -18,7 +18,7 @@
 //!
 //! Information in SPH crosses one kernel support per evaluation of the rates, and a step makes
 //! at most a few evaluations, each moving the particles a fraction of the CFL distance; with a
-//! margin of two rows a disturbance reaches sleeping material only through particles that are
+//! margin of two supports a disturbance reaches sleeping material only through particles that are
 //! awake, which wake what lies within the margin at the next step. A steady imbalance of force
 //! `a` lifts a particle above `speed` within `speed / a`, so a particle that stays below `speed`
 //! for `settle_time` is in equilibrium to within `speed / settle_time`. What the threshold does
@@ -56,7 +56,7 @@ pub struct SleepSettings {
 }
 
 impl SleepSettings {
-    /// The defaults: at rest below 0.3 mm/s for 20 ms, a margin of two rows.
+    /// The defaults: at rest below 0.3 mm/s for 20 ms, a margin of two kernel supports.
     pub const DEFAULT: SleepSettings = SleepSettings {
         speed: 3e-4,
         settle_time: 0.02,
