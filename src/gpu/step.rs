@@ -136,6 +136,10 @@ pub struct GpuSimulation<const D: usize> {
     pub gpu: Gpu,
     particles: DeviceParticles,
     grid: GpuGrid,
+    /// Whether the cell list recorded last holds the positions as they will be when the next
+    /// pass runs: set by a build, cleared by every pass that moves particles, so that the
+    /// regularisation, the sleep pass and the first rate evaluation of a step share one build.
+    grid_current: std::cell::Cell<bool>,
     walls: ComputePass,
     rates: RatesPass,
     /// The update kernels of the stage table.
@@ -251,6 +255,7 @@ impl<const D: usize> GpuSimulation<D> {
             gpu,
             particles,
             grid,
+            grid_current: std::cell::Cell::new(false),
             walls,
             rates,
             updates,
@@ -448,13 +453,25 @@ impl<const D: usize> GpuSimulation<D> {
         Ok(rates)
     }
 
+    /// Records the cell list's build, unless the one recorded last still holds.
+    fn encode_grid(&self, encoder: &mut wgpu::CommandEncoder) {
+        if !self.grid_current.replace(true) {
+            self.grid.encode(encoder);
+        }
+    }
+
+    /// Notes that the passes recorded from here on see particles moved since the last build.
+    fn particles_moved(&self) {
+        self.grid_current.set(false);
+    }
+
     /// Records the stress regularisation, when due.
     fn encode_regularisation(&self, encoder: &mut wgpu::CommandEncoder) {
         if let Some(every) = self.regularisation_every
             && self.steps > 0
             && self.steps.is_multiple_of(every.max(1))
         {
-            self.grid.encode(encoder);
+            self.encode_grid(encoder);
             self.shepard.encode(encoder);
             self.apply_filtered.encode(encoder);
         }
@@ -934,7 +951,7 @@ impl<const D: usize> StepBackend for DeviceStep<'_, D> {
         if let Some(bodies) = &sim.bodies {
             sleep.set_bodies(&sim.gpu, &bodies.bodies, bodies.time);
         }
-        sim.grid.encode(&mut self.encoder);
+        sim.encode_grid(&mut self.encoder);
         sleep.encode(&mut self.encoder);
         Ok(())
     }
@@ -963,6 +980,7 @@ impl<const D: usize> StepBackend for DeviceStep<'_, D> {
         sim.gpu.submit(encoder);
         bodies.advance(&sim.gpu, &mut sim.mirror, &sim.gravity, &sim.walls_box)?;
         bodies.encode_place(&mut self.encoder);
+        sim.particles_moved();
         Ok(())
     }
 
@@ -974,6 +992,7 @@ impl<const D: usize> StepBackend for DeviceStep<'_, D> {
     /// the step's maxima (`signals.wgsl`), then the clock and the next `dt` (`finish.wgsl`).
     fn check(&mut self, _dt: f64) -> Result<(), GpuError> {
         self.sim.signals.encode(&mut self.encoder);
+        self.sim.particles_moved();
         self.sim.finish.encode_one(&mut self.encoder);
         self.sim.steps += 1;
         Ok(())
@@ -997,6 +1016,7 @@ impl<const D: usize> DeviceStages<'_, D> {
             .find(|(u, _)| *u == which)
             .expect("every update of the stage table has its kernel");
         pass.encode(self.encoder);
+        self.sim.particles_moved();
     }
 }
 
@@ -1010,7 +1030,7 @@ impl<const D: usize> StageOps for DeviceStages<'_, D> {
     }
 
     fn rates(&mut self, terms: Terms) -> Result<(), GpuError> {
-        self.sim.grid.encode(self.encoder);
+        self.sim.encode_grid(self.encoder);
         self.sim.walls.encode(self.encoder);
         self.sim.rates.encode(self.encoder, terms);
         Ok(())
