@@ -551,7 +551,7 @@ fn whole_scene_steps(
     assert_eq!(on_device.steps, cpu.steps);
     let rel_time = (on_device.time - cpu.time).abs() / cpu.time;
     let (mut worst_x, mut worst_sigma, mut moving) = (0.0f64, 0.0f64, 0);
-    let (mut asleep, mut asleep_differs) = (0, 0);
+    let (mut asleep, mut asleep_differs, mut worst_average) = (0, 0, 0.0f64);
     let sigma_scale = cpu
         .particles
         .state
@@ -573,6 +573,8 @@ fn whole_scene_steps(
         }
         asleep += usize::from(cpu.particles.asleep[i]);
         asleep_differs += usize::from(cpu.particles.asleep[i] != on_device.particles.asleep[j]);
+        let da = cpu.particles.average_v[i] - on_device.particles.average_v[j];
+        worst_average = worst_average.max(da.norm() / min_moving.1);
     }
     let mut bodies = String::new();
     let mut bodies_agree = true;
@@ -591,7 +593,7 @@ fn whole_scene_steps(
         assert!(*scale > 0.0, "the body feels the material");
     }
     eprintln!(
-        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than {} m/s, {asleep} asleep ({asleep_differs} asleep on one backend only); largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
+        "whole steps {p:?} {overrides:?}: {steps} steps to t = {:.5} s (device {:.5} s, relative {rel_time:.1e}); {moving} material particles faster than {} m/s, {asleep} asleep ({asleep_differs} asleep on one backend only), averaged velocities within {worst_average:.1e} of that speed; largest position difference {worst_x:.2e} dx, stress {worst_sigma:.2e} of the largest{bodies}",
         cpu.time, on_device.time, min_moving.1
     );
     assert!(
@@ -599,6 +601,7 @@ fn whole_scene_steps(
         "{moving} particles moving, not {min_moving:?}"
     );
     assert!(worst_x <= tol && worst_sigma <= tol * 10.0 && rel_time <= tol && bodies_agree);
+    assert!(worst_average <= tol, "averaged velocities differ");
     assert_eq!(
         asleep_differs, 0,
         "the backends put different particles to sleep"
@@ -614,6 +617,22 @@ fn whole_scene_steps(
     ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_sleeping_wheel_steps_f64() {
+    sleeping_wheel_steps(&[]);
+}
+
+/// The same with the velocity averaged over 2 ms and a wake speed of 3 mm/s: the moving averages
+/// and the hysteresis agree too.
+#[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
+)]
+fn whole_sleeping_wheel_steps_averaged_f64() {
+    sleeping_wheel_steps(&["sleep.average=0.002", "sleep.wake_speed=0.003"]);
+}
+
+/// 800 steps of the coarse sleeping wheel on both backends, with `extra` overrides of `[sleep]`.
+fn sleeping_wheel_steps(extra: &[&str]) {
     let overrides: Vec<String> = [
         "simulation.spacing=0.008",
         "domain.max=[1.0, 0.2]",
@@ -623,6 +642,7 @@ fn whole_sleeping_wheel_steps_f64() {
         "sleep.settle_time=0.005",
     ]
     .iter()
+    .chain(extra)
     .map(|s| s.to_string())
     .collect();
     let scene =

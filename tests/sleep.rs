@@ -155,6 +155,8 @@ fn bad_sleep_settings_name_the_key() {
         (WHEEL, vec!["sleep.speed=0"], "sleep.speed"),
         (WHEEL, vec!["sleep.settle_time=-1"], "sleep.settle_time"),
         (WHEEL, vec!["sleep.margin=0"], "sleep.margin"),
+        (WHEEL, vec!["sleep.wake_speed=0.0001"], "sleep.wake_speed"),
+        (WHEEL, vec!["sleep.average=-0.01"], "sleep.average"),
         (WHEEL, vec![on, "sleep.check=[0.2, 0.1]"], "sleep.check"),
         (WHEEL, vec![on, "sleep.check=[0.0, 9.0]"], "sleep.check"),
         (

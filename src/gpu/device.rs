@@ -4,6 +4,7 @@
 
 use super::context::{Gpu, GpuError};
 use super::layout::StateLayout;
+use crate::math::Vector;
 use crate::particles::Particles;
 
 /// Device buffers of one set of particles.
@@ -33,6 +34,9 @@ pub struct DeviceParticles {
     pub asleep: wgpu::Buffer,
     /// How long each particle has been at rest, s ([`Particles::quiet_for`]).
     pub quiet_for: wgpu::Buffer,
+    /// The averaged velocity of the sleep pass, `D` reals per particle
+    /// ([`Particles::average_v`]).
+    pub average_v: wgpu::Buffer,
 }
 
 impl DeviceParticles {
@@ -63,6 +67,8 @@ impl DeviceParticles {
         let asleep: Vec<u32> = p.asleep.iter().map(|&a| u32::from(a)).collect();
         let asleep = gpu.storage("asleep", &super::rates::u32_bytes(&asleep));
         let quiet_for = gpu.storage("quiet for", &enc(&p.quiet_for));
+        let average_v: Vec<f64> = p.average_v.iter().flat_map(|v| v.iter().copied()).collect();
+        let average_v = gpu.storage("average velocity", &enc(&average_v));
         DeviceParticles {
             n,
             layout,
@@ -76,6 +82,7 @@ impl DeviceParticles {
             wall_normal,
             asleep,
             quiet_for,
+            average_v,
         }
     }
 
@@ -92,6 +99,7 @@ impl DeviceParticles {
             &self.wall_normal,
             &self.asleep,
             &self.quiet_for,
+            &self.average_v,
         ]
         .iter()
         .map(|b| b.size())
@@ -115,6 +123,13 @@ impl DeviceParticles {
         p.quiet_for = gpu
             .precision
             .decode(&gpu.read(&self.quiet_for, real * self.n as u64)?);
+        let average_v = gpu
+            .precision
+            .decode(&gpu.read(&self.average_v, real * (D * self.n) as u64)?);
+        p.average_v = average_v
+            .chunks_exact(D)
+            .map(Vector::<D>::from_column_slice)
+            .collect();
         Ok(())
     }
 

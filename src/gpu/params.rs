@@ -238,6 +238,10 @@ shader_struct! {
         speed2: f64,
         /// How long a particle must have been at rest to sleep, s.
         settle_time: f64,
+        /// Square of the speed at which an awake particle wakes sleeping material, m^2/s^2.
+        wake_speed2: f64,
+        /// Time over which the velocity is averaged, s (0: the velocity itself).
+        average: f64,
     }
 }
 

@@ -50,6 +50,8 @@ impl DeviceSleep {
             &SleepParams {
                 speed2: settings.speed * settings.speed,
                 settle_time: settings.settle_time,
+                wake_speed2: settings.wake_speed * settings.wake_speed,
+                average: settings.average,
             },
         );
         let body_moves = gpu.storage("body moves", &u32_bytes(&vec![0; bodies.max(1)]));
@@ -65,6 +67,7 @@ impl DeviceSleep {
                 &[
                     Module::Layout,
                     Module::Structs(structs::<Count, SleepParams>()),
+                    Module::Structs(Clock::wgsl()),
                     Module::Wgsl(shaders::MOVING),
                 ],
             ),
@@ -77,6 +80,8 @@ impl DeviceSleep {
                 &body_moves,
                 &particles.asleep,
                 &sets[0],
+                clock,
+                &particles.average_v,
             ],
             n,
         );

@@ -16,9 +16,11 @@
 //! (w, i, j, k), velocity (D), angular velocity (3), acceleration (D), force (D) and moment (3)
 //! as `f64`; last a `u64` flag followed, when 1, by the positions (D per particle, `f64`) the
 //! neighbour list was last built on, so that the resumed run rebuilds the very same list; and,
-//! only where some particle sleeps or is settling (`simulation/sleep.rs`), a `u64` 1 followed by
-//! each particle's settling time `f64` and sleep flag `u8` (a file that ends before it is of a
-//! run where every particle is awake).
+//! only where some particle sleeps, is settling or has an averaged velocity (`simulation/sleep/`),
+//! a `u64` 2 followed by the last time step `f64`, each particle's settling time `f64`, sleep
+//! flag `u8` and averaged velocity (D, `f64`) (a `u64` 1, which earlier versions wrote, is
+//! followed by the settling times and flags only; a file that ends before the flag is of a run
+//! where every particle is awake).
 
 use super::write_atomic;
 use crate::integrators::VerletMemory;
@@ -38,6 +40,7 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Snapshot<D>) -> std::io
     let Snapshot {
         time,
         steps,
+        dt,
         particles: p,
         signals,
         wall_collisions,
@@ -123,13 +126,23 @@ pub fn write_checkpoint<const D: usize>(path: &Path, c: &Snapshot<D>) -> std::io
                 }
             }
         }
-        if p.asleep.iter().any(|&a| a) || p.quiet_for.iter().any(|&q| q != 0.0) {
-            w.write_all(&1u64.to_le_bytes())?;
+        // The sleep section (written only where a run sleeps, so that other checkpoints keep
+        // their bytes): the last time step, the settling times, the flags and the averaged
+        // velocities.
+        let averaged = p.average_v.iter().any(|v| v.iter().any(|&c| c != 0.0));
+        if averaged || p.asleep.iter().any(|&a| a) || p.quiet_for.iter().any(|&q| q != 0.0) {
+            w.write_all(&2u64.to_le_bytes())?;
+            f(w, *dt)?;
             for &q in &p.quiet_for {
                 f(w, q)?;
             }
             for &a in &p.asleep {
                 w.write_all(&[u8::from(a)])?;
+            }
+            for v in &p.average_v {
+                for &c in v.iter() {
+                    f(w, c)?;
+                }
             }
         }
         Ok(())
@@ -215,11 +228,21 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Snapshot<
         1 => Some(r.vectors(n)?),
         f => return Err(invalid(format!("unknown neighbour list flag {f}"))),
     };
+    let mut dt = 0.0;
     if r.at < r.bytes.len() {
-        match r.u64()? {
-            1 => {
+        // 1: the settling times and flags of an earlier version; 2: the last step before them
+        // and the averaged velocities after.
+        let flag = r.u64()?;
+        if flag == 2 {
+            dt = r.floats(1)?[0];
+        }
+        match flag {
+            1 | 2 => {
                 particles.quiet_for = r.floats(n)?;
                 particles.asleep = r.take(n)?.iter().map(|&a| a != 0).collect();
+                if flag == 2 {
+                    particles.average_v = r.vectors(n)?;
+                }
             }
             f => return Err(invalid(format!("unknown sleep flag {f}"))),
         }
@@ -227,6 +250,7 @@ pub fn read_checkpoint<const D: usize>(path: &Path) -> std::io::Result<Snapshot<
     Ok(Snapshot {
         time,
         steps,
+        dt,
         particles,
         signals: StepSignals {
             approach: s[0],
@@ -313,6 +337,7 @@ fn read_particles<const D: usize>(r: &mut Reader, n: usize) -> std::io::Result<P
     p.wall_normal = r.vectors(n)?;
     p.asleep = vec![false; n];
     p.quiet_for = vec![0.0; n];
+    p.average_v = vec![Vector::<D>::zeros(); n];
     let mut fields = FieldReader {
         n,
         read: &mut |count| r.floats(count),

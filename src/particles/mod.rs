@@ -79,6 +79,10 @@ pub struct Particles<const D: usize> {
     /// How long, s, a material particle and everything within the wake margin of it have been
     /// at rest; it falls asleep once this reaches the settling time.
     pub quiet_for: Vec<f64>,
+    /// A material particle's velocity averaged over the sleep pass's averaging time (an
+    /// exponential moving average, m/s): what says whether it is at rest when that time is set
+    /// (zero otherwise).
+    pub average_v: Vec<Vector<D>>,
     /// Integrated fields.
     pub state: State<D>,
 }
@@ -116,6 +120,7 @@ impl<const D: usize> Particles<D> {
         self.wall_normal.push(wall_normal);
         self.asleep.push(false);
         self.quiet_for.push(0.0);
+        self.average_v.push(Vector::<D>::zeros());
         let s = &mut self.state;
         s.push_zero();
         let last = s.len() - 1;
@@ -188,6 +193,7 @@ impl<const D: usize> Particles<D> {
         retain(&mut self.wall_normal, keep);
         retain(&mut self.asleep, keep);
         retain(&mut self.quiet_for, keep);
+        retain(&mut self.average_v, keep);
         self.state.retain(keep);
     }
 
@@ -218,6 +224,7 @@ impl<const D: usize> Particles<D> {
             f64,
             f64_b,
             vector,
+            vector_b,
             bool,
             f64_c,
             state,
@@ -238,6 +245,7 @@ impl<const D: usize> Particles<D> {
                         gather(&mut self.wall_normal, order, vector);
                         gather(&mut self.asleep, order, bool);
                         gather(&mut self.quiet_for, order, f64_c);
+                        gather(&mut self.average_v, order, vector_b);
                     },
                 )
             },
@@ -256,6 +264,7 @@ pub struct PermuteScratch<const D: usize> {
     f64: Vec<f64>,
     f64_b: Vec<f64>,
     vector: Vec<Vector<D>>,
+    vector_b: Vec<Vector<D>>,
     bool: Vec<bool>,
     f64_c: Vec<f64>,
     state: StateScratch<D>,

@@ -8,6 +8,7 @@
 
 use super::recorder::Row;
 use super::{RunError, RunObserver};
+use crate::math::Vector;
 use crate::output::csv::BODY_COLUMNS;
 use crate::runner::recorder::body_row;
 use crate::scenes::{Scene, build};
@@ -70,6 +71,7 @@ impl SleepCheck {
         let mut snapshot = sim.snapshot();
         snapshot.particles.asleep.fill(false);
         snapshot.particles.quiet_for.fill(0.0);
+        snapshot.particles.average_v.fill(Vector::<D>::zeros());
         reference.restore(snapshot);
         let mut rows = vec![(reference.time, body_row(&reference))];
         let mut next = reference.time + self.interval;

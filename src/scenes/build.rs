@@ -315,6 +315,8 @@ fn physics_of<const D: usize>(
             speed: scene.sleep.speed,
             settle_time: scene.sleep.settle_time,
             margin: scene.sleep.margin,
+            wake_speed: scene.sleep.wake_speed.unwrap_or(scene.sleep.speed),
+            average: scene.sleep.average,
         }),
     }
 }

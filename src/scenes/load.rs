@@ -258,13 +258,30 @@ fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// The `[sleep]` numbers: speed and settling time positive, a margin of at least one kernel
+/// The `[sleep]` numbers: speed and settling time positive, a wake speed not below the speed, a margin of at least one kernel
 /// support; a check window inside the run, in a scene that sleeps and has bodies to compare.
 fn validate_sleep(scene: &Scene) -> Result<(), SceneError> {
     let sleep = &scene.sleep;
     let end_time = scene.simulation.end_time;
     positive("sleep.speed", sleep.speed)?;
     positive("sleep.settle_time", sleep.settle_time)?;
+    if !(sleep.average >= 0.0 && sleep.average.is_finite()) {
+        return Err(SceneError::new(
+            "sleep.average",
+            format!("must be finite and not negative (got {})", sleep.average),
+        ));
+    }
+    if let Some(wake) = sleep.wake_speed
+        && !(wake >= sleep.speed && wake.is_finite())
+    {
+        return Err(SceneError::new(
+            "sleep.wake_speed",
+            format!(
+                "must be finite and at least sleep.speed ({}) (got {wake})",
+                sleep.speed
+            ),
+        ));
+    }
     if sleep.margin == 0 {
         return Err(SceneError::new(
             "sleep.margin",

@@ -277,6 +277,17 @@ pub struct SleepSection {
     /// The wake margin, in kernel supports (default 2).
     #[serde(default = "default_sleep_margin")]
     pub margin: u32,
+    /// Speed at which an awake particle wakes sleeping material within the margin, m/s, at
+    /// least `speed` (default: `speed`). Above `speed` the set has hysteresis: a particle still
+    /// falls asleep below `speed`, but what moves slower than this keeps awake only what is
+    /// awake, and weak waves do not wake the sleeping bed.
+    #[serde(default)]
+    pub wake_speed: Option<f64>,
+    /// Time over which a particle's velocity is averaged before it is compared with `speed`,
+    /// s (default 0: the velocity itself). An average over a few periods of the bed's elastic
+    /// ringing lets soil that only rings sleep, while soil that creeps stays awake.
+    #[serde(default)]
+    pub average: f64,
     /// `[start, end]`, s: run this window twice from the state at `start`, with and without
     /// sleeping, print how far the bodies' forces and positions differ, and go on with sleeping.
     #[serde(default)]
@@ -290,6 +301,8 @@ impl Default for SleepSection {
             speed: default_sleep_speed(),
             settle_time: default_sleep_settle_time(),
             margin: default_sleep_margin(),
+            wake_speed: None,
+            average: 0.0,
             check: None,
         }
     }

@@ -179,6 +179,7 @@ impl<const D: usize> Simulation<D> {
         Snapshot {
             time: self.time,
             steps: self.steps,
+            dt: self.dt,
             particles: self.particles.clone(),
             signals: self.signals,
             wall_collisions: self.wall_collisions,
@@ -194,6 +195,7 @@ impl<const D: usize> Simulation<D> {
         let Snapshot {
             time,
             steps,
+            dt,
             particles,
             signals,
             wall_collisions,
@@ -218,6 +220,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.time = time;
         self.steps = steps;
+        self.dt = dt;
         self.signals = signals;
         self.wall_collisions = wall_collisions;
         for (body, state) in self.bodies.iter_mut().zip(bodies) {

@@ -13,6 +13,9 @@ pub struct Snapshot<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
+    /// The last time step, s (the sleep pass's settling times and averaged velocities grow by
+    /// it at the next step).
+    pub dt: f64,
     /// The particles.
     pub particles: Particles<D>,
     /// The step signals at the checkpoint.

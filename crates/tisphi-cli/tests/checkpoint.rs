@@ -139,10 +139,13 @@ fn resumed_run_with_a_free_body_matches_an_uninterrupted_one() {
 #[test]
 fn resumed_run_with_sleeping_soil_matches_an_uninterrupted_one() {
     // Which particles sleep, and how long the others have been at rest, are in the checkpoint.
+    // The averaged velocities too (`sleep.average`).
     let sleep = [
         "sleep.enabled=true",
         "sleep.speed=0.001",
         "sleep.settle_time=0.01",
+        "sleep.average=0.002",
+        "sleep.wake_speed=0.003",
     ];
     let report = assert_resumed_run_matches(
         ("wheel.toml", "0.008", &sleep),

@@ -5,16 +5,23 @@
 //! size: a particle wakes as soon as something that moves comes within the wake margin of it.
 //!
 //! At the start of each step ([`Pass::Sleep`](super::Pass::Sleep)):
-//! 1. a particle is *moving* if it is an awake material particle at `|v| >= speed`, or a
-//!    particle of a body whose particles may move at `speed` or faster in the coming step (its
-//!    current or its commanded velocities, [`RigidBody::speed_bound`]); walls do not move;
-//! 2. the set of moving particles is grown `margin` times by one kernel support (the neighbours
-//!    closer than the support radius; the list's skin does not count, so that the device, which
-//!    searches its cells at the support, grows the same set): what lies within the margin of a
-//!    moving particle;
-//! 3. a material particle inside that set is awake and its settling time restarts from zero;
-//!    outside it the settling time grows by the last step, and the particle sleeps once it
-//!    reaches `settle_time`.
+//! 1. each particle gets a level of motion: 2 (*waking*) for an awake material particle at
+//!    `|v| >= wake_speed` and for a particle of a body whose particles may move at `speed` or
+//!    faster in the coming step (its current or its commanded velocities,
+//!    [`RigidBody::speed_bound`]); 1 (*moving*) for an awake material particle at
+//!    `speed <= |v| < wake_speed`; 0 for the rest (walls do not move);
+//! 2. the levels are spread `margin` times by one kernel support (each particle takes the
+//!    highest level of its neighbours closer than the support radius; the list's skin does not
+//!    count, so that the device, which searches its cells at the support, spreads the same way):
+//!    the level of what lies within the margin;
+//! 3. an awake material particle at level 1 or more, and a sleeping one at level 2, is awake and
+//!    its settling time restarts from zero; any other adds the last step to its settling time
+//!    and sleeps once that reaches `settle_time`.
+//!
+//! With `wake_speed = speed` (the default) level 1 does not occur and a particle is awake
+//! exactly when something that moves lies within the margin. A higher `wake_speed` is
+//! hysteresis: material still falls asleep below `speed`, but the bed's weak waves, between the
+//! two speeds, keep awake what is awake without waking what sleeps.
 //!
 //! Information in SPH crosses one kernel support per evaluation of the rates, and a step makes
 //! at most a few evaluations, each moving the particles a fraction of the CFL distance; with a
@@ -53,23 +60,39 @@ pub struct SleepSettings {
     pub settle_time: f64,
     /// The wake margin, in kernel supports.
     pub margin: u32,
+    /// Speed of an awake particle at which it wakes the sleeping material within the margin,
+    /// m/s (at least `speed`).
+    pub wake_speed: f64,
+    /// Time over which a particle's velocity is averaged before it is compared with `speed`,
+    /// s; 0 compares the velocity itself.
+    pub average: f64,
 }
 
 impl SleepSettings {
-    /// The defaults: at rest below 0.3 mm/s for 20 ms, a margin of two kernel supports.
+    /// The defaults: at rest below 0.3 mm/s for 20 ms, a margin of two kernel supports, woken
+    /// by anything at 0.3 mm/s or faster.
     pub const DEFAULT: SleepSettings = SleepSettings {
         speed: 3e-4,
         settle_time: 0.02,
         margin: 2,
+        wake_speed: 3e-4,
+        average: 0.0,
     };
 }
+
+/// Nothing within the margin moves (level 0).
+const STILL: u8 = 0;
+/// Something within the margin moves at `speed` or faster (level 1).
+const MOVING: u8 = 1;
+/// Something within the margin wakes sleeping material (level 2).
+const WAKING: u8 = 2;
 
 /// Work arrays of the sleep pass, kept between steps.
 #[derive(Debug, Default)]
 pub struct SleepBuffers {
     body_moves: Vec<bool>,
-    near: Vec<bool>,
-    grown: Vec<bool>,
+    level: Vec<u8>,
+    grown: Vec<u8>,
 }
 
 /// The sleep pass: which material particles sleep in the step that starts at time `t`, from the
@@ -86,45 +109,77 @@ pub fn update_sleep<const D: usize>(
 ) {
     let n = particles.len();
     let speed2 = settings.speed * settings.speed;
+    let wake2 = settings.wake_speed * settings.wake_speed;
     buffers.body_moves.clear();
     buffers
         .body_moves
         .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
     let body_moves = &buffers.body_moves;
-    let p = &*particles;
-    buffers.near.resize(n, false);
-    buffers.grown.resize(n, false);
-    buffers
-        .near
-        .par_iter_mut()
+    buffers.level.resize(n, STILL);
+    buffers.grown.resize(n, STILL);
+    // The weight of the last step in the moving average of the velocity.
+    let weight = dt / (settings.average + dt);
+    let (kinds, asleep, body, velocity) = (
+        &particles.kind,
+        &particles.asleep,
+        &particles.body,
+        &particles.state.v,
+    );
+    (
+        buffers.level.par_iter_mut(),
+        particles.average_v.par_iter_mut(),
+    )
+        .into_par_iter()
         .enumerate()
         .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(i, near)| {
-            *near = match p.kind[i] {
-                Kind::Soil | Kind::Water => !p.asleep[i] && p.state.v[i].norm_squared() >= speed2,
-                Kind::Rigid => body_moves[p.body[i] as usize],
-                Kind::Wall => false,
+        .for_each(|(i, (level, average_v))| {
+            *level = match kinds[i] {
+                Kind::Soil | Kind::Water if !asleep[i] => {
+                    let v = velocity[i];
+                    let v2 = v.norm_squared();
+                    let rest2 = if settings.average > 0.0 {
+                        *average_v += (v - *average_v) * weight;
+                        average_v.norm_squared()
+                    } else {
+                        v2
+                    };
+                    if v2 >= wake2 {
+                        WAKING
+                    } else if rest2 >= speed2 {
+                        MOVING
+                    } else {
+                        STILL
+                    }
+                }
+                Kind::Rigid if body_moves[body[i] as usize] => WAKING,
+                _ => STILL,
             }
         });
     let support2 = support * support;
     let x = &particles.state.x;
     for _ in 0..settings.margin {
-        let near = &buffers.near;
+        let level = &buffers.level;
         buffers
             .grown
             .par_iter_mut()
             .enumerate()
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
             .for_each(|(i, grown)| {
-                *grown = near[i]
-                    || neighbours.row(i).iter().any(|&j| {
-                        let j = j as usize;
-                        near[j] && (x[i] - x[j]).norm_squared() < support2
-                    });
+                let mut highest = level[i];
+                for &j in neighbours.row(i) {
+                    let j = j as usize;
+                    if highest == WAKING {
+                        break;
+                    }
+                    if level[j] > highest && (x[i] - x[j]).norm_squared() < support2 {
+                        highest = level[j];
+                    }
+                }
+                *grown = highest;
             });
-        std::mem::swap(&mut buffers.near, &mut buffers.grown);
+        std::mem::swap(&mut buffers.level, &mut buffers.grown);
     }
-    let near = &buffers.near;
+    let level = &buffers.level;
     let kinds = &particles.kind;
     (
         particles.asleep.par_iter_mut(),
@@ -134,7 +189,8 @@ pub fn update_sleep<const D: usize>(
         .enumerate()
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (asleep, quiet_for))| {
-            if !kinds[i].is_material() || near[i] {
+            let wakes = if *asleep { WAKING } else { MOVING };
+            if !kinds[i].is_material() || level[i] >= wakes {
                 *quiet_for = 0.0;
                 *asleep = false;
             } else {
@@ -157,5 +213,113 @@ pub fn awake_share<const D: usize>(particles: &Particles<D>) -> f64 {
         1.0
     } else {
         awake as f64 / material as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Tensor, Vector};
+    use crate::neighbour::CellGrid;
+
+    const DX: f64 = 0.01;
+    const SUPPORT: f64 = 0.025;
+
+    /// A row of 20 soil particles `DX` apart, every one asleep (and settled for a second), and
+    /// its neighbour list.
+    fn sleeping_row() -> (Particles<2>, NeighbourList<2>) {
+        let mut particles = Particles::<2>::default();
+        for k in 0..20 {
+            let x = Vector::<2>::new(k as f64 * DX, 0.0);
+            let sigma = Tensor::identity() * -100.0;
+            particles.push(
+                Kind::Soil,
+                0,
+                x,
+                Vector::zeros(),
+                2000.0,
+                DX * DX,
+                sigma,
+                Vector::zeros(),
+            );
+        }
+        particles.asleep.fill(true);
+        particles.quiet_for.fill(1.0);
+        let mut grid = CellGrid::<2>::new(
+            Vector::<2>::new(-0.05, -0.05),
+            Vector::<2>::new(0.25, 0.05),
+            SUPPORT,
+        );
+        let mut list = NeighbourList::<2>::new(SUPPORT, 0.0);
+        list.update(&mut grid, &particles.state.x, &particles.kind)
+            .unwrap();
+        (particles, list)
+    }
+
+    fn settings(wake_speed: f64, average: f64) -> SleepSettings {
+        SleepSettings {
+            speed: 1e-3,
+            settle_time: 0.01,
+            margin: 1,
+            wake_speed,
+            average,
+        }
+    }
+
+    /// With a wake speed above the rest speed, an awake particle moving between the two keeps
+    /// itself awake and leaves its sleeping neighbours asleep; at the wake speed it wakes those
+    /// within the margin (one support: the two on its right), and nothing farther.
+    #[test]
+    fn a_slow_neighbour_keeps_itself_awake_and_a_fast_one_wakes_the_margin() {
+        let (mut particles, list) = sleeping_row();
+        let mut buffers = SleepBuffers::default();
+        let settings = settings(1e-2, 0.0);
+        particles.asleep[0] = false;
+        particles.state.v[0] = Vector::<2>::new(5e-3, 0.0);
+        let step = |p: &mut Particles<2>, b: &mut SleepBuffers| {
+            update_sleep(p, &list, SUPPORT, &[], &settings, (0.0, 1e-4), b);
+        };
+        step(&mut particles, &mut buffers);
+        assert!(
+            !particles.asleep[0],
+            "a particle moving above speed stays awake"
+        );
+        assert!(
+            particles.asleep[1..].iter().all(|&a| a),
+            "below the wake speed nothing wakes"
+        );
+        particles.state.v[0] = Vector::<2>::new(1e-2, 0.0);
+        step(&mut particles, &mut buffers);
+        let awake: Vec<usize> = (0..20).filter(|&i| !particles.asleep[i]).collect();
+        assert_eq!(awake, vec![0, 1, 2]);
+    }
+
+    /// A particle whose velocity swings between +-3 `speed` every step (a ringing bed) never
+    /// falls asleep on its velocity, and does once its velocity is averaged over ten steps.
+    #[test]
+    fn ringing_sleeps_once_the_velocity_is_averaged() {
+        for (average, sleeps) in [(0.0, false), (1e-3, true)] {
+            let (mut particles, list) = sleeping_row();
+            particles.asleep.fill(false);
+            particles.quiet_for.fill(0.0);
+            let mut buffers = SleepBuffers::default();
+            let settings = settings(1e-2, average);
+            for k in 0..200 {
+                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                particles.state.v[10] = Vector::<2>::new(3e-3 * sign, 0.0);
+                update_sleep(
+                    &mut particles,
+                    &list,
+                    SUPPORT,
+                    &[],
+                    &settings,
+                    (0.0, 1e-4),
+                    &mut buffers,
+                );
+            }
+            assert_eq!(particles.asleep[10], sleeps, "average {average}");
+            assert!(particles.asleep[0], "the far end sleeps in both");
+            assert!(particles.average_v[10].norm() < 1e-3 || average == 0.0);
+        }
     }
 }

@@ -1,7 +1,7 @@
-// One growth of the set of moving particles by a kernel support (simulation/sleep/mod.rs,
-// `update_sleep`, step 2): a particle is in the grown set if it is in the set or a neighbour
-// closer than the support is, counting the pairs of which one particle is material (the pairs
-// the CPU's neighbour list holds). The neighbours are those of the device cell list
+// One spreading of the levels of motion by a kernel support (simulation/sleep/mod.rs,
+// `update_sleep`, step 2): a particle takes the highest level of itself and its neighbours
+// closer than the support, counting the pairs of which one particle is material (the pairs the
+// CPU's neighbour list holds). The neighbours are those of the device cell list
 // (search.wgsl).
 
 const SOIL: u32 = 0u;
@@ -24,8 +24,9 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if (i >= sizes.search.n) {
         return;
     }
-    if (near[i] == 1u) {
-        grown[i] = 1u;
+    let own = near[i];
+    if (own == 2u) {
+        grown[i] = 2u;
         return;
     }
     let ki = kind_material[i] & 0xffu;
@@ -42,12 +43,12 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         xi[a] = state[i * STATE_STRIDE + X + a];
     }
     let cell = cell_of_point(xi);
-    var found = 0u;
-    for (var row = 0; row < search_rows() && found == 0u; row++) {
+    var found = own;
+    for (var row = 0; row < search_rows() && found < 2u; row++) {
         let slots = row_slots(cell, row);
         for (var s = slots.x; s < slots.y; s++) {
             let j = sorted[s];
-            if (near[j] == 0u || j == i) {
+            if (near[j] <= found || j == i) {
                 continue;
             }
             let kj = kind_material[j] & 0xffu;
@@ -56,8 +57,10 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
             var r_ij: array<real, 3>;
             if (separation(xi, j, &r_ij) < params.search.support2) {
-                found = 1u;
-                break;
+                found = near[j];
+                if (found == 2u) {
+                    break;
+                }
             }
         }
     }

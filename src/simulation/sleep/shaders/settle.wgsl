@@ -1,6 +1,6 @@
-// The last sweep of the sleep pass (simulation/sleep/mod.rs, `update_sleep`, step 3): a material
-// particle within the margin of something moving is awake and its settling time restarts; one
-// outside it adds the last step to its settling time and sleeps once that reaches
+// The last sweep of the sleep pass (simulation/sleep/mod.rs, `update_sleep`, step 3): an awake
+// material particle at level 1 or more, and a sleeping one at level 2, is awake and its settling
+// time restarts; any other adds the last step to its settling time and sleeps once that reaches
 // `settle_time`.
 
 const SOIL: u32 = 0u;
@@ -22,7 +22,8 @@ fn settle(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
         return;
     }
     let k = kind_material[i] & 0xffu;
-    if ((k != SOIL && k != WATER) || near[i] == 1u) {
+    let wakes = select(1u, 2u, asleep[i] == 1u);
+    if ((k != SOIL && k != WATER) || near[i] >= wakes) {
         quiet_for[i] = 0.0;
         asleep[i] = 0u;
         return;
