@@ -1,4 +1,4 @@
-//! Soil that sleeps (`[sleep]`, `simulation/sleep.rs`): a coarse wheel reads the same forces and
+//! Soil that sleeps (`[sleep]`, `simulation/sleep/`): a coarse wheel reads the same forces and
 //! sinkage with sleeping as without while much of its bed sleeps; a body that starts moving wakes
 //! the soil beside it within one step; the scene's check window compares both ways.
 

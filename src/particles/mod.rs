@@ -74,7 +74,7 @@ pub struct Particles<const D: usize> {
     /// the domain (zero for other kinds).
     pub wall_normal: Vec<Vector<D>>,
     /// Whether the particle sleeps: a material particle at rest far from anything that moves,
-    /// whose fields are kept instead of integrated (see `simulation/sleep.rs`).
+    /// whose fields are kept instead of integrated (see `simulation/sleep/`).
     pub asleep: Vec<bool>,
     /// How long, s, a material particle and everything within the wake margin of it have been
     /// at rest; it falls asleep once this reaches the settling time.

@@ -260,7 +260,7 @@ pub struct BodySection {
 }
 
 /// `[sleep]`: material at rest, far from anything moving, stops being integrated until motion
-/// comes near (`simulation/sleep.rs`).
+/// comes near (`simulation/sleep/`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SleepSection {
