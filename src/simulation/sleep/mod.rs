@@ -8,8 +8,10 @@
 //! 1. each particle gets a level of motion: 2 (*waking*) for an awake material particle at
 //!    `|v| >= wake_speed` and for a particle of a body whose particles may move at `speed` or
 //!    faster in the coming step (its current or its commanded velocities,
-//!    [`RigidBody::speed_bound`]); 1 (*moving*) for an awake material particle at
-//!    `speed <= |v| < wake_speed`; 0 for the rest (walls do not move);
+//!    [`RigidBody::speed_bound`]); 1 (*moving*) for another awake material particle whose
+//!    velocity is at least `speed`, that velocity averaged over the time `average` where one is
+//!    set (an exponential moving average, [`Particles::average_v`], updated here with the last
+//!    step); 0 for the rest (walls do not move);
 //! 2. the levels are spread `margin` times by one kernel support (each particle takes the
 //!    highest level of its neighbours closer than the support radius; the list's skin does not
 //!    count, so that the device, which searches its cells at the support, spreads the same way):
@@ -21,7 +23,8 @@
 //! With `wake_speed = speed` (the default) level 1 does not occur and a particle is awake
 //! exactly when something that moves lies within the margin. A higher `wake_speed` is
 //! hysteresis: material still falls asleep below `speed`, but the bed's weak waves, between the
-//! two speeds, keep awake what is awake without waking what sleeps.
+//! two speeds, keep awake what is awake without waking what sleeps. An `average` lets soil that
+//! only rings (elastic waves of zero mean) fall asleep, while soil that creeps stays awake.
 //!
 //! Information in SPH crosses one kernel support per evaluation of the rates, and a step makes
 //! at most a few evaluations, each moving the particles a fraction of the CFL distance; with a
@@ -108,53 +111,19 @@ pub fn update_sleep<const D: usize>(
     buffers: &mut SleepBuffers,
 ) {
     let n = particles.len();
-    let speed2 = settings.speed * settings.speed;
-    let wake2 = settings.wake_speed * settings.wake_speed;
     buffers.body_moves.clear();
     buffers
         .body_moves
         .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
-    let body_moves = &buffers.body_moves;
     buffers.level.resize(n, STILL);
     buffers.grown.resize(n, STILL);
-    // The weight of the last step in the moving average of the velocity.
-    let weight = dt / (settings.average + dt);
-    let (kinds, asleep, body, velocity) = (
-        &particles.kind,
-        &particles.asleep,
-        &particles.body,
-        &particles.state.v,
+    motion_levels(
+        particles,
+        &buffers.body_moves,
+        settings,
+        dt,
+        &mut buffers.level,
     );
-    (
-        buffers.level.par_iter_mut(),
-        particles.average_v.par_iter_mut(),
-    )
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(i, (level, average_v))| {
-            *level = match kinds[i] {
-                Kind::Soil | Kind::Water if !asleep[i] => {
-                    let v = velocity[i];
-                    let v2 = v.norm_squared();
-                    let rest2 = if settings.average > 0.0 {
-                        *average_v += (v - *average_v) * weight;
-                        average_v.norm_squared()
-                    } else {
-                        v2
-                    };
-                    if v2 >= wake2 {
-                        WAKING
-                    } else if rest2 >= speed2 {
-                        MOVING
-                    } else {
-                        STILL
-                    }
-                }
-                Kind::Rigid if body_moves[body[i] as usize] => WAKING,
-                _ => STILL,
-            }
-        });
     let support2 = support * support;
     let x = &particles.state.x;
     for _ in 0..settings.margin {
@@ -196,6 +165,54 @@ pub fn update_sleep<const D: usize>(
             } else {
                 *quiet_for += dt;
                 *asleep = *quiet_for >= settings.settle_time;
+            }
+        });
+}
+
+/// Step 1 of the sleep pass: each particle's level of motion into `level`, the averaged
+/// velocities updated with the last step `dt`; `body_moves` says which bodies move.
+fn motion_levels<const D: usize>(
+    particles: &mut Particles<D>,
+    body_moves: &[bool],
+    settings: &SleepSettings,
+    dt: f64,
+    level: &mut [u8],
+) {
+    let speed2 = settings.speed * settings.speed;
+    let wake2 = settings.wake_speed * settings.wake_speed;
+    // The weight of the last step in the moving average of the velocity.
+    let weight = dt / (settings.average + dt);
+    let (kinds, asleep, body, velocity) = (
+        &particles.kind,
+        &particles.asleep,
+        &particles.body,
+        &particles.state.v,
+    );
+    (level.par_iter_mut(), particles.average_v.par_iter_mut())
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(i, (level, average_v))| {
+            *level = match kinds[i] {
+                Kind::Soil | Kind::Water if !asleep[i] => {
+                    let v = velocity[i];
+                    let v2 = v.norm_squared();
+                    let rest2 = if settings.average > 0.0 {
+                        *average_v += (v - *average_v) * weight;
+                        average_v.norm_squared()
+                    } else {
+                        v2
+                    };
+                    if v2 >= wake2 {
+                        WAKING
+                    } else if rest2 >= speed2 {
+                        MOVING
+                    } else {
+                        STILL
+                    }
+                }
+                Kind::Rigid if body_moves[body[i] as usize] => WAKING,
+                _ => STILL,
             }
         });
 }
