@@ -56,7 +56,7 @@ impl DeviceSleep {
         );
         let body_moves = gpu.storage("body moves", &u32_bytes(&vec![0; bodies.max(1)]));
         let sets = [
-            gpu.zeroed("near", 4 * n as u64),
+            gpu.zeroed("level", 4 * n as u64),
             gpu.zeroed("grown", 4 * n as u64),
         ];
         let moving = ComputePass::new(

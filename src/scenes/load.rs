@@ -258,8 +258,9 @@ fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// The `[sleep]` numbers: speed and settling time positive, a wake speed not below the speed, a margin of at least one kernel
-/// support; a check window inside the run, in a scene that sleeps and has bodies to compare.
+/// The `[sleep]` numbers: speed and settling time positive, an averaging time not negative, a
+/// wake speed not below the speed, a margin of at least one kernel support; a check window
+/// inside the run, in a scene that sleeps and has bodies to compare.
 fn validate_sleep(scene: &Scene) -> Result<(), SceneError> {
     let sleep = &scene.sleep;
     let end_time = scene.simulation.end_time;

@@ -14,7 +14,7 @@ const REMOVED: u32 = 255u;
 @group(0) @binding(3) var<storage, read> state: array<real>;
 @group(0) @binding(4) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(5) var<storage, read> sorted: array<u32>;
-@group(0) @binding(6) var<storage, read> near: array<u32>;
+@group(0) @binding(6) var<storage, read> level: array<u32>;
 @group(0) @binding(7) var<storage, read_write> grown: array<u32>;
 
 @compute @workgroup_size(64)
@@ -24,7 +24,7 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if (i >= sizes.search.n) {
         return;
     }
-    let own = near[i];
+    let own = level[i];
     if (own == 2u) {
         grown[i] = 2u;
         return;
@@ -48,7 +48,7 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         let slots = row_slots(cell, row);
         for (var s = slots.x; s < slots.y; s++) {
             let j = sorted[s];
-            if (near[j] <= found || j == i) {
+            if (level[j] <= found || j == i) {
                 continue;
             }
             let kj = kind_material[j] & 0xffu;
@@ -57,7 +57,7 @@ fn grow(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
             var r_ij: array<real, 3>;
             if (separation(xi, j, &r_ij) < params.search.support2) {
-                found = near[j];
+                found = level[j];
                 if (found == 2u) {
                     break;
                 }

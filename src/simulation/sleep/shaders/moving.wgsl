@@ -15,7 +15,7 @@ const RIGID: u32 = 3u;
 @group(0) @binding(3) var<storage, read> state: array<real>;
 @group(0) @binding(4) var<storage, read> body_moves: array<u32>;
 @group(0) @binding(5) var<storage, read> asleep: array<u32>;
-@group(0) @binding(6) var<storage, read_write> near: array<u32>;
+@group(0) @binding(6) var<storage, read_write> level: array<u32>;
 @group(0) @binding(7) var<storage, read> clock: Clock;
 @group(0) @binding(8) var<storage, read_write> average_v: array<real>;
 
@@ -48,5 +48,5 @@ fn moving(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     } else if (k == RIGID) {
         moves = 2u * body_moves[kind_material[i] >> 8u];
     }
-    near[i] = moves;
+    level[i] = moves;
 }

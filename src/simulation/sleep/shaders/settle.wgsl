@@ -10,7 +10,7 @@ const WATER: u32 = 1u;
 @group(0) @binding(1) var<storage, read> params: SleepParams;
 @group(0) @binding(2) var<storage, read> kind_material: array<u32>;
 @group(0) @binding(3) var<storage, read> clock: Clock;
-@group(0) @binding(4) var<storage, read> near: array<u32>;
+@group(0) @binding(4) var<storage, read> level: array<u32>;
 @group(0) @binding(5) var<storage, read_write> asleep: array<u32>;
 @group(0) @binding(6) var<storage, read_write> quiet_for: array<real>;
 
@@ -23,7 +23,7 @@ fn settle(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     }
     let k = kind_material[i] & 0xffu;
     let wakes = select(1u, 2u, asleep[i] == 1u);
-    if ((k != SOIL && k != WATER) || near[i] >= wakes) {
+    if ((k != SOIL && k != WATER) || level[i] >= wakes) {
         quiet_for[i] = 0.0;
         asleep[i] = 0u;
         return;
