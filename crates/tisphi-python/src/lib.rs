@@ -8,6 +8,8 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use tisphi::runner::{self, RunError, RunOptions};
+use tisphi::scenes::{Scene, load_scene};
 use tisphi::{World as Facade, WorldError};
 
 create_exception!(
@@ -276,9 +278,99 @@ impl World {
     }
 }
 
+/// The scene file `path` with `overrides`, read and validated, or a `ValueError` naming the
+/// problem (`FileNotFoundError` where there is no file).
+fn load(path: &std::path::Path, overrides: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
+    let o = self::overrides(overrides)?;
+    if !path.is_file() {
+        return Err(PyFileNotFoundError::new_err(format!(
+            "no scene file {}",
+            path.display()
+        )));
+    }
+    let scene = load_scene(path, &o)
+        .map_err(|e| PyValueError::new_err(format!("error in scene {}: {e}", path.display())))?;
+    Ok(scene)
+}
+
+/// Reads and validates the scene file `path` with `overrides` without building it: a dict of
+/// its `name`, `dimension`, `end_time` (s), `bodies` (names) and `probes` (names). A bad scene
+/// or override is a `ValueError` naming the key.
+#[pyfunction]
+#[pyo3(signature = (path, overrides=None))]
+fn check_scene<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    overrides: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scene = load(&path, overrides)?;
+    let d = PyDict::new(py);
+    d.set_item("name", scene.simulation.name.clone().unwrap_or_default())?;
+    d.set_item("dimension", scene.simulation.dimension)?;
+    d.set_item("end_time", scene.simulation.end_time)?;
+    let bodies: Vec<&str> = scene.bodies.iter().map(|b| b.name.as_str()).collect();
+    d.set_item("bodies", bodies)?;
+    let probes: Vec<&str> = scene.probes.iter().map(|p| p.name()).collect();
+    d.set_item("probes", probes)?;
+    Ok(d)
+}
+
+/// Runs the scene file `path` with `overrides` on the CPU as `tisphi run` does, writing its
+/// outputs (frames, `bodies.csv`, `probes.csv`, `final.csv`, `run.json`, the checkpoint) into
+/// the folder `out`, on `threads` worker threads (one by default: a study runs one case per
+/// core). Returns the run's summary as a dict: `name`, `steps`, `time` and `wall_seconds` (s),
+/// `particles` (counts by kind), `dt_range`, `final_probes`, `wall_collisions`, `escaped`. A
+/// numerical failure raises `SimulationError`; what was written up to it is kept in `out`.
+#[pyfunction]
+#[pyo3(signature = (path, out, overrides=None, threads=1))]
+fn run_scene<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    out: std::path::PathBuf,
+    overrides: Option<&Bound<'py, PyAny>>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scene = load(&path, overrides)?;
+    if threads == 0 {
+        return Err(PyValueError::new_err("threads must be at least 1"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {threads} threads: {e}")))?;
+    let options = RunOptions::new(out);
+    let summary = py
+        .detach(|| pool.install(|| runner::run_scene(&scene, &options)))
+        .map_err(|e| match e {
+            RunError::Simulation { .. } => SimulationError::new_err(e.to_string()),
+            _ => PyRuntimeError::new_err(e.to_string()),
+        })?;
+    let d = PyDict::new(py);
+    d.set_item("name", &summary.name)?;
+    d.set_item("steps", summary.steps)?;
+    d.set_item("time", summary.time)?;
+    d.set_item("wall_seconds", summary.wall_seconds)?;
+    let counts = PyDict::new(py);
+    for (kind, n) in &summary.counts {
+        counts.set_item(kind, n)?;
+    }
+    d.set_item("particles", counts)?;
+    d.set_item("dt_range", [summary.dt_range.0, summary.dt_range.1])?;
+    let probes = PyDict::new(py);
+    for (name, v) in &summary.final_probes {
+        probes.set_item(name, v)?;
+    }
+    d.set_item("final_probes", probes)?;
+    d.set_item("wall_collisions", summary.wall_collisions)?;
+    d.set_item("escaped", summary.escaped)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _tisphi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<World>()?;
+    m.add_function(wrap_pyfunction!(check_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(run_scene, m)?)?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     Ok(())
 }
