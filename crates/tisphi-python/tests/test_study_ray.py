@@ -1,0 +1,39 @@
+"""tisphi.study on a two-node Ray cluster on this machine (ray_two_nodes.py), in a network
+namespace of its own whose only device is the loopback, so that no Ray process can listen on or
+reach another address. Skipped without ray, or without `unshare` and `ip`, unless
+TISPHI_REQUIRE_RAY=1 (set by .ci/run), under which it must run."""
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+HERE = pathlib.Path(__file__).resolve().parent
+STUDY = HERE.parents[2] / "studies" / "plate_drag_speeds.toml"
+REQUIRED = os.environ.get("TISPHI_REQUIRE_RAY") == "1"
+
+
+def missing():
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        return "ray is not installed (pip install 'tisphi[ray]')"
+    for tool in ("unshare", "ip"):
+        if shutil.which(tool) is None:
+            return f"`{tool}` is not on PATH"
+    return None
+
+
+def test_two_node_cluster_gives_the_local_results_and_survives_a_killed_worker(tmp_path):
+    why = missing()
+    if why:
+        if REQUIRED:
+            pytest.fail(f"TISPHI_REQUIRE_RAY=1 but {why}")
+        pytest.skip(why)
+    script = f'ip link set lo up && exec "{sys.executable}" "{HERE / "ray_two_nodes.py"}" "{STUDY}" "{tmp_path}"'
+    run = subprocess.run(["unshare", "--map-root-user", "--net", "sh", "-c", script],
+                         capture_output=True, text=True, timeout=300)
+    tail = (run.stdout + run.stderr)[-6000:]
+    assert run.returncode == 0 and run.stdout.strip().endswith("ok"), tail
