@@ -28,16 +28,20 @@ keys (`materials.sand.friction_angle = 31.8`, say).
 
 usage: python examples/mujoco_wheel.py [2|3] [SPACING] [SLIPS] [PNG] [--load L1,L2,..]
            [--omega W] [--scale K] [--sand loose|dense] [--smooth] [--rim-friction D1,D2,..]
-           [--set KEY=VALUE ...]
+           [--set KEY=VALUE ...] [--out DIR] [--jobs N]
    e.g. python examples/mujoco_wheel.py 2 0.004 0,0.1,0.2,0.3,0.4,0.5,0.6 docs/wheel_rig_2d.png
         python examples/mujoco_wheel.py 3 0.01 0,0.2,0.4,0.6 docs/wheel_rig_3d.png
         python examples/mujoco_wheel.py 2 0.005 0,0.2,0.5,0.8 loads.png --load 0.5,1,1.5
         python examples/mujoco_wheel.py 2 0.004 0,0.1,0.2,0.3,0.4,0.5,0.6 docs/wheel_rig_coulomb_2d.png \
             --load 1 --sand dense --smooth --rim-friction rough,21.2
 (the PNG needs matplotlib; the figures go to a CSV beside it, one curve per load and rim.)
+Each curve is a study (tisphi.study) of one case per slip in a folder of its own under --out,
+the slips run side by side, one per core: a sweep stopped half-way goes on where it stopped when
+the same command is run again. studies/wheel_slips.toml is the 2D sweep as a study file.
 """
 import argparse
 import dataclasses
+import hashlib
 import math
 import pathlib
 import re
@@ -133,6 +137,11 @@ class Rig:
         grouser passes (over which the drawbar pull is periodic)."""
         passes = 2 * 2 * math.pi / (GROUSERS * self.spin)
         return max(passes, TAIL * self.scale / ((1.0 - slip) * self.spin * self.rim))
+
+    def folder(self):
+        """A folder name for this rig's sweep: its dimension, spacing and a hash of the rest."""
+        digest = hashlib.sha256(repr(self).encode()).hexdigest()[:8]
+        return f"{self.dimension}d-dx{self.spacing:g}-{digest}"
 
     def label(self):
         phi = dict(sand_overrides(self.sand))["materials.sand.friction_angle"]
@@ -323,18 +332,41 @@ def plot(curves, png):
     plt.close(fig)
 
 
-def sweep(rig, slips):
-    """The rows of `summary` at each slip of `slips`, printed as they come."""
-    rows = []
-    print(f"{rig.label()}")
+def slip_case(out_dir, slip, dimension=2, spacing=0.004, omega=4.0, load=None, scale=1.0, sand="loose",
+              smooth=False, rim_friction=None, overrides=()):
+    """One towed run at slip `slip` of the rig of the other arguments (those of `Rig`; the
+    overrides as [key, value] pairs), as a case of a study (tisphi.study): its history goes to
+    `out_dir/history.csv`; returns the means of `summary` and the run's wall time."""
+    rig = Rig(dimension, spacing, omega, load=load, scale=scale, sand=sand, smooth=smooth,
+              rim_friction=rim_friction, overrides=tuple(tuple(kv) for kv in overrides))
+    history, wall = run(rig, slip)
+    np.savetxt(pathlib.Path(out_dir) / "history.csv", history, delimiter=",", comments="",
+               header="t,x,z,vx,spin,fx,fz,mz,tow_force,drive_torque")
+    return {**summary(rig, history, slip), "run_seconds": wall}
+
+
+def sweep(rig, slips, out, jobs=None):
+    """The rows of `summary` at each slip of `slips`: a study of one case per slip in the folder
+    `out` (resumable: the slips already run there are not run again), `jobs` slips at a time
+    (default one per core), printed when all are in."""
+    from tisphi import study
+
+    common = {"dimension": rig.dimension, "spacing": rig.spacing, "omega": rig.omega, "load": rig.load,
+              "scale": rig.scale, "sand": rig.sand, "smooth": rig.smooth, "rim_friction": rig.rim_friction,
+              "overrides": [list(kv) for kv in rig.overrides]}
+    s = study.Study(name=pathlib.Path(out).name, function=f"{pathlib.Path(__file__).resolve()}:slip_case",
+                    common=common, cases=[{"slip": slip} for slip in slips])
+    table = study.run(s, out, jobs=jobs)
+    if failed := [r for r in table if r["status"] != "ok"]:
+        raise RuntimeError(f"{len(failed)} slips failed, the first: {failed[0]['error']}")
+    rows = [{k[len("result."):]: v for k, v in r.items() if k.startswith("result.") and k != "result.run_seconds"}
+            for r in table]
+    print(f"{rig.label()}  ({out})")
     print(f"{'slip':>5} {'measured':>8} {'DP':>9} {'tow':>9} {'Fz':>8} {'sinkage mm':>10} {'torque':>8} {'wall s':>7}")
-    for slip in slips:
-        history, wall = run(rig, slip)
-        r = summary(rig, history, slip)
-        rows.append(r)
+    for r, t in zip(rows, table):
         print(
-            f"{slip:5.2f} {r['measured_slip']:8.4f} {r['drawbar_pull']:9.3f} {r['tow_force']:9.3f} "
-            f"{r['vertical_force']:8.2f} {1e3 * r['sinkage']:10.3f} {r['torque']:8.4f} {wall:7.1f}",
+            f"{r['slip']:5.2f} {r['measured_slip']:8.4f} {r['drawbar_pull']:9.3f} {r['tow_force']:9.3f} "
+            f"{r['vertical_force']:8.2f} {1e3 * r['sinkage']:10.3f} {r['torque']:8.4f} {t['result.run_seconds']:7.1f}",
             flush=True,
         )
     return rows
@@ -388,6 +420,8 @@ def main():
     cli.add_argument("--smooth", action="store_true", help="a plain rim without grousers (2D)")
     cli.add_argument("--rim-friction", metavar="DEG,..", help="the wheel's surface (rim and grousers) a Coulomb one of these friction angles, comma-separated, 'rough' for the default no-slip one; a curve for each angle and load")
     cli.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a scene key")
+    cli.add_argument("--out", default="out/wheel_rig", help="the studies' folder: a study per curve, one case per slip (default out/wheel_rig)")
+    cli.add_argument("--jobs", type=int, help="slips run at a time, one thread each (default: one per core)")
     args = cli.parse_args()
     spacing = args.spacing or (0.004 if args.dimension == 2 else 0.01)
     try:
@@ -404,7 +438,7 @@ def main():
     except ValueError as error:
         cli.error(str(error))
     start = time.perf_counter()
-    curves = [(rig, sweep(rig, slips)) for rig in rigs]
+    curves = [(rig, sweep(rig, slips, pathlib.Path(args.out) / rig.folder(), args.jobs)) for rig in rigs]
     if args.png:
         write(curves, args.png)
     print(f"sweep: {time.perf_counter() - start:.0f} s")

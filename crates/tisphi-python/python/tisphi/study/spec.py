@@ -262,7 +262,7 @@ def _function_payload(spec: str, base_dir: str) -> dict:
         path = (pathlib.Path(base_dir) / where).resolve()
         if not path.is_file():
             raise StudyError(f"function {spec}: no file {path}")
-        return {"file": path.name, "source": path.read_text(), "name": name}
+        return {"path": str(path), "file": path.name, "source": path.read_text(), "name": name}
     return {"module": where, "name": name}
 
 
@@ -281,11 +281,14 @@ def resolve_function(spec, base_dir: str = ".") -> Callable:
 
 def load_function(p: dict) -> Callable:
     """The function of a payload: a callable shipped as is, a module's attribute, or a source
-    file's, run as a module of its own."""
+    file's, run as a module of its own: the file itself where this machine has it unchanged (so
+    that it finds what lies beside it), else its shipped text."""
     if "object" in p:
         return p["object"]
     if "module" in p:
         namespace = vars(importlib.import_module(p["module"]))
+    elif pathlib.Path(p["path"]).is_file() and pathlib.Path(p["path"]).read_text() == p["source"]:
+        namespace = runpy.run_path(p["path"], run_name="tisphi_study_function")
     else:
         import tempfile
 
