@@ -348,15 +348,18 @@ def slip_case(out_dir, slip, dimension=2, spacing=0.004, omega=4.0, load=None, s
 def sweep(rig, slips, out, jobs=None):
     """The rows of `summary` at each slip of `slips`: a study of one case per slip in the folder
     `out` (resumable: the slips already run there are not run again), `jobs` slips at a time
-    (default one per core), printed when all are in."""
+    (default one per core), longest first, printed in the order of `slips` when all are in."""
     from tisphi import study
 
     common = {"dimension": rig.dimension, "spacing": rig.spacing, "omega": rig.omega, "load": rig.load,
               "scale": rig.scale, "sand": rig.sand, "smooth": rig.smooth, "rim_friction": rig.rim_friction,
               "overrides": [list(kv) for kv in rig.overrides]}
+    # The longest runs (the highest slips drive slowest over the same sand) first, so that the
+    # cores stay busy to the end.
+    order = sorted(slips, key=rig.drive_time, reverse=True)
     s = study.Study(name=pathlib.Path(out).name, function=f"{pathlib.Path(__file__).resolve()}:slip_case",
-                    common=common, cases=[{"slip": slip} for slip in slips])
-    table = study.run(s, out, jobs=jobs)
+                    common=common, cases=[{"slip": slip} for slip in order])
+    table = sorted(study.run(s, out, jobs=jobs), key=lambda r: slips.index(r["slip"]))
     if failed := [r for r in table if r["status"] != "ok"]:
         raise RuntimeError(f"{len(failed)} slips failed, the first: {failed[0]['error']}")
     rows = [{k[len("result."):]: v for k, v in r.items() if k.startswith("result.") and k != "result.run_seconds"}

@@ -2,11 +2,13 @@
 that nothing can listen on or reach another address): starts a Ray cluster of two nodes (a head
 and a second node, one CPU each, both at 127.0.0.1), runs the coarse plate-drag speed study on it
 and on this machine's cores, and checks that the tables and the cases' outputs are the same bit
-for bit; then runs it on the cluster again, kills the worker process of a case running on the
-second node, and checks that every case still finishes, once, with the same results.
+for bit; then runs it on the cluster again, leaving the frames on the workers, kills the worker
+process of a case running on the second node, and checks that every case still finishes, once,
+with the same results; and calibrates x of x^3 = 2 through Ray Tune on the cluster.
 
 usage: python ray_two_nodes.py STUDY.toml WORK_DIR     (prints "ok" at the end)
 """
+import dataclasses
 import json
 import os
 import pathlib
@@ -73,6 +75,10 @@ def kill_on_second_node(folder, killed):
         time.sleep(0.05)
 
 
+def cube(out_dir, x):
+    return {"value": x ** 3}
+
+
 def main(spec, work):
     work = pathlib.Path(work)
     work.mkdir(parents=True, exist_ok=True)
@@ -88,10 +94,11 @@ def main(spec, work):
             same_outputs(work / "local", work / "ray", r["case"])
         nodes = {r["worker"] for r in first}
         assert len({w.split(":")[1] for w in nodes}) >= 2, f"one worker ran every case: {nodes}"
+        # The second run leaves the frames and checkpoints on the workers.
         killed = []
         killer = threading.Thread(target=kill_on_second_node, args=(work / "ray-killed", killed))
         killer.start()
-        second = study.run(s, work / "ray-killed", ray=address, quiet=True)
+        second = study.run(dataclasses.replace(s, keep_frames=False), work / "ray-killed", ray=address, quiet=True)
         killer.join()
         assert killed, "no case was seen running on the second node"
         journal = [json.loads(l) for l in (work / "ray-killed" / "journal.jsonl").read_text().splitlines()]
@@ -101,7 +108,16 @@ def main(spec, work):
         assert attempts[killed[0]] == 2, f"the killed case {killed[0]} ran {attempts[killed[0]]} times"
         for r in local:
             same_outputs(work / "local", work / "ray-killed", r["case"])
+        for r in second:
+            here = work / "ray-killed" / "cases" / r["case"]
+            there = pathlib.Path(r["worker_folder"])
+            assert not list(here.glob("*.vtu")) and not (here / "checkpoint.bin").exists(), here
+            assert list(there.glob("*.vtu")) and (there / "checkpoint.bin").exists(), there
         print(f"killed the worker of {killed[0]}; attempts {attempts}")
+        tuned = study.calibrate(study.Study(name="cube", function=cube, cases=[{}]), "x", (0.0, 3.0), 2.0,
+                                "result.value", work / "tune", method="tune", max_runs=12, quiet=True)
+        assert tuned["runs"] == 12 and abs(tuned["value"] - 2.0 ** (1 / 3)) < 0.2, tuned
+        print(f"Ray Tune: x = {tuned['value']:.4f} against {2.0 ** (1 / 3):.4f} in {tuned['runs']} trials")
     finally:
         import ray as ray_module
 

@@ -36,13 +36,15 @@ def cores() -> int:
 
 
 def run(study, out=None, *, jobs=None, ray=None, retry_failed=False, restart=False, quiet=False,
-        runtime_env=None) -> list:
+        runtime_env=None, in_process=False) -> list:
     """Runs the cases of `study` (a `Study`, or the path of a study file) that have no row in
     the folder `out` yet (default `out/<study name>`), and returns the table: a row (dict) per
     finished case, in case order. Locally, `jobs` cases at a time (default: one per core, each
     on the study's `threads`); with `ray` ("auto" or "HOST:PORT") on that Ray cluster, the
     packages reaching its workers by their own install or `runtime_env`. `retry_failed` runs
-    the failed cases again; `restart` clears a folder that holds another study. A bad study, a
+    the failed cases again; `restart` clears a folder that holds another study; `in_process`
+    runs the cases one after another in this process (for debugging, or inside a Ray Tune
+    trial), a crash of a case then ending the study. A bad study, a
     folder of another study or a Ray address that does not answer raise `StudyError` before
     anything runs; Ctrl-C raises KeyboardInterrupt after keeping what finished."""
     if isinstance(study, (str, os.PathLike)):
@@ -52,15 +54,19 @@ def run(study, out=None, *, jobs=None, ray=None, retry_failed=False, restart=Fal
     if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise StudyError(f"jobs must be a whole number >= 1, not {jobs!r}")
     if ray is not None:
-        from .cluster import check_address
+        from .cluster import connect
 
-        check_address(ray)
+        connect(ray, runtime_env)
     store = Store(pathlib.Path("out") / study.name if out is None else out, study, restart=restart)
     pending = store.pending(retry_failed)
     progress = Progress(len(pending), len(store.rows), quiet)
     payload = study.payload()
     try:
-        if ray is None:
+        if in_process:
+            from .local import run_inline
+
+            run_inline(store, payload, pending, progress)
+        elif ray is None:
             from .local import run_local
 
             run_local(store, payload, pending, jobs or max(1, cores() // study.threads), study.attempts, progress)

@@ -8,7 +8,7 @@ succeeded, 1 when some failed, 2 for a bad study (nothing run), 130 when stopped
 import argparse
 import sys
 
-from . import StudyError, run
+from . import StudyError, load, run
 
 
 def main(argv=None) -> int:
@@ -31,7 +31,8 @@ def main(argv=None) -> int:
         print("study stopped: the finished cases are kept; run the same command to go on", file=sys.stderr)
         return 130
     failed = [r for r in rows if r["status"] != "ok"]
-    print(f"{len(rows)} cases finished, {len(failed)} failed")
+    folder = args.out or f"out/{load(args.study).name}"
+    print(f"{len(rows)} cases finished, {len(failed)} failed: {folder}/results.csv")
     for r in failed:
         print(f"  {r['case']}: {r.get('error')}")
     return 1 if failed else 0

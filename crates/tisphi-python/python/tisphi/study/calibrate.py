@@ -43,6 +43,7 @@ class _Evaluator:
     max_runs: int
     quiet: bool
     ray: str | None
+    in_process: bool = False
     history: list = dataclasses.field(default_factory=list)
 
     def __call__(self, x: float):
@@ -53,7 +54,7 @@ class _Evaluator:
         x = float(x)
         study = dataclasses.replace(self.base, name=f"{self.base.name}-{self.parameter}={x!r}", cases=[{self.parameter: x}])
         folder = self.out / "evaluations" / f"{self.parameter}={x!r}"
-        [row] = run(study, folder, jobs=1, ray=self.ray, quiet=True)
+        [row] = run(study, folder, jobs=1, ray=self.ray, quiet=True, in_process=self.in_process)
         if row["status"] != "ok":
             raise StudyError(f"the run at {self.parameter} = {x} failed: {row.get('error')}")
         value = self.metric(row, folder / "cases" / row["case"]) if callable(self.metric) else row[self.metric]
@@ -77,10 +78,12 @@ def calibrate(study: Study, parameter: str, bounds, target, metric, out, *, meth
     if method not in ("root", "bounded", "tune"):
         raise StudyError(f"calibration method must be 'root', 'bounded' or 'tune', not {method!r}")
     tolerance = (hi - lo) / 1000 if tolerance is None else float(tolerance)
-    base = dataclasses.replace(study, cases=[dict(study.cases[0]) if study.cases else {}])
+    # Absolute paths: a Ray Tune trial runs in a folder of its own.
+    base = dataclasses.replace(study, cases=[dict(study.cases[0]) if study.cases else {}],
+                               base_dir=str(pathlib.Path(study.base_dir).resolve()))
     base.cases[0].pop(parameter, None)
     base.check()
-    out = pathlib.Path(out)
+    out = pathlib.Path(out).resolve()
     evaluate = _Evaluator(base, parameter, metric, out, max_runs, quiet, ray)
     if method == "tune":
         best = _tune(evaluate, lo, hi, target, max_runs, search, ray)
@@ -138,7 +141,8 @@ def _tune(evaluate, lo, hi, target, max_runs, search, ray_address):
             ray.init(log_to_driver=False, configure_logging=False, include_dashboard=False)
         else:
             connect(ray_address, None)
-    evaluate.ray = None
+    # Each trial is a Ray task already: its evaluation runs in the trial's process.
+    evaluate.ray, evaluate.in_process = None, True
 
     def trial(config):
         value = evaluate(config["x"])

@@ -94,3 +94,19 @@ def run_local(store, payload, pending, jobs, attempts, progress):
         raise
     finally:
         store.write_progress({})
+
+
+def run_inline(store, payload, pending, progress):
+    """Runs the cases `pending` one after another in this process (no process per case)."""
+    for case in pending:
+        scratch = store.scratch_dir(case)
+        shutil.rmtree(scratch, ignore_errors=True)
+        progress.set_running(1)
+        try:
+            row = execute(payload, case, store.params[case], str(scratch))
+        except BaseException:
+            shutil.rmtree(scratch, ignore_errors=True)
+            raise
+        row["attempts"] = 1
+        store.finish(row, scratch)
+        progress.finished(row)

@@ -23,7 +23,7 @@ import shutil
 from .spec import StudyError, Study
 
 # Columns that say how a case ran, not what it gave: they differ between runs of the same case.
-HOW = ("wall_seconds", "worker", "attempts", "finished")
+HOW = ("wall_seconds", "worker", "attempts", "finished", "worker_folder")
 
 
 def _atomic_write(path: pathlib.Path, write) -> None:
