@@ -36,12 +36,13 @@ def main():
     out = pathlib.Path(args.out)
     start = time.perf_counter()
     measured = study.Study(name="measured", scene=str(ROOT / "scenes" / "column_collapse.toml"), common=common,
-                           cases=[{PHI: args.known}])
+                           cases=[{PHI: args.known}], threads=study.cores())
     [row] = study.run(measured, out / "measured", ray=args.ray, quiet=True)
     target = row["final.runout"]
     print(f"'measured' run-out at phi = {args.known} deg: {target:.5f} m")
+    # One run at a time, on every core.
     search = study.Study(name="search", scene=str(ROOT / "scenes" / "column_collapse.toml"), common=common,
-                         cases=[{}])
+                         cases=[{}], threads=study.cores())
     answer = study.calibrate(search, PHI, (lo, hi), target, "final.runout", out, method=args.method,
                              tolerance=0.05, max_runs=20, ray=args.ray)
     print(f"calibrated phi = {answer['value']:.3f} deg (known {args.known} deg, "

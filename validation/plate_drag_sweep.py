@@ -1,11 +1,15 @@
 """Horizontal plate drag at several speeds (scenes/plate_drag.toml) and the resistive-force fit
 F = K |z| + lambda rho A v^2 (Schiebel et al. 2020; tiSPHi paper, Fig. 6: K = 580, lambda = 1.1).
 
-usage:
-  python3 validation/plate_drag_sweep.py run OUT_DIR [SPACING] [JOBS]   run the speeds (tisphi on PATH
-                                                                        or target/release/tisphi)
-  python3 validation/plate_drag_sweep.py fit OUT_DIR                    mean drag per speed and the fit
-  python3 validation/plate_drag_sweep.py compare FINE_DIR COARSE_DIR    both sweeps side by side
+usage (with the Python package and its study extra: pip install './crates/tisphi-python[study]'):
+  python validation/plate_drag_sweep.py run OUT_DIR [SPACING] [JOBS]   run the speeds, a study
+                                                                       (tisphi.study) in OUT_DIR
+  python validation/plate_drag_sweep.py fit OUT_DIR                    mean drag per speed and the fit
+  python validation/plate_drag_sweep.py compare FINE_DIR COARSE_DIR    both sweeps side by side
+
+The speeds are the cases of a study, JOBS at a time (default one per core), one thread each;
+a sweep stopped half-way goes on where it stopped when run again into the same OUT_DIR, and its
+table (OUT_DIR/results.csv) lists each speed's plate force and position over the last tenth.
 
 Each run drags the plate (after a 5 ms ramp) over TRAVEL metres, and at least to the paper's
 duration of 0.1 s; the drag is the mean of -fx over the steady stretch, plate displacement
@@ -15,8 +19,7 @@ that much sand ahead of it (2 m/s: 0.19 m of travel in 0.1 s). With one depth th
 slope lambda rho A. rho = 900 kg/m^3 (Table 1), A = 0.016 m (the plate length in 2D), |z| = 0.03 m
 (plate bottom under the surface).
 """
-import csv, os, subprocess, sys
-from concurrent.futures import ThreadPoolExecutor
+import csv, json, os, sys
 
 SPEEDS = [0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
 RAMP = 0.005
@@ -30,29 +33,48 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
 
-def binary():
-    local = os.environ.get("TISPHI", os.path.join(ROOT, "target", "release", "tisphi"))
-    return local if os.path.exists(local) else "tisphi"
-
-
-def run_one(out, v, spacing):
+def case(v, spacing):
+    """The overrides of one speed's run: the bed lengthened where the plate would come within
+    AHEAD of the right wall, outputs at a quarter of the run and a 400th of it."""
     end = max(PAPER_DURATION, RAMP + TRAVEL / v)
     length = round(max(BED_LENGTH, PLATE_FRONT + v * (end - RAMP / 2) + AHEAD), 2)
-    args = [binary(), "run", os.path.join(ROOT, "scenes", "plate_drag.toml"),
-            "--out", os.path.join(out, f"v{v}"), "--threads", "1", "--quiet",
-            "--set", f"simulation.spacing={spacing}",
-            "--set", f"simulation.end_time={end}",
-            "--set", f"bodies.0.velocity_schedule.1.1={v}",
-            "--set", f"domain.max.0={length}",
-            "--set", f"blocks.0.max.0={length}",
-            "--set", f"output.interval={end / 4}",
-            "--set", f"output.probe_interval={min(0.0005, end / 400)}"]
-    r = subprocess.run(args, capture_output=True, text=True)
-    return v, r.returncode, (r.stdout + r.stderr).strip().splitlines()[-1:]
+    return {
+        "bodies.0.velocity_schedule.1.1": v,
+        "simulation.spacing": spacing,
+        "simulation.end_time": end,
+        "domain.max.0": length,
+        "blocks.0.max.0": length,
+        "output.interval": end / 4,
+        "output.probe_interval": min(0.0005, end / 400),
+    }
+
+
+def run(out, spacing, jobs):
+    from tisphi import study
+
+    s = study.Study(name=f"plate_drag_sweep_dx{spacing:g}", scene=os.path.join(ROOT, "scenes", "plate_drag.toml"),
+                    cases=[case(v, spacing) for v in SPEEDS])
+    for row in study.run(s, out, jobs=jobs):
+        print(f"v = {row['bodies.0.velocity_schedule.1.1']}: {row['status']}"
+              + (f" ({row['error']})" if row["status"] != "ok" else f", {row['steps']} steps, {row['wall_seconds']:.0f} s"))
+
+
+def folder(out, v):
+    """The case folder of speed `v` in the study folder `out` (or, for a sweep run before the
+    sweep was a study, `out/v<speed>`)."""
+    old = os.path.join(out, f"v{v}")
+    if os.path.exists(os.path.join(old, "bodies.csv")) or not os.path.exists(os.path.join(out, "study.json")):
+        return old
+    with open(os.path.join(out, "study.json")) as f:
+        cases = json.load(f)["cases"]
+    for name, params in cases.items():
+        if params["bodies.0.velocity_schedule.1.1"] == v:
+            return os.path.join(out, "cases", name)
+    return old
 
 
 def mean_drag(out, v):
-    rows = list(csv.DictReader(open(os.path.join(out, f"v{v}", "bodies.csv"))))
+    rows = list(csv.DictReader(open(os.path.join(folder(out, v), "bodies.csv"))))
     x0 = float(rows[0]["x"])
     f = [-float(r["fx"]) for r in rows
          if STEADY[0] <= float(r["x"]) - x0 <= STEADY[1]]
@@ -70,7 +92,7 @@ def compare(fine, coarse):
     print("| v (m/s) | coarse (N/m) | fine (N/m) | change | paper's trend (N/m) | fine against it |")
     print("|---|---|---|---|---|---|")
     for v in SPEEDS:
-        have = [os.path.exists(os.path.join(d, f"v{v}", "bodies.csv")) for d in (fine, coarse)]
+        have = [os.path.exists(os.path.join(folder(d, v), "bodies.csv")) for d in (fine, coarse)]
         if not all(have):
             continue
         f, _ = mean_drag(fine, v)
@@ -83,7 +105,7 @@ def compare(fine, coarse):
 def fit(out):
     points = []
     for v in SPEEDS:
-        if os.path.exists(os.path.join(out, f"v{v}", "bodies.csv")):
+        if os.path.exists(os.path.join(folder(out, v), "bodies.csv")):
             try:
                 f, n = mean_drag(out, v)
             except ValueError as e:
@@ -125,8 +147,6 @@ if __name__ == "__main__":
         sys.exit(0)
     if mode == "run":
         spacing = float(sys.argv[3]) if len(sys.argv) > 3 else 0.002
-        jobs = int(sys.argv[4]) if len(sys.argv) > 4 else 2
-        with ThreadPoolExecutor(jobs) as pool:
-            for v, code, last in pool.map(lambda v: run_one(out, v, spacing), SPEEDS):
-                print(f"v = {v}: exit {code}: {' '.join(last)}", flush=True)
+        jobs = int(sys.argv[4]) if len(sys.argv) > 4 else None
+        run(out, spacing, jobs)
     fit(out)

@@ -1,7 +1,7 @@
 """Soak test of the soil solver: randomised plate-drag scenes, each run to a short end time.
 
-usage: python3 validation/soak.py OUT_DIR [COUNT] [JOBS] [SEED]    (tisphi on PATH or
-                                                                     target/release/tisphi)
+usage: python validation/soak.py OUT_DIR [COUNT] [JOBS] [SEED]   (the Python package with its
+                                                                   study extra installed)
 
 Each scene is a sand bed with a plate dragged through it (as scenes/plate_drag.toml): plate speed
 0.05-3 m/s, plate bottom 0.015-0.05 m under the surface, friction angle 20-40 deg, density
@@ -10,18 +10,14 @@ Each scene is a sand bed with a plate dragged through it (as scenes/plate_drag.t
 no-slip front and back walls). The end time lets the plate travel 0.03 m after its 5 ms ramp, or
 stops at 0.04 s. Every scene must complete without a numerical failure; the table lists each
 scene, the exit status, the steps, the extremes of the final soil density against the rest
-density, and the largest speed. The scene files are kept in OUT_DIR, so a failure can be rerun.
+density, and the largest speed. The soak is a study (tisphi.study): one case per scene, JOBS at
+a time (default one per core), each scene file kept in its case folder, OUT_DIR/cases/<case>/,
+so that a failure can be rerun; a soak stopped half-way goes on where it stopped.
 """
-import csv, os, random, subprocess, sys
-from concurrent.futures import ThreadPoolExecutor
+import csv, os, random, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-
-
-def binary():
-    local = os.environ.get("TISPHI", os.path.join(ROOT, "target", "release", "tisphi"))
-    return local if os.path.exists(local) else "tisphi"
 
 
 def vec(v):
@@ -111,44 +107,47 @@ quantity = "max_speed"
                 end=end, text=text)
 
 
-def run(out, s):
-    d = os.path.join(out, f"scene{s['k']:02d}")
-    os.makedirs(d, exist_ok=True)
-    path = os.path.join(d, "scene.toml")
+def soak_case(out_dir, k, seed):
+    """Scene `k` of the soak of `seed`, written to out_dir/scene.toml and run there on one
+    thread: the final soil density's extremes against the rest density and the largest speed.
+    A numerical failure raises (the study records it)."""
+    import tisphi
+
+    rng = random.Random(seed)
+    for j in range(k + 1):
+        s = scene(j, rng)
+    path = os.path.join(out_dir, "scene.toml")
     open(path, "w").write(s["text"])
-    r = subprocess.run([binary(), "run", path, "--out", d, "--threads", "1", "--quiet"],
-                       capture_output=True, text=True)
-    s = dict(s, code=r.returncode, message=(r.stdout + r.stderr).strip().splitlines()[-1:])
-    final = os.path.join(d, "final.csv")
-    if os.path.exists(final):
-        rho = [float(q["rho"]) for q in csv.DictReader(open(final)) if q["kind"] == "soil"]
-        s["rho_min"], s["rho_max"] = min(rho) / s["rho"], max(rho) / s["rho"]
-    speeds = [float(q["max_speed"]) for q in csv.DictReader(open(os.path.join(d, "probes.csv")))]
-    s["vmax"] = max(speeds) if speeds else float("nan")
-    return s
+    tisphi.run_scene(path, out_dir, threads=1)
+    rho = [float(q["rho"]) for q in csv.DictReader(open(os.path.join(out_dir, "final.csv"))) if q["kind"] == "soil"]
+    speeds = [float(q["max_speed"]) for q in csv.DictReader(open(os.path.join(out_dir, "probes.csv")))]
+    return {"rho_min": min(rho) / s["rho"], "rho_max": max(rho) / s["rho"], "vmax": max(speeds)}
 
 
 if __name__ == "__main__":
+    from tisphi import study
+
     out = sys.argv[1]
     count = int(sys.argv[2]) if len(sys.argv) > 2 else 24
-    jobs = int(sys.argv[3]) if len(sys.argv) > 3 else 2
+    jobs = int(sys.argv[3]) if len(sys.argv) > 3 else None
     seed = int(sys.argv[4]) if len(sys.argv) > 4 else 10
     rng = random.Random(seed)
     scenes = [scene(k, rng) for k in range(count)]
-    os.makedirs(out, exist_ok=True)
-    with ThreadPoolExecutor(jobs) as pool:
-        results = list(pool.map(lambda s: run(out, s), scenes))
+    soak = study.Study(name=f"soak-{seed}", function=f"{os.path.abspath(__file__)}:soak_case",
+                       cases=[{"k": k, "seed": seed} for k in range(count)])
+    rows = study.run(soak, out, jobs=jobs)
     print("| # | dim | dx (m) | v (m/s) | depth (m) | phi (deg) | rho (kg/m^3) | E (MPa) | end (s) "
-          "| exit | rho/rho_0 final | max speed (m/s) |")
+          "| status | rho/rho_0 final | max speed (m/s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     failed = 0
-    for s in results:
-        failed += s["code"] != 0
-        span = (f"{s['rho_min']:.4f}-{s['rho_max']:.4f}" if "rho_min" in s else "-")
+    for s, r in zip(scenes, rows):
+        ok = r["status"] == "ok"
+        failed += not ok
+        span = f"{r['result.rho_min']:.4f}-{r['result.rho_max']:.4f}" if ok else "-"
+        vmax = f"{r['result.vmax']:.2f}" if ok else "-"
         print(f"| {s['k']} | {s['dim']}D | {s['dx']} | {s['speed']} | {s['depth']} | {s['phi']} "
-              f"| {s['rho']} | {s['young'] / 1e6:.2f} | {s['end']} | {s['code']} | {span} "
-              f"| {s['vmax']:.2f} |")
-        if s["code"] != 0:
-            print(f"|   | {' '.join(s['message'])} |")
-    print(f"{len(results) - failed} completed, {failed} failed")
+              f"| {s['rho']} | {s['young'] / 1e6:.2f} | {s['end']} | {r['status']} | {span} | {vmax} |")
+        if not ok:
+            print(f"|   | {r['error']} |")
+    print(f"{len(rows) - failed} completed, {failed} failed")
     sys.exit(1 if failed else 0)

@@ -24,7 +24,7 @@ from .progress import Progress
 from .spec import Study, StudyError, grid, latin_hypercube, load
 from .store import HOW, Store
 
-__all__ = ["Study", "StudyError", "grid", "latin_hypercube", "load", "run", "calibrate", "HOW"]
+__all__ = ["Study", "StudyError", "grid", "latin_hypercube", "load", "run", "calibrate", "cores", "HOW"]
 
 
 def cores() -> int:
