@@ -49,7 +49,7 @@ def start(work):
 
 def physics(rows):
     """The rows without the columns that say how a case ran (wall time, worker, attempts)."""
-    return [{k: v for k, v in r.items() if k not in study.HOW} for r in rows]
+    return [{k: v for k, v in r.items() if k not in study.RUN_COLUMNS} for r in rows]
 
 
 def same_outputs(a, b, case):

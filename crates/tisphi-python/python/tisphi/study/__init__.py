@@ -22,9 +22,9 @@ import pathlib
 from .calibrate import calibrate
 from .progress import Progress
 from .spec import Study, StudyError, grid, latin_hypercube, load
-from .store import HOW, Store
+from .store import RUN_COLUMNS, Store
 
-__all__ = ["Study", "StudyError", "grid", "latin_hypercube", "load", "run", "calibrate", "cores", "HOW"]
+__all__ = ["Study", "StudyError", "grid", "latin_hypercube", "load", "run", "calibrate", "cores", "RUN_COLUMNS"]
 
 
 def cores() -> int:
@@ -44,9 +44,9 @@ def run(study, out=None, *, jobs=None, ray=None, retry_failed=False, restart=Fal
     packages reaching its workers by their own install or `runtime_env`. `retry_failed` runs
     the failed cases again; `restart` clears a folder that holds another study; `in_process`
     runs the cases one after another in this process (for debugging, or inside a Ray Tune
-    trial), a crash of a case then ending the study. A bad study, a
-    folder of another study or a Ray address that does not answer raise `StudyError` before
-    anything runs; Ctrl-C raises KeyboardInterrupt after keeping what finished."""
+    trial; a crash of a case then ends the study). A bad study, a folder of another study or a
+    Ray address that does not answer raise `StudyError` before anything runs; Ctrl-C raises
+    KeyboardInterrupt after keeping what finished."""
     if isinstance(study, (str, os.PathLike)):
         study = load(study)
     else:

@@ -23,7 +23,7 @@ import shutil
 from .spec import StudyError, Study
 
 # Columns that say how a case ran, not what it gave: they differ between runs of the same case.
-HOW = ("wall_seconds", "worker", "attempts", "finished", "worker_folder")
+RUN_COLUMNS = ("wall_seconds", "worker", "attempts", "finished", "worker_folder")
 
 
 def _atomic_write(path: pathlib.Path, write) -> None:
@@ -117,7 +117,7 @@ class Store:
 
     def columns(self) -> list:
         """The case, its parameters, how it went, then what it gave, in order of appearance."""
-        first = ["case", *self.study.keys(), "status", "error", "steps", "time", *HOW]
+        first = ["case", *self.study.keys(), "status", "error", "steps", "time", *RUN_COLUMNS]
         seen = dict.fromkeys(first)
         for row in self.table():
             for k in row:
