@@ -171,3 +171,13 @@ def test_calibration_finds_a_known_root(tmp_path):
                for f in folders)
     assert all(len((pathlib.Path(f) / "journal.jsonl").read_text().splitlines()) == 1 for f in folders), \
         "a second calibration ran its evaluations again"
+
+
+def test_calibration_out_of_runs_gives_its_best_run_unconverged(tmp_path):
+    s = study.Study(name="cube", function=cube, cases=[{}])
+    answer = study.calibrate(s, "x", (0.0, 3.0), 2.0, "result.value", tmp_path / "cal", tolerance=1e-9,
+                             max_runs=4, quiet=True)
+    assert answer["runs"] == 4 and answer["converged"] is False
+    best = min(answer["history"], key=lambda h: abs(h["metric"] - 2.0))
+    assert answer["value"] == best["value"] and answer["metric"] == best["metric"]
+    assert json.loads((tmp_path / "cal" / "calibration.json").read_text())["converged"] is False

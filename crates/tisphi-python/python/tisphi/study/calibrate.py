@@ -21,6 +21,10 @@ import pathlib
 from .spec import Study, StudyError
 
 
+class _Spent(Exception):
+    """The calibration's runs are spent."""
+
+
 def _misfit(value, target) -> float:
     v, t = _vector(value), _vector(target)
     if len(v) != len(t):
@@ -50,7 +54,7 @@ class _Evaluator:
         from . import run
 
         if len(self.history) >= self.max_runs:
-            raise StudyError(f"the calibration did not converge in {self.max_runs} runs")
+            raise _Spent()
         x = float(x)
         study = dataclasses.replace(self.base, name=f"{self.base.name}-{self.parameter}={x!r}", cases=[{self.parameter: x}])
         folder = self.out / "evaluations" / f"{self.parameter}={x!r}"
@@ -70,13 +74,16 @@ def calibrate(study: Study, parameter: str, bounds, target, metric, out, *, meth
     keys kept) gives `metric` closest to `target`: `metric` names a column of the study's table
     (`"final.runout"`) or is a function `(row, case_folder) -> number or sequence`. `tolerance`
     is on the parameter (default a thousandth of the bounds' width); at most `max_runs` runs.
-    Returns `{"value", "metric", "target", "runs", "history", "method"}`, written also to
-    `out/calibration.json`."""
+    Returns `{"value", "metric", "target", "runs", "converged", "history", "method"}`, written
+    also to `out/calibration.json`; where the runs are spent before the tolerance is reached,
+    the best run so far, with `converged` false."""
     lo, hi = (float(b) for b in bounds)
     if not lo < hi:
         raise StudyError(f"calibration of {parameter}: empty bounds [{lo}, {hi}]")
     if method not in ("root", "bounded", "tune"):
         raise StudyError(f"calibration method must be 'root', 'bounded' or 'tune', not {method!r}")
+    if not isinstance(max_runs, int) or max_runs < 1:
+        raise StudyError(f"max_runs must be a whole number >= 1, not {max_runs!r}")
     tolerance = (hi - lo) / 1000 if tolerance is None else float(tolerance)
     # Absolute paths: a Ray Tune trial runs in a folder of its own.
     base = dataclasses.replace(study, cases=[dict(study.cases[0]) if study.cases else {}],
@@ -85,28 +92,13 @@ def calibrate(study: Study, parameter: str, bounds, target, metric, out, *, meth
     base.check()
     out = pathlib.Path(out).resolve()
     evaluate = _Evaluator(base, parameter, metric, out, max_runs, quiet, ray)
-    if method == "tune":
-        best = _tune(evaluate, lo, hi, target, max_runs, search, ray)
-    else:
-        try:
-            from scipy import optimize
-        except ImportError:
-            raise StudyError("calibration needs scipy: pip install 'tisphi[study]'") from None
-        if method == "root":
-            if isinstance(target, (list, tuple)):
-                raise StudyError("method 'root' calibrates to a single number; use 'bounded' for a curve")
-            f_lo, f_hi = evaluate(lo) - target, evaluate(hi) - target
-            if f_lo * f_hi > 0:
-                raise StudyError(
-                    f"the metric does not cross the target {target} between {parameter} = {lo} and {hi} "
-                    f"({f_lo + target} and {f_hi + target}): widen the bounds or use method 'bounded'"
-                )
-            cache = {lo: f_lo + target, hi: f_hi + target}
-            best = optimize.brentq(lambda x: (cache[x] if x in cache else evaluate(x)) - target, lo, hi, xtol=tolerance)
-        else:
-            result = optimize.minimize_scalar(lambda x: _misfit(evaluate(x), target), bounds=(lo, hi),
-                                              method="bounded", options={"xatol": tolerance, "maxiter": max_runs})
-            best = result.x
+    converged = True
+    try:
+        best = _search(evaluate, method, lo, hi, target, tolerance, max_runs, search, ray)
+    except _Spent:
+        # Out of runs: the best run so far is the answer, said to be unconverged.
+        converged = False
+        best = min(evaluate.history, key=lambda h: _misfit(h["metric"], target))["value"]
     nearest = min(evaluate.history, key=lambda h: abs(h["value"] - best))
     answer = {
         "parameter": parameter,
@@ -114,12 +106,37 @@ def calibrate(study: Study, parameter: str, bounds, target, metric, out, *, meth
         "metric": nearest["metric"] if math.isclose(nearest["value"], best) else None,
         "target": target,
         "runs": len(evaluate.history),
+        "converged": converged,
         "method": method,
         "history": evaluate.history,
     }
     out.mkdir(parents=True, exist_ok=True)
     (out / "calibration.json").write_text(json.dumps(answer, indent=1) + "\n")
     return answer
+
+
+def _search(evaluate, method, lo, hi, target, tolerance, max_runs, search, ray):
+    """The parameter's value that the method finds, each evaluation a run."""
+    if method == "tune":
+        return _tune(evaluate, lo, hi, target, max_runs, search, ray)
+    try:
+        from scipy import optimize
+    except ImportError:
+        raise StudyError("calibration needs scipy: pip install 'tisphi[study]'") from None
+    if method == "bounded":
+        result = optimize.minimize_scalar(lambda x: _misfit(evaluate(x), target), bounds=(lo, hi),
+                                          method="bounded", options={"xatol": tolerance, "maxiter": max_runs})
+        return result.x
+    if isinstance(target, (list, tuple)):
+        raise StudyError("method 'root' calibrates to a single number; use 'bounded' for a curve")
+    f_lo, f_hi = evaluate(lo) - target, evaluate(hi) - target
+    if f_lo * f_hi > 0:
+        raise StudyError(
+            f"the metric does not cross the target {target} between {evaluate.parameter} = {lo} and {hi} "
+            f"({f_lo + target} and {f_hi + target}): widen the bounds or use method 'bounded'"
+        )
+    known = {lo: f_lo + target, hi: f_hi + target}
+    return optimize.brentq(lambda x: (known[x] if x in known else evaluate(x)) - target, lo, hi, xtol=tolerance)
 
 
 def _tune(evaluate, lo, hi, target, max_runs, search, ray_address):
