@@ -332,13 +332,13 @@ def plot(curves, png):
     plt.close(fig)
 
 
-def slip_case(out_dir, slip, dimension=2, spacing=0.004, omega=4.0, load=None, scale=1.0, sand="loose",
-              smooth=False, rim_friction=None, overrides=()):
-    """One towed run at slip `slip` of the rig of the other arguments (those of `Rig`; the
+def slip_case(out_dir, slip, dimension=2, spacing=0.004, omega=Rig.omega, travel=Rig.travel, load=None,
+              carriage=Rig.carriage, scale=1.0, smooth=False, sand="loose", rim_friction=None, overrides=()):
+    """One towed run at slip `slip` of the rig of the other arguments (the fields of `Rig`, its
     overrides as [key, value] pairs), as a case of a study (tisphi.study): its history goes to
     `out_dir/history.csv`; returns the means of `summary` and the run's wall time."""
-    rig = Rig(dimension, spacing, omega, load=load, scale=scale, sand=sand, smooth=smooth,
-              rim_friction=rim_friction, overrides=tuple(tuple(kv) for kv in overrides))
+    rig = Rig(dimension, spacing, omega, travel, load, carriage, scale, smooth, sand, rim_friction,
+              tuple(tuple(kv) for kv in overrides))
     history, wall = run(rig, slip)
     np.savetxt(pathlib.Path(out_dir) / "history.csv", history, delimiter=",", comments="",
                header="t,x,z,vx,spin,fx,fz,mz,tow_force,drive_torque")
@@ -351,9 +351,7 @@ def sweep(rig, slips, out, jobs=None):
     (default one per core), longest first, printed in the order of `slips` when all are in."""
     from tisphi import study
 
-    common = {"dimension": rig.dimension, "spacing": rig.spacing, "omega": rig.omega, "load": rig.load,
-              "scale": rig.scale, "sand": rig.sand, "smooth": rig.smooth, "rim_friction": rig.rim_friction,
-              "overrides": [list(kv) for kv in rig.overrides]}
+    common = {**dataclasses.asdict(rig), "overrides": [list(kv) for kv in rig.overrides]}
     # The longest runs (the highest slips drive slowest over the same sand) first, so that the
     # cores stay busy to the end.
     order = sorted(slips, key=rig.drive_time, reverse=True)
