@@ -3,6 +3,7 @@ cases; a case that fails numerically is recorded and does not stop the others; a
 that dies mid-case has its case run again; bad study files are refused, naming the problem,
 before anything runs; the Latin hypercube is seeded and stratified; the calibration finds a
 known root."""
+import csv
 import json
 import os
 import pathlib
@@ -181,3 +182,54 @@ def test_calibration_out_of_runs_gives_its_best_run_unconverged(tmp_path):
     best = min(answer["history"], key=lambda h: abs(h["metric"] - 2.0))
     assert answer["value"] == best["value"] and answer["metric"] == best["metric"]
     assert json.loads((tmp_path / "cal" / "calibration.json").read_text())["converged"] is False
+
+
+def test_run_scene_runs_as_tisphi_run_does(tmp_path):
+    """tisphi.run_scene, the engine of every scene case: the outputs of `tisphi run` (this
+    build's binary, native; the package is built for any x86-64 processor, so to rounding),
+    the same bit for bit on one thread and on two, and bad calls named."""
+    import tisphi
+
+    sets = {**COARSE, SPEED: 0.5}
+    binary = os.environ.get("TISPHI_BIN", str(ROOT / "target" / "release" / "tisphi"))
+    assert os.path.exists(binary), f"the tisphi binary is needed ({binary}); set TISPHI_BIN"
+    args = [binary, "run", str(SCENE), "--out", str(tmp_path / "cli"), "--quiet", "--threads", "1"]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={v}"]
+    subprocess.run(args, check=True, capture_output=True)
+    summary = tisphi.run_scene(SCENE, tmp_path / "one", sets, threads=1)
+    tisphi.run_scene(SCENE, tmp_path / "two", sets, threads=2)
+    assert (tmp_path / "one" / "bodies.csv").read_bytes() == (tmp_path / "two" / "bodies.csv").read_bytes()
+    assert (tmp_path / "one" / "final.csv").read_bytes() == (tmp_path / "two" / "final.csv").read_bytes()
+    mine = list(csv.DictReader(open(tmp_path / "one" / "bodies.csv")))
+    theirs = list(csv.DictReader(open(tmp_path / "cli" / "bodies.csv")))
+    assert [r["time"] for r in mine] == [r["time"] for r in theirs] and len(mine) > 20
+    scale = max(abs(float(r["fx"])) for r in theirs)
+    worst = max(abs(float(a[k]) - float(b[k])) for a, b in zip(mine, theirs) for k in ("fx", "fy"))
+    assert worst < 1e-9 * scale, f"the plate force differs from tisphi run's by {worst} N/m"
+    run_json = json.loads((tmp_path / "cli" / "run.json").read_text())
+    assert summary["steps"] == run_json["steps"] and summary["time"] == pytest.approx(0.02)
+    assert set(summary["final_probes"]) == {"kinetic_energy"}
+    with pytest.raises(FileNotFoundError, match="no scene file"):
+        tisphi.run_scene(tmp_path / "none.toml", tmp_path / "x")
+    with pytest.raises(ValueError, match="simulation.spacingg"):
+        tisphi.run_scene(SCENE, tmp_path / "x", {"simulation.spacingg": 0.004})
+    with pytest.raises(ValueError, match="threads"):
+        tisphi.run_scene(SCENE, tmp_path / "x", sets, threads=0)
+    assert not (tmp_path / "x").exists()
+
+
+def test_wheel_sweep_study_gives_the_direct_runs(tmp_path):
+    """examples/mujoco_wheel.py's sweep, two short slips as a study side by side (one thread
+    each), gives the rows of running each slip directly in this process, bit for bit."""
+    if os.environ.get("TISPHI_REQUIRE_MUJOCO") != "1":
+        pytest.importorskip("mujoco")
+    sys.path.insert(0, str(ROOT / "examples"))
+    import mujoco_wheel
+
+    rig = mujoco_wheel.Rig(2, 0.008, travel=0.01)
+    rows = mujoco_wheel.sweep(rig, [0.0, 0.4], tmp_path / "sweep", jobs=2)
+    for slip, row in zip([0.0, 0.4], rows):
+        history, _ = mujoco_wheel.run(rig, slip)
+        assert row == mujoco_wheel.summary(rig, history, slip)
+    assert (tmp_path / "sweep" / "cases" / "case-000" / "history.csv").exists()
