@@ -16,6 +16,11 @@ import pytest
 
 from tisphi import study
 
+# The study extra (scipy for the Latin hypercube and the calibration): .ci/run installs it, with
+# the ray extra, and sets TISPHI_REQUIRE_RAY=1, under which these tests must not skip.
+if os.environ.get("TISPHI_REQUIRE_RAY") != "1":
+    pytest.importorskip("scipy", reason="the study extra: pip install './crates/tisphi-python[study]'")
+
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 SCENE = ROOT / "scenes" / "plate_drag.toml"
 COARSE = {"simulation.spacing": 0.004, "simulation.end_time": 0.02, "output.interval": 0.01}
