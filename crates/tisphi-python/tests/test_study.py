@@ -47,19 +47,26 @@ def journal(folder):
     return [json.loads(l) for l in (folder / "journal.jsonl").read_text().splitlines()]
 
 
-def test_interrupted_study_runs_only_unfinished_cases_again(tmp_path):
-    spec = write_study(tmp_path, [0.05, 0.1, 0.2, 0.5, 1.0])
-    out = tmp_path / "out"
+def stop_after(spec, out, finished, how):
+    """Starts the study of `spec` from the command line, one case at a time, and sends it the
+    signal `how` once `finished` cases are in its journal; its exit status and stderr."""
     driver = subprocess.Popen([sys.executable, "-m", "tisphi.study", str(spec), "--out", str(out),
                                "--jobs", "1", "--quiet"], stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline:
-        if (out / "journal.jsonl").exists() and len(journal(out)) >= 2:
+        if (out / "journal.jsonl").exists() and len(journal(out)) >= finished:
             break
         time.sleep(0.05)
-    driver.send_signal(signal.SIGINT)
+    driver.send_signal(how)
     _, err = driver.communicate(timeout=60)
-    assert driver.returncode == 130, err
+    return driver.returncode, err
+
+
+def test_interrupted_study_runs_only_unfinished_cases_again(tmp_path):
+    spec = write_study(tmp_path, [0.05, 0.1, 0.2, 0.5, 1.0])
+    out = tmp_path / "out"
+    code, err = stop_after(spec, out, 2, signal.SIGINT)
+    assert code == 130, err
     before = journal(out)
     assert 2 <= len(before) < 5, f"{len(before)} cases finished before Ctrl-C"
     assert not list((out / "cases").glob(".*.running")), "a stopped case left its scratch folder"
@@ -75,6 +82,14 @@ def test_interrupted_study_runs_only_unfinished_cases_again(tmp_path):
     # A third run has nothing left to do.
     study.run(spec, out, quiet=True)
     assert journal(out) == after
+
+
+def test_sigterm_stops_a_study_as_ctrl_c_does(tmp_path):
+    """A batch system's time limit (SIGTERM) stops a study cleanly, keeping what finished."""
+    spec = write_study(tmp_path, [0.05, 0.1, 0.2])
+    code, err = stop_after(spec, tmp_path / "out", 1, signal.SIGTERM)
+    assert code == 130 and "finished cases are kept" in err, err
+    assert 1 <= len(journal(tmp_path / "out")) < 3
 
 
 def test_failed_case_is_recorded_and_retried_on_request(tmp_path):

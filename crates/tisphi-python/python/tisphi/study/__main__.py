@@ -2,10 +2,12 @@
 [--retry-failed] [--restart] [--quiet]
 
 Runs a study file's cases that have no row yet in its folder; exit status 0 when every case
-succeeded, 1 when some failed, 2 for a bad study (nothing run), 130 when stopped by Ctrl-C
-(what finished is kept: run the same command again to go on)."""
+succeeded, 1 when some failed, 2 for a bad study (nothing run), 130 when stopped by Ctrl-C or
+SIGTERM (a batch system's time limit; what finished is kept: run the same command again to go
+on)."""
 
 import argparse
+import signal
 import sys
 
 from . import StudyError, load, run
@@ -21,6 +23,10 @@ def main(argv=None) -> int:
     cli.add_argument("--restart", action="store_true", help="clear a folder that holds another study")
     cli.add_argument("--quiet", action="store_true", help="no progress bar")
     args = cli.parse_args(argv)
+    # Ctrl-C and SIGTERM stop the study cleanly, also where the shell that started it ignores
+    # SIGINT (a command started with & in a script).
+    for stop in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(stop, signal.default_int_handler)
     try:
         rows = run(args.study, args.out, jobs=args.jobs, ray=args.ray, retry_failed=args.retry_failed,
                    restart=args.restart, quiet=args.quiet)
