@@ -113,6 +113,7 @@ def main(spec, work):
             there = pathlib.Path(r["worker_folder"])
             assert not list(here.glob("*.vtu")) and not (here / "checkpoint.bin").exists(), here
             assert list(there.glob("*.vtu")) and (there / "checkpoint.bin").exists(), there
+            shutil.rmtree(there)
         print(f"killed the worker of {killed[0]}; attempts {attempts}")
         tuned = study.calibrate(study.Study(name="cube", function=cube, cases=[{}]), "x", (0.0, 3.0), 2.0,
                                 "result.value", work / "tune", method="tune", max_runs=12, quiet=True)
