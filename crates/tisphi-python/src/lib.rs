@@ -288,9 +288,8 @@ fn load(path: &std::path::Path, overrides: Option<&Bound<'_, PyAny>>) -> PyResul
             path.display()
         )));
     }
-    let scene = load_scene(path, &o)
-        .map_err(|e| PyValueError::new_err(format!("error in scene {}: {e}", path.display())))?;
-    Ok(scene)
+    load_scene(path, &o)
+        .map_err(|e| PyValueError::new_err(format!("error in scene {}: {e}", path.display())))
 }
 
 /// Reads and validates the scene file `path` with `overrides` without building it: a dict of

@@ -51,16 +51,22 @@ def run(study, out=None, *, jobs=None, ray=None, retry_failed=False, restart=Fal
         study = load(study)
     else:
         study.check()
+    return run_checked(study, out, jobs=jobs, ray=ray, retry_failed=retry_failed, restart=restart,
+                       quiet=quiet, runtime_env=runtime_env, in_process=in_process)
+
+
+def run_checked(study, out, *, jobs, ray, retry_failed, restart, quiet, runtime_env, in_process) -> list:
+    """`run` of a study already checked (as `load` checks it)."""
     if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise StudyError(f"jobs must be a whole number >= 1, not {jobs!r}")
     if ray is not None:
         from .cluster import connect
 
         connect(ray, runtime_env)
-    store = Store(pathlib.Path("out") / study.name if out is None else out, study, restart=restart)
+    payload = study.payload()
+    store = Store(pathlib.Path("out") / study.name if out is None else out, study, payload, restart=restart)
     pending = store.pending(retry_failed)
     progress = Progress(len(pending), len(store.rows), quiet)
-    payload = study.payload()
     try:
         if in_process:
             from .local import run_inline

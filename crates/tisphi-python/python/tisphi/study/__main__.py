@@ -10,7 +10,7 @@ import argparse
 import signal
 import sys
 
-from . import StudyError, load, run
+from . import StudyError, load, run_checked
 
 
 def main(argv=None) -> int:
@@ -28,8 +28,9 @@ def main(argv=None) -> int:
     for stop in (signal.SIGINT, signal.SIGTERM):
         signal.signal(stop, signal.default_int_handler)
     try:
-        rows = run(args.study, args.out, jobs=args.jobs, ray=args.ray, retry_failed=args.retry_failed,
-                   restart=args.restart, quiet=args.quiet)
+        study = load(args.study)
+        rows = run_checked(study, args.out, jobs=args.jobs, ray=args.ray, retry_failed=args.retry_failed,
+                           restart=args.restart, quiet=args.quiet, runtime_env=None, in_process=False)
     except StudyError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -37,7 +38,7 @@ def main(argv=None) -> int:
         print("study stopped: the finished cases are kept; run the same command to go on", file=sys.stderr)
         return 130
     failed = [r for r in rows if r["status"] != "ok"]
-    folder = args.out or f"out/{load(args.study).name}"
+    folder = args.out or f"out/{study.name}"
     print(f"{len(rows)} cases finished, {len(failed)} failed: {folder}/results.csv")
     for r in failed:
         print(f"  {r['case']}: {r.get('error')}")

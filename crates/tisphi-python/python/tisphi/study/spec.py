@@ -198,25 +198,23 @@ class Study:
             p["function"] = _function_payload(self.function, self.base_dir)
         return p
 
-    def fingerprint(self) -> str:
-        """A hash of what decides the results: the scene's text (or the function's source), the
-        common settings, the window and the cases."""
-        p = self.payload()
+    def fingerprint(self, payload: dict) -> str:
+        """A hash of what decides the results: of the study's `payload`, the scene's text (or
+        the function's source), the common settings and the window; and the cases."""
+        p = dict(payload)
         if "function" in p and "object" in p["function"]:
-            fn = p["function"]["object"]
-            p["function"] = {"qualname": f"{fn.__module__}.{fn.__qualname__}"}
+            p["function"] = {"qualname": _qualname(p["function"]["object"])}
         p.pop("threads")
         p["cases"] = self.cases
         text = json.dumps(p, sort_keys=True, default=repr)
         return hashlib.sha256(text.encode()).hexdigest()
 
-    def description(self) -> dict:
-        """The study as `study.json` records it."""
+    def description(self, payload: dict) -> dict:
+        """The study as `study.json` records it, with the fingerprint of its `payload`."""
         return {
             "name": self.name,
             "scene": None if self.scene is None else str(self.scene_path()),
-            "function": self.function if isinstance(self.function, (str, type(None)))
-            else f"{self.function.__module__}.{self.function.__qualname__}",
+            "function": _qualname(self.function) if callable(self.function) else self.function,
             "common": self.common,
             "window": self.window,
             "window_fraction": self.window_fraction,
@@ -224,8 +222,12 @@ class Study:
             "attempts": self.attempts,
             "keep_frames": self.keep_frames,
             "cases": dict(zip(self.case_ids(), self.cases)),
-            "fingerprint": self.fingerprint(),
+            "fingerprint": self.fingerprint(payload),
         }
+
+
+def _qualname(fn: Callable) -> str:
+    return f"{fn.__module__}.{fn.__qualname__}"
 
 
 def _scene_files(path: pathlib.Path) -> dict:

@@ -36,15 +36,16 @@ def _atomic_write(path: pathlib.Path, write) -> None:
 
 
 class Store:
-    """The folder `out` of `study`; a folder holding another study (another scene text, other
-    cases) is refused unless `restart`, which clears it."""
+    """The folder `out` of `study` (whose `payload` is what its workers get); a folder holding
+    another study (another scene text, other cases) is refused unless `restart`, which clears
+    it."""
 
-    def __init__(self, out, study: Study, restart: bool = False):
+    def __init__(self, out, study: Study, payload: dict, restart: bool = False):
         self.out = pathlib.Path(out)
         self.study = study
         self.ids = study.case_ids()
         self.params = dict(zip(self.ids, study.cases))
-        description = study.description()
+        description = study.description(payload)
         existing = self.out / "study.json"
         if existing.exists() and not restart:
             try:
