@@ -60,7 +60,7 @@ fn wall_stress_continues_the_hydrostatic_gradient_below_the_floor() {
     );
     let mut sim = build::<2>(&s).simulation;
     let setting = WallSetting {
-        condition: s.walls.condition,
+        conditions: s.walls.conditions(),
         gravity: sim.physics.gravity,
         rest_density: RHO,
         water: None,

@@ -811,15 +811,39 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
     ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
 )]
 fn whole_steps_3d_f64() {
+    whole_3d_column_steps(
+        include_str!("../scenes/column_collapse_3d.toml"),
+        &["simulation.spacing=0.01"],
+    );
+}
+
+/// The column as a slab between free-slip back and front walls over no-slip walls (their
+/// edges with the floor mixing the two conditions) on the device.
+#[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
+)]
+fn whole_slab_steps_f64() {
+    whole_3d_column_steps(
+        include_str!("../scenes/column_collapse_slab.toml"),
+        &[
+            "simulation.spacing=0.01",
+            "domain.max.2=0.02",
+            "blocks.0.max.2=0.02",
+        ],
+    );
+}
+
+/// 300 leap-frog steps of a 3D column scene on both backends: the soil's positions within
+/// 1e-12 dx.
+fn whole_3d_column_steps(source: &str, overrides: &[&str]) {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
     let gpu = gpu(Precision::F64);
-    let dx = 0.01;
-    let scene = parse_scene(
-        include_str!("../scenes/column_collapse_3d.toml"),
-        &[format!("simulation.spacing={dx}")],
-    )
-    .unwrap();
+    let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+    let scene = parse_scene(source, &overrides).unwrap();
+    let dx = scene.simulation.spacing;
     let mut cpu = build::<3>(&scene).simulation;
     let mut on_device = build::<3>(&scene).simulation;
     let mut device = GpuSimulation::new(gpu, &on_device).unwrap();

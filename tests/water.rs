@@ -39,7 +39,7 @@ fn wall_pressure_continues_the_hydrostatic_profile_into_the_wall() {
         assert!((water.pressure(sim.particles.state.rho[i]) - p).abs() < 1e-6 * RHO * G * h);
     }
     let setting = WallSetting {
-        condition: s.walls.condition,
+        conditions: s.walls.conditions(),
         gravity: sim.physics.gravity,
         rest_density: RHO,
         water: Some(water),

@@ -6,7 +6,9 @@
 //! acceleration as `a_w`):
 //! - Shepard average of the velocity, `v~_w = sum_f v_f W_wf / sum_f W_wf`; no-slip mirrors it,
 //!   `v_w = 2 v_wall - v~_w`; free-slip mirrors only its components along the wall normal(s)
-//!   (one axis on a face, two or three at an edge or corner of the box).
+//!   (one axis on a face, two or three at an edge or corner of the box). Each face has its own
+//!   condition ([`FaceConditions`]); where a no-slip face meets a free-slip one the velocity is
+//!   the no-slip face's and the stress is mirrored across the free-slip face.
 //! - Stress with the body-force correction, from `div sigma + rho (g - a_w) = 0` integrated along
 //!   `x_w - x_f`:
 //!   `sigma_w = (sum_f sigma_f W_wf - (g - a_w) . sum_f rho_f (x_w - x_f) W_wf I) / sum_f W_wf`,
@@ -30,7 +32,7 @@
 //!   water; otherwise the Shepard average of the material density (rest density without
 //!   neighbours).
 
-use super::WallCondition;
+use super::{FaceConditions, WallRule};
 use crate::kernel::Kernel;
 use crate::materials::Water;
 use crate::materials::invariants::mean_pressure;
@@ -54,8 +56,8 @@ pub struct WallValues<const D: usize> {
 /// What the extrapolation needs to know about the walls and the body force.
 #[derive(Clone, Copy, Debug)]
 pub struct WallSetting<const D: usize> {
-    /// Tangential condition.
-    pub condition: WallCondition,
+    /// Tangential condition of each face.
+    pub conditions: FaceConditions,
     /// Body force per unit mass.
     pub gravity: Vector<D>,
     /// Density of a wall particle with no material neighbour.
@@ -94,6 +96,32 @@ fn coulomb_limit(sigma: &mut Tensor, n: &Vector3<f64>, mu: f64) -> bool {
     true
 }
 
+/// The velocity of a boundary particle of `rule` whose smoothed velocity is `v_smooth`, with
+/// its stress mirrored across its free-slip faces: the shear stresses that couple a mirrored
+/// axis with another change sign, and so does a mirrored velocity component where no face is
+/// no-slip; on a no-slip face `v_w = 2 v_wall - v~_w`.
+#[inline(always)]
+fn mirror<const D: usize>(
+    rule: &WallRule,
+    sigma: &mut Tensor,
+    v_smooth: &Vector<D>,
+    v_wall: &Vector<D>,
+) -> Vector<D> {
+    let sign = rule.mirrored.map(|m| if m { -1.0 } else { 1.0 });
+    if rule.mirrored.contains(&true) {
+        for a in 0..3 {
+            for b in 0..3 {
+                sigma[(a, b)] *= sign[a] * sign[b];
+            }
+        }
+    }
+    if rule.no_slip {
+        v_wall * 2.0 - v_smooth
+    } else {
+        Vector::<D>::from_fn(|a, _| v_smooth[a] * sign[a])
+    }
+}
+
 /// Extrapolated values at one boundary particle `w`: a static wall (`motion` `None`,
 /// `v_wall = a_wall = 0`, the wall condition of `setting`) or a moving body's surface, no-slip
 /// or Coulomb-frictional.
@@ -107,19 +135,23 @@ pub fn wall_values<const D: usize>(
     motion: Option<BoundaryMotion<D>>,
 ) -> WallValues<D> {
     let WallSetting {
-        condition,
+        conditions,
         gravity,
         rest_density,
         water,
     } = *setting;
-    let (condition, v_wall, a_wall, friction) = match motion {
-        Some(m) => (
-            WallCondition::NoSlip,
-            m.velocity,
-            m.acceleration,
-            m.friction,
+    let body_surface = WallRule {
+        no_slip: true,
+        mirrored: [false; 3],
+    };
+    let (rule, v_wall, a_wall, friction) = match motion {
+        Some(m) => (body_surface, m.velocity, m.acceleration, m.friction),
+        None => (
+            conditions.at(&particles.wall_normal[w]),
+            Vector::<D>::zeros(),
+            Vector::<D>::zeros(),
+            None,
         ),
-        None => (condition, Vector::<D>::zeros(), Vector::<D>::zeros(), None),
     };
     let s = &particles.state;
     let mut sum_w = 0.0;
@@ -168,29 +200,12 @@ pub fn wall_values<const D: usize>(
         let n = offset.try_normalize(0.1 * kernel.smoothing_length() * sum_w)?;
         coulomb_limit(&mut sigma, &n, mu).then(|| from_3d(&n))
     });
-    let v = match (condition, slipping) {
-        (_, Some(n)) => {
+    let v = match slipping {
+        Some(n) => {
             let u = v_smooth - v_wall;
             v_wall + u - n * (2.0 * u.dot(&n))
         }
-        (WallCondition::NoSlip, None) => v_wall * 2.0 - v_smooth,
-        (WallCondition::FreeSlip, None) => {
-            // Reflection across each face the particle lies beyond: flip the normal velocity
-            // components and the shear stresses that couple a normal and a tangential axis.
-            let n = particles.wall_normal[w];
-            let mut sign = [1.0f64; 3];
-            for a in 0..D {
-                if n[a] != 0.0 {
-                    sign[a] = -1.0;
-                }
-            }
-            for a in 0..3 {
-                for b in 0..3 {
-                    sigma[(a, b)] *= sign[a] * sign[b];
-                }
-            }
-            Vector::<D>::from_fn(|a, _| v_smooth[a] * sign[a])
-        }
+        None => mirror(&rule, &mut sigma, &v_smooth, &v_wall),
     };
     let rho = match water {
         Some(water) if sum_w_water > 0.5 * sum_w => {

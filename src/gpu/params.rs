@@ -79,8 +79,8 @@ shader_struct! {
     pub struct WallSizes: u32 {
         /// The neighbour search.
         search: SearchSizes,
-        /// Free-slip walls (else no-slip).
-        free_slip: bool,
+        /// The free-slip wall faces, bit `2 axis + upper` (the others no-slip).
+        free_slip_faces: u32,
         /// The scene has water (the walls take its pressure's density).
         water: bool,
     }

@@ -31,7 +31,6 @@ use super::params::{
 };
 use super::rates::{Module, RatesPass, cell_size, compose, search_parameters, structs, u32_bytes};
 use super::sleep::DeviceSleep;
-use crate::boundaries::WallCondition;
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::shaders as boundary_shaders;
 use crate::dynamics::Terms;
@@ -294,7 +293,7 @@ impl<const D: usize> GpuSimulation<D> {
         let water = physics.materials.iter().find_map(|m| m.as_water().copied());
         let sizes = WallSizes {
             search: *search.0,
-            free_slip: physics.wall_condition == WallCondition::FreeSlip,
+            free_slip_faces: physics.wall_conditions.free_slip_bits(),
             water: water.is_some(),
         };
         let params = WallParams {

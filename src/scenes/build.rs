@@ -304,7 +304,7 @@ fn physics_of<const D: usize>(
         }),
         regularisation_every: st.regularisation.enabled.then_some(st.regularisation.every),
         soil_density: st.soil_density.treatment(),
-        wall_condition: scene.walls.condition,
+        wall_conditions: scene.walls.conditions(),
         walls: WallBox::new(lower, upper, &scene.walls.sides),
         integrator: sim.integrator,
         cfl: sim.cfl,

@@ -155,6 +155,12 @@ impl SceneBuilder {
         self
     }
 
+    /// `condition` on the wall face `side` instead of the condition of [`walls`](Self::walls).
+    pub fn wall_face(mut self, side: Side, condition: WallCondition) -> Self {
+        self.scene.walls.faces.insert(side, condition);
+        self
+    }
+
     /// A Drucker-Prager soil named `name`.
     pub fn soil(self, name: &str, parameters: DruckerPragerParameters) -> Self {
         self.material(name, MaterialSection::DruckerPrager(parameters))

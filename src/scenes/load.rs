@@ -337,6 +337,15 @@ fn validate_domain(scene: &Scene) -> Result<(), SceneError> {
             ));
         }
     }
+    for side in scene.walls.faces.keys() {
+        if !scene.walls.sides.contains(side) {
+            let name = format!("{side:?}").to_lowercase();
+            return Err(SceneError::new(
+                format!("walls.faces.{name}"),
+                format!("`{name}` is not a wall: add it to walls.sides or remove its condition"),
+            ));
+        }
+    }
     Ok(())
 }
 

@@ -1,7 +1,7 @@
 //! The TOML scene format. Every table rejects unknown keys; optional keys have the defaults
 //! documented in README.md ("Scene reference").
 
-use crate::boundaries::{Side, WallCondition};
+use crate::boundaries::{FaceConditions, Side, WallCondition};
 use crate::integrators::IntegratorKind;
 use crate::integrators::time_step::TimeStepKind;
 use crate::kernel::KernelKind;
@@ -108,12 +108,27 @@ pub struct WallsSection {
     /// Faces of the domain that are walls: `left`, `right`, `bottom`, `top`, `back`, `front`.
     #[serde(default)]
     pub sides: Vec<Side>,
-    /// `no_slip` or `free_slip`.
+    /// `no_slip` or `free_slip`: the condition of every wall face not in `faces`.
     #[serde(default)]
     pub condition: WallCondition,
+    /// The faces whose condition differs from `condition`, `[walls.faces] front = "free_slip"`
+    /// (a 3D slab whose free-slip front and back make it the plane-strain problem).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub faces: BTreeMap<Side, WallCondition>,
     /// Number of dummy layers (default: enough to fill the kernel support).
     #[serde(default)]
     pub layers: Option<usize>,
+}
+
+impl WallsSection {
+    /// The condition of each face.
+    pub fn conditions(&self) -> FaceConditions {
+        self.faces
+            .iter()
+            .fold(FaceConditions::uniform(self.condition), |c, (&side, &f)| {
+                c.with(side, f)
+            })
+    }
 }
 
 /// `[materials.NAME]`, tagged by `model`.

@@ -17,7 +17,7 @@ pub use errors::{StepError, check_finite};
 pub use passes::{BackendKind, Buffer, Execution, Pass, STEP, StepBackend, refusal, run_step};
 pub use snapshot::Snapshot;
 
-use crate::boundaries::WallCondition;
+use crate::boundaries::FaceConditions;
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::extrapolation::WallValues;
 use crate::dynamics::equations::ArtificialViscosity;
@@ -58,8 +58,8 @@ pub struct Physics<const D: usize> {
     pub regularisation_every: Option<u64>,
     /// What sets the soil density.
     pub soil_density: SoilDensity,
-    /// Tangential wall condition.
-    pub wall_condition: WallCondition,
+    /// Tangential condition of each wall face.
+    pub wall_conditions: FaceConditions,
     /// The wall faces, for the collision backstop.
     pub walls: WallBox<D>,
     /// Time integrator.

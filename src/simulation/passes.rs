@@ -587,7 +587,7 @@ impl<const D: usize> RightHandSide<'_, D> {
             .update(self.grid, &p.state.x, &p.kind)
             .map_err(|e| left_domain(p, e.index))?;
         let wall_setting = WallSetting {
-            condition: physics.wall_condition,
+            conditions: physics.wall_conditions,
             gravity: physics.gravity,
             rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
             water: physics.materials.iter().find_map(|m| m.as_water().copied()),

@@ -1,6 +1,7 @@
 //! Malformed scenes are rejected with a message naming the key, and the binary exits with 2.
 
 use std::process::Command;
+use tisphi::boundaries::{Side, WallCondition};
 use tisphi::scenes::{load_scene, parse_scene};
 
 const HYDROSTATIC: &str = include_str!("../../../scenes/hydrostatic.toml");
@@ -20,6 +21,7 @@ fn bundled_scenes_are_valid() {
         "hydrostatic_3d.toml",
         "column_collapse.toml",
         "column_collapse_3d.toml",
+        "column_collapse_slab.toml",
         "hydrostatic_water.toml",
         "dambreak.toml",
         "dambreak_ko.toml",
@@ -370,4 +372,26 @@ fn an_unknown_precision_is_named() {
         e.contains("simulation.precision") && e.contains("f32"),
         "{e}"
     );
+}
+
+#[test]
+fn a_face_condition_needs_a_wall_and_a_known_condition() {
+    let with = |faces: &str| {
+        HYDROSTATIC.replace(
+            "condition = \"free_slip\"\n",
+            &format!("condition = \"free_slip\"\n\n[walls.faces]\n{faces}\n"),
+        )
+    };
+    let e = error_of(&with("top = \"no_slip\""), &[]);
+    assert_eq!(
+        e,
+        "key `walls.faces.top`: `top` is not a wall: add it to walls.sides or remove its condition"
+    );
+    let e = error_of(&with("bottom = \"sticky\""), &[]);
+    assert!(e.starts_with("key `walls.faces"), "{e}");
+    assert!(e.contains("sticky"), "{e}");
+    let scene = parse_scene(&with("bottom = \"no_slip\""), &[]).unwrap();
+    let c = scene.walls.conditions();
+    assert_eq!(c.of(Side::Bottom), WallCondition::NoSlip);
+    assert_eq!(c.of(Side::Left), WallCondition::FreeSlip);
 }

@@ -53,9 +53,10 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         v_wall[a] = 0.0;
         a_wall[a] = 0.0;
     }
-    var free_slip = sizes.free_slip == 1u;
+    // A body's surface is no-slip; a wall particle takes the conditions of the faces it lies
+    // beyond (`mirror` below).
+    var no_slip = kind == RIGID;
     if (kind == RIGID) {
-        free_slip = false;
         let body = (kind_material[w] >> 8u) * BODY_STRIDE;
         var r: array<real, 3>;
         for (var a = 0u; a < 3u; a++) {
@@ -138,11 +139,24 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
     for (var a = 0u; a < DIM; a++) {
         body_force += (params.gravity[a] - a_wall[a]) * sum_rho_r[a];
     }
+    // Mirrored across each free-slip face the particle lies beyond (its shear stresses with
+    // that axis, and its velocity along it where no face is no-slip); a no-slip face among them
+    // sets the velocity to -v~.
     var sign: array<real, 3>;
     for (var a = 0u; a < 3u; a++) {
         sign[a] = 1.0;
-        if (free_slip && a < DIM && wall_normal[w * DIM + a] != 0.0) {
-            sign[a] = -1.0;
+    }
+    if (kind != RIGID) {
+        for (var a = 0u; a < DIM; a++) {
+            let n = wall_normal[w * DIM + a];
+            if (n != 0.0) {
+                let face = 2u * a + select(0u, 1u, n < 0.0);
+                if (((sizes.free_slip_faces >> face) & 1u) == 1u) {
+                    sign[a] = -1.0;
+                } else {
+                    no_slip = true;
+                }
+            }
         }
     }
     var sigma: array<real, 9>;
@@ -157,10 +171,10 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
     }
     for (var a = 0u; a < DIM; a++) {
         let v_smooth = sum_v[a] * inv;
-        if (free_slip) {
-            state[o + V + a] = v_smooth * sign[a];
-        } else {
+        if (no_slip) {
             state[o + V + a] = v_wall[a] * 2.0 - v_smooth;
+        } else {
+            state[o + V + a] = v_smooth * sign[a];
         }
     }
     var rho = sum_rho * inv;
