@@ -123,8 +123,8 @@ fn mirror<const D: usize>(
 }
 
 /// Extrapolated values at one boundary particle `w`: a static wall (`motion` `None`,
-/// `v_wall = a_wall = 0`, the wall condition of `setting`) or a moving body's surface, no-slip
-/// or Coulomb-frictional.
+/// `v_wall = a_wall = 0`, the conditions of its faces in `setting`) or a moving body's surface,
+/// no-slip or Coulomb-frictional.
 #[inline(always)]
 pub fn wall_values<const D: usize>(
     w: usize,

@@ -29,6 +29,7 @@ fn bundled_scenes_are_valid() {
         "plate_drag.toml",
         "plate_vertical.toml",
         "cylinder_drop.toml",
+        "rft_plate.toml",
         "wheel.toml",
         "wheel_3d.toml",
         "mesh_foot.toml",
