@@ -54,7 +54,7 @@ fn walls(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: ve
         a_wall[a] = 0.0;
     }
     // A body's surface is no-slip; a wall particle takes the conditions of the faces it lies
-    // beyond (`mirror` below).
+    // beyond (below, once the sums are taken).
     var no_slip = kind == RIGID;
     if (kind == RIGID) {
         let body = (kind_material[w] >> 8u) * BODY_STRIDE;
