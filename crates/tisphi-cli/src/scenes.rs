@@ -14,6 +14,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../scenes/column_collapse_3d.toml"),
     ),
     (
+        "column_collapse_slab",
+        include_str!("../../../scenes/column_collapse_slab.toml"),
+    ),
+    (
         "cylinder_drop",
         include_str!("../../../scenes/cylinder_drop.toml"),
     ),
@@ -47,6 +51,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
         "plate_vertical",
         include_str!("../../../scenes/plate_vertical.toml"),
     ),
+    ("rft_plate", include_str!("../../../scenes/rft_plate.toml")),
     ("wheel", include_str!("../../../scenes/wheel.toml")),
     ("wheel_3d", include_str!("../../../scenes/wheel_3d.toml")),
 ];
