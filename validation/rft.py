@@ -18,8 +18,9 @@ averaged:
   alpha_x = -F_x / (L |z|)     (against the +x part of the motion)
 in N/m^3. RFT's generic shape (the Fourier form of Li et al., coefficients in
 data/rft_li2013_coefficients.csv) is scaled by one factor zeta for all angles and both
-components (least squares); the table gives each angle's deviation from zeta times RFT against
-the largest |alpha| of the grid, and flags the angles whose |alpha| is above a tenth of it.
+components (least squares); the table gives each angle's deviation from zeta times RFT, against
+the largest |alpha| of the grid and against RFT's own value there, and flags the angles whose
+|alpha| is below a tenth of the largest ("small"). `plot` needs matplotlib.
 SPEED = 0.1 m/s keeps the inertial stress rho v^2 (9 Pa) under 2.5% of rho g |z|.
 """
 import csv, math, os, sys
