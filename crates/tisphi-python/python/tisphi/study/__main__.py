@@ -35,6 +35,10 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        # A second signal while the interpreter shuts down would otherwise end it by SIGINT
+        # instead of with the status below.
+        for stop in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(stop, signal.SIG_IGN)
         print("study stopped: the finished cases are kept; run the same command to go on", file=sys.stderr)
         return 130
     failed = [r for r in rows if r["status"] != "ok"]
