@@ -12,6 +12,9 @@ use tisphi::particles::Kind;
 use tisphi::probes::{kinetic_energy, potential_energy, surface_profile};
 use tisphi::scenes::build;
 
+/// The slab two particles deep at dx = 0.01 m (its bundled depth, 8 mm, is under one spacing).
+const COARSE_SLAB_DEPTH: &[&str] = &["domain.max.2=0.02", "blocks.0.max.2=0.02"];
+
 /// The deposit of a column-collapse run: run-out (where it thins below 10 mm), height at the
 /// wall and the share of the initial energy dissipated.
 fn deposit<const D: usize>(s: &tisphi::scenes::Scene) -> (f64, f64, f64) {
@@ -49,12 +52,7 @@ fn a_free_slip_slab_collapses_as_the_plane_strain_column() {
     let plane = scene("column_collapse.toml", &[spacing.as_str(), end]);
     let slab = scene(
         "column_collapse_slab.toml",
-        &[
-            spacing.as_str(),
-            end,
-            "domain.max.2=0.02",
-            "blocks.0.max.2=0.02",
-        ],
+        &[&[spacing.as_str(), end], COARSE_SLAB_DEPTH].concat(),
     );
     let (r2, h2, e2) = deposit::<2>(&plane);
     let (r3, h3, e3) = deposit::<3>(&slab);
@@ -81,11 +79,7 @@ fn a_free_slip_slab_collapses_as_the_plane_strain_column() {
 fn free_slip_faces_mirror_and_meet_the_no_slip_floor() {
     let s = scene(
         "column_collapse_slab.toml",
-        &[
-            "simulation.spacing=0.01",
-            "domain.max.2=0.02",
-            "blocks.0.max.2=0.02",
-        ],
+        &[&["simulation.spacing=0.01"], COARSE_SLAB_DEPTH].concat(),
     );
     let mut sim = build::<3>(&s).simulation;
     // A field with every component: velocity (x, y and z parts) and a full stress.
