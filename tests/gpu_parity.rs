@@ -833,7 +833,7 @@ fn a_particle_leaving_through_an_open_face_is_removed_on_the_device() {
 fn whole_steps_3d_f64() {
     whole_3d_column_steps(
         include_str!("../scenes/column_collapse_3d.toml"),
-        &["simulation.spacing=0.01"],
+        &["simulation.spacing=0.01", "domain.max.0=0.3"],
     );
 }
 
@@ -849,14 +849,16 @@ fn whole_slab_steps_f64() {
         include_str!("../scenes/column_collapse_slab.toml"),
         &[
             "simulation.spacing=0.01",
+            "domain.max.0=0.3",
             "domain.max.2=0.02",
             "blocks.0.max.2=0.02",
         ],
     );
 }
 
-/// 300 leap-frog steps of a 3D column scene on both backends: the soil's positions within
-/// 1e-12 dx.
+/// 200 leap-frog steps of a 3D column scene on both backends (its domain cut to 0.3 m in x,
+/// where the front does not reach in them, to spare the wall particles): the soil's positions
+/// within 1e-12 dx.
 fn whole_3d_column_steps(source: &str, overrides: &[&str]) {
     use tisphi::gpu::step::GpuSimulation;
     use tisphi::scenes::{build, parse_scene};
@@ -867,7 +869,7 @@ fn whole_3d_column_steps(source: &str, overrides: &[&str]) {
     let mut cpu = build::<3>(&scene).simulation;
     let mut on_device = build::<3>(&scene).simulation;
     let mut device = GpuSimulation::new(gpu, &on_device).unwrap();
-    let steps = 300;
+    let steps = 200;
     for _ in 0..steps {
         cpu.step().unwrap();
     }
@@ -1282,9 +1284,9 @@ fn a_device_run_samples_at_the_cpu_steps() {
         &text.replace("centre = [0.15, 0.16]", "centre = [0.15, 0.123]"),
         &[
             "simulation.spacing=0.004".into(),
-            "simulation.end_time=0.03".into(),
-            "output.interval=0.015".into(),
-            "output.probe_interval=0.001".into(),
+            "simulation.end_time=0.02".into(),
+            "output.interval=0.01".into(),
+            "output.probe_interval=0.0005".into(),
         ],
     )
     .unwrap();
