@@ -4,7 +4,9 @@
 // kind and material, weights V_j W_ij. Written to `gradients`, GRADIENT_STRIDE reals per
 // particle: 3 k + a the derivative of stress component k (column-major) along axis a, then 1
 // where the gradient holds and 0 where the particle has no boundary neighbour or the fit has
-// no plane. DIM and the state layout are set by the host.
+// no plane. A particle first looks for a wall or body particle within the support, reading
+// only its neighbours' kinds until it finds one, so that the particles inside the material
+// (most of them) take no fit. DIM and the state layout are set by the host.
 
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
@@ -18,6 +20,26 @@ const GRADIENT_STRIDE: u32 = 28u;
 @group(0) @binding(5) var<storage, read> cell_start: array<u32>;
 @group(0) @binding(6) var<storage, read> sorted: array<u32>;
 @group(0) @binding(7) var<storage, read_write> gradients: array<real>;
+
+// Whether a wall or body particle lies within the kernel's support of the point xi.
+fn beside_boundary(xi: array<real, 3>) -> bool {
+    let cell = cell_of_point(xi);
+    for (var row = 0; row < search_rows(); row++) {
+        let slots = row_slots(cell, row);
+        for (var s = slots.x; s < slots.y; s++) {
+            let j = sorted[s];
+            let kj = kind_material[j] & 0xffu;
+            if (kj == SOIL || kj == WATER) {
+                continue;
+            }
+            var r_ij: array<real, 3>;
+            if (separation(xi, j, &r_ij) < params.search.support2) {
+                return true;
+            }
+        }
+    }
+    return false;
+}
 
 @compute @workgroup_size(64)
 fn stress_gradient(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -33,16 +55,18 @@ fn stress_gradient(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroup
         return;
     }
     let oi = i * STATE_STRIDE;
+    var xi: array<real, 3>;
+    for (var a = 0u; a < DIM; a++) {
+        xi[a] = state[oi + X + a];
+    }
+    if (!beside_boundary(xi)) {
+        return;
+    }
     var q: array<real, 9>;
     for (var k = 0u; k < 9u; k++) {
         q[k] = state[oi + SIGMA + k];
     }
     var fit = fit_start(mass[i] / state[oi + RHO] * params.search.kernel_norm, q);
-    var xi: array<real, 3>;
-    for (var a = 0u; a < DIM; a++) {
-        xi[a] = state[oi + X + a];
-    }
-    var beside_boundary = false;
     let cell = cell_of_point(xi);
     for (var row = 0; row < search_rows(); row++) {
         let slots = row_slots(cell, row);
@@ -54,11 +78,6 @@ fn stress_gradient(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroup
             var r_ij: array<real, 3>;
             let r2 = separation(xi, j, &r_ij);
             if (!(r2 < params.search.support2)) {
-                continue;
-            }
-            let kj = kind_material[j] & 0xffu;
-            if (kj != SOIL && kj != WATER) {
-                beside_boundary = true;
                 continue;
             }
             if (kind_material[j] != kind_material[i]) {
@@ -73,7 +92,7 @@ fn stress_gradient(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroup
     }
     var holds = false;
     var plane = fit_plane(&fit, params.smallest_determinant, &holds);
-    if (!beside_boundary || !holds) {
+    if (!holds) {
         return;
     }
     for (var k = 0u; k < 9u; k++) {
