@@ -1,7 +1,8 @@
 """Intrusion in any direction against resistive force theory (Li, Zhang & Goldman 2013).
 
 usage (with the Python package and its study extra: pip install './crates/tisphi-python[study]'):
-  python validation/rft.py run OUT_DIR [SPACING] [JOBS]   the grid of angles, a study in OUT_DIR
+  python validation/rft.py run OUT_DIR [SPACING] [JOBS]   the 2D grid of angles, a study in OUT_DIR
+  python validation/rft.py run3d OUT_DIR [SPACING] [JOBS] the 3D subset (Li's plate), a study
   python validation/rft.py fit OUT_DIR                    the table, the fitted scale, deviations
   python validation/rft.py plot OUT_DIR PNG               alpha_x and alpha_z against RFT
 
@@ -22,17 +23,29 @@ components (least squares); the table gives each angle's deviation from zeta tim
 the largest |alpha| of the grid and against RFT's own value there, and flags the angles whose
 |alpha| is below a tenth of the largest ("small"). `plot` needs matplotlib.
 SPEED = 0.1 m/s keeps the inertial stress rho v^2 (9 Pa) under 2.5% of rho g |z|.
+
+In 3D (`run3d`, scenes/rft_plate_3d.toml) the plate is Li et al.'s, L = 3.8 cm long, W = 2.5 cm
+wide (along z, the axis it is turned about) and 6 mm thick, over the 3 x 3 subset BETAS_3D x
+GAMMAS_3D, and the force is taken per unit area: alpha_z = F_y / (L W |z|), alpha_x =
+-F_x / (L W |z|), over the plate travel 0.55-0.95 cm (WINDOW_3D; the 2D plates' forces are
+steady from about 0.6 cm on, and the shorter run saves 40% of the 3D cost).
 """
-import csv, math, os, sys
+import csv, json, math, os, sys
 
 BETAS = [-60.0, -30.0, 0.0, 30.0, 60.0, 90.0]
 GAMMAS = [-90.0, -45.0, 0.0, 45.0, 90.0]
-# The geometry of scenes/rft_plate.toml.
+BETAS_3D = [-30.0, 0.0, 30.0]
+GAMMAS_3D = [0.0, 45.0, 90.0]
+# The geometry of scenes/rft_plate.toml and scenes/rft_plate_3d.toml.
 LENGTH, THICKNESS, DEPTH, SPEED, RAMP = 0.02, 0.004, 0.05, 0.1, 0.005
+LENGTH_3D, THICKNESS_3D, WIDTH_3D = 0.038, 0.006, 0.025
 WINDOW = (0.11, 0.17)
+WINDOW_3D = (0.06, 0.10)
 SURFACE, CENTRE_X = 0.12, 0.1
 HERE = os.path.dirname(os.path.abspath(__file__))
-SCENE = os.path.join(os.path.dirname(HERE), "scenes", "rft_plate.toml")
+SCENES = os.path.join(os.path.dirname(HERE), "scenes")
+SCENE = os.path.join(SCENES, "rft_plate.toml")
+SCENE_3D = os.path.join(SCENES, "rft_plate_3d.toml")
 
 
 def li2013(beta, gamma, name="generic_Li2013"):
@@ -51,48 +64,81 @@ def li2013(beta, gamma, name="generic_Li2013"):
     return ax, az
 
 
-def plate(beta):
-    """The plate's corners: L long, THICKNESS thick, centred at CENTRE_X, DEPTH under the
+def meshes(scene):
+    """make_meshes.py in the folder `meshes` beside the scene file `scene`, which draws the
+    plate's outline and writes OBJ prisms (found from the case's scene, not from this file,
+    which a study may run from elsewhere)."""
+    import importlib.util
+    path = os.path.join(os.path.dirname(os.path.abspath(scene)), "meshes", "make_meshes.py")
+    spec = importlib.util.spec_from_file_location("make_meshes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def plate(beta, scene=SCENE):
+    """The 2D plate's corners: L long, THICKNESS thick, centred at CENTRE_X, DEPTH under the
     surface, its long axis at beta from the horizontal."""
-    b = math.radians(beta)
-    u, n = (math.cos(b), math.sin(b)), (-math.sin(b), math.cos(b))
     cx, cy = CENTRE_X, SURFACE - DEPTH
-    return [[cx + su * LENGTH / 2 * u[0] + sn * THICKNESS / 2 * n[0],
-             cy + su * LENGTH / 2 * u[1] + sn * THICKNESS / 2 * n[1]]
-            for su, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    return [[cx + x, cy + y] for x, y in meshes(scene).plate_outline(LENGTH, THICKNESS, beta)]
 
 
-def overrides(beta, gamma, dx):
-    """The overrides of scenes/rft_plate.toml for one angle pair and spacing."""
+def velocity(gamma, dimension):
+    """The plate's velocity SPEED (cos gamma, -sin gamma) (and 0 in z), exact zeros kept."""
     g = math.radians(gamma)
-    vx, vy = (0.0 if abs(v) < 1e-12 else v for v in (SPEED * math.cos(g), -SPEED * math.sin(g)))
-    vertices = ", ".join(f"[{x:.9f}, {y:.9f}]" for x, y in plate(beta))
+    v = [SPEED * math.cos(g), -SPEED * math.sin(g)] + [0.0] * (dimension - 2)
+    return ", ".join(f"{0.0 if abs(c) < 1e-12 else c:.9g}" for c in v)
+
+
+def overrides(beta, gamma, dx, scene=SCENE):
+    """The overrides of scenes/rft_plate.toml for one angle pair and spacing."""
+    vertices = ", ".join(f"[{x:.9f}, {y:.9f}]" for x, y in plate(beta, scene))
     return [f"simulation.spacing={dx}", f"bodies.0.vertices=[{vertices}]",
-            f"bodies.0.velocity_schedule=[[0.0, 0.0, 0.0], [{RAMP}, {vx:.9g}, {vy:.9g}]]"]
+            f"bodies.0.velocity_schedule=[[0.0, 0.0, 0.0], [{RAMP}, {velocity(gamma, 2)}]]"]
 
 
-def stresses(out_dir):
-    """alpha_x, alpha_z (N/m^3), averaged over the window, from a run's bodies.csv."""
+def overrides_3d(beta, gamma, dx, mesh, scene=SCENE_3D):
+    """The overrides of scenes/rft_plate_3d.toml for one angle pair and spacing, with the plate
+    turned by beta written to the OBJ file `mesh`."""
+    m = meshes(scene)
+    with open(mesh, "w") as f:
+        f.write(f"# the plate of rft_plate_3d.toml turned by beta = {beta:g} deg about z\n")
+        f.write(m.prism(m.plate_outline(LENGTH_3D, THICKNESS_3D, beta), -WIDTH_3D / 2, WIDTH_3D / 2,
+                        (0.0, 0.0)))
+    return [f"simulation.spacing={dx}", f"bodies.0.file={json.dumps(mesh)}",
+            f"bodies.0.velocity_schedule=[[0.0, 0.0, 0.0, 0.0], [{RAMP}, {velocity(gamma, 3)}]]"]
+
+
+def stresses(out_dir, area=LENGTH, window=WINDOW):
+    """alpha_x, alpha_z (N/m^3), averaged over `window`, from a run's bodies.csv: the force
+    over `area` (the plate's length in 2D, its area in 3D) and the depth of its centre."""
     ax, az = [], []
     for r in csv.DictReader(open(os.path.join(out_dir, "bodies.csv"))):
-        if r["body"] != "plate" or not WINDOW[0] <= float(r["time"]) <= WINDOW[1] + 1e-9:
+        if r["body"] != "plate" or not window[0] <= float(r["time"]) <= window[1] + 1e-9:
             continue
         depth = SURFACE - float(r["y"])
-        ax.append(-float(r["fx"]) / (LENGTH * depth))
-        az.append(float(r["fy"]) / (LENGTH * depth))
+        ax.append(-float(r["fx"]) / (area * depth))
+        az.append(float(r["fy"]) / (area * depth))
     if not ax:
-        raise ValueError(f"{out_dir}: no plate samples in the window {WINDOW}")
+        raise ValueError(f"{out_dir}: no plate samples in the window {window}")
     return sum(ax) / len(ax), sum(az) / len(az)
 
 
-def rft_case(out_dir, scene, beta, gamma, dx):
-    """One angle pair of the plate scene `scene`, run into out_dir on one thread. (The scene's
-    path is a parameter of the case, not found beside this file: a study runs the text of this
-    file as it was when the study started, from elsewhere if the file has changed since.)"""
+def rft_case(out_dir, scene, beta, gamma, dx, dimension=2):
+    """One angle pair of the plate scene `scene` (2D or 3D), run into out_dir on one thread.
+    (The scene's path is a parameter of the case, not found beside this file: a study runs the
+    text of this file as it was when the study started, from elsewhere if the file has changed
+    since.)"""
     import tisphi
 
-    tisphi.run_scene(scene, out_dir, overrides(beta, gamma, dx), threads=1)
-    ax, az = stresses(out_dir)
+    if dimension == 3:
+        os.makedirs(out_dir, exist_ok=True)
+        sets = overrides_3d(beta, gamma, dx, os.path.join(os.path.abspath(out_dir), "plate.obj"), scene)
+        area, window = LENGTH_3D * WIDTH_3D, WINDOW_3D
+    else:
+        sets, area, window = overrides(beta, gamma, dx, scene), LENGTH, WINDOW
+    tisphi.run_scene(scene, out_dir, sets, threads=1)
+    ax, az = stresses(out_dir, area, window)
     return {"alpha_x": ax, "alpha_z": az}
 
 
@@ -163,7 +209,7 @@ def plot(out, png):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     smooth = [-90 + k for k in range(181)]
     for ax_, key, ref, title in ((axes[0], "ax", 0, "alpha_x"), (axes[1], "az", 1, "alpha_z")):
-        for k, beta in enumerate(BETAS):
+        for k, beta in enumerate(sorted({r["beta"] for r in rows})):
             colour = f"C{k}"
             ax_.plot(smooth, [zeta * li2013(beta, g)[ref] / 1e3 for g in smooth], color=colour,
                      lw=1, label=f"RFT, beta = {beta:g}")
@@ -181,14 +227,20 @@ def plot(out, png):
 
 if __name__ == "__main__":
     command, out = sys.argv[1], sys.argv[2]
-    if command == "run":
+    if command in ("run", "run3d"):
         from tisphi import study
 
-        dx = float(sys.argv[3]) if len(sys.argv) > 3 else 0.002
+        three = command == "run3d"
+        dx = float(sys.argv[3]) if len(sys.argv) > 3 else (0.005 if three else 0.002)
         jobs = int(sys.argv[4]) if len(sys.argv) > 4 else None
-        grid = study.Study(name=f"rft-{dx}", function=f"{os.path.abspath(__file__)}:rft_case",
-                           cases=[{"scene": SCENE, "beta": b, "gamma": g, "dx": dx}
-                                  for b in BETAS for g in GAMMAS])
+        if three:
+            cases = [{"scene": SCENE_3D, "beta": b, "gamma": g, "dx": dx, "dimension": 3}
+                     for b in BETAS_3D for g in GAMMAS_3D]
+        else:
+            cases = [{"scene": SCENE, "beta": b, "gamma": g, "dx": dx}
+                     for b in BETAS for g in GAMMAS]
+        grid = study.Study(name=f"rft{'-3d' if three else ''}-{dx}",
+                           function=f"{os.path.abspath(__file__)}:rft_case", cases=cases)
         rows = study.run(grid, out, jobs=jobs, retry_failed=True)
         failed = [r for r in rows if r["status"] != "ok"]
         for r in failed:

@@ -3,7 +3,10 @@
   wheel.obj  a wheel of radius 0.05 m with 8 grousers 0.008 m high, 0.04 m wide, centred at the
              origin, axle along z (used by wheel_3d.toml);
   foot.obj   a foot 0.06 m long and 0.03 m wide with a rounded heel and a toe, sole at y = 0,
-             0.03 m across in z (used by mesh_foot.toml).
+             0.03 m across in z (used by mesh_foot.toml);
+  rft_plate.obj  Li, Zhang & Goldman's (2013) plate, 0.038 m long (x), 0.006 m thick (y),
+             0.025 m wide (z), centred at the origin (used by rft_plate_3d.toml; validation/rft.py
+             writes it turned for each attack angle with `plate_outline`).
 
 usage: python3 scenes/meshes/make_meshes.py   (rewrites the files beside this script)
 """
@@ -43,6 +46,16 @@ def wheel(radius=0.05, grousers=8, height=0.008, per_gap=12):
     return pts
 
 
+def plate_outline(length, thickness, beta_degrees=0.0):
+    """The corners (counter-clockwise) of a plate `length` long and `thickness` thick centred at
+    the origin, its long axis at beta from the x axis (counter-clockwise)."""
+    b = math.radians(beta_degrees)
+    u, n = (math.cos(b), math.sin(b)), (-math.sin(b), math.cos(b))
+    return [(su * length / 2 * u[0] + sn * thickness / 2 * n[0],
+             su * length / 2 * u[1] + sn * thickness / 2 * n[1])
+            for su, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+
+
 def foot():
     pts = [(0.0, 0.0), (0.045, 0.0), (0.06, 0.004), (0.06, 0.012), (0.045, 0.016),
            (0.02, 0.02), (0.02, 0.05), (0.005, 0.05), (0.005, 0.02)]
@@ -58,3 +71,6 @@ if __name__ == "__main__":
     with open(os.path.join(HERE, "foot.obj"), "w") as f:
         f.write("# foot 0.06 x 0.05 m outline, 0.03 m across (make_meshes.py)\n")
         f.write(prism(foot(), -0.015, 0.015, (0.012, 0.012)))
+    with open(os.path.join(HERE, "rft_plate.obj"), "w") as f:
+        f.write("# plate 0.038 x 0.006 m, 0.025 m wide in z (make_meshes.py)\n")
+        f.write(prism(plate_outline(0.038, 0.006), -0.0125, 0.0125, (0.0, 0.0)))

@@ -56,6 +56,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../scenes/plate_vertical.toml"),
     ),
     ("rft_plate", include_str!("../../../scenes/rft_plate.toml")),
+    (
+        "rft_plate_3d",
+        include_str!("../../../scenes/rft_plate_3d.toml"),
+    ),
     ("wheel", include_str!("../../../scenes/wheel.toml")),
     ("wheel_3d", include_str!("../../../scenes/wheel_3d.toml")),
 ];
@@ -65,6 +69,10 @@ const MESHES: &[(&str, &str)] = &[
     (
         "meshes/foot.obj",
         include_str!("../../../scenes/meshes/foot.obj"),
+    ),
+    (
+        "meshes/rft_plate.obj",
+        include_str!("../../../scenes/meshes/rft_plate.obj"),
     ),
     (
         "meshes/wheel.obj",

@@ -31,6 +31,7 @@ fn bundled_scenes_are_valid() {
         "plate_vertical.toml",
         "cylinder_drop.toml",
         "rft_plate.toml",
+        "rft_plate_3d.toml",
         "wheel.toml",
         "wheel_3d.toml",
         "mesh_foot.toml",
