@@ -3,6 +3,7 @@
 
 use super::bodies::{body_motion, body_shape};
 use super::schema::{BlockSection, InitialStress, MaterialSection, Scene};
+use super::terrain::{BlockRegion, overburden};
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
 use crate::dynamics::DensityDiffusion;
@@ -58,14 +59,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .map(|(i, b)| body_shape::<D>(i, b).expect("validated"))
         .collect();
     let mut particles = Particles::<D>::default();
-    fill_blocks(
-        scene,
-        &materials,
-        &shapes,
-        &lower,
-        gravity.norm(),
-        &mut particles,
-    );
+    fill_blocks(scene, &materials, &shapes, &lower, &gravity, &mut particles);
     let rest_density = materials.first().map_or(1000.0, Material::density);
     let bodies = add_bodies(scene, &shapes, &lower, rest_density, &mut particles);
     let layers = scene
@@ -136,66 +130,88 @@ fn cells_of_block<const D: usize>(
     lattice_block(first, count)
 }
 
-/// The initial stress of a particle whose vertical stress (the weight of the block above it) is
-/// `vertical`, Pa: zero, geostatic (`k0 vertical` on the diagonal, `vertical` for syy) or
-/// hydrostatic (`vertical` on the diagonal).
-fn initial_stress(kind: InitialStress, k0: f64, vertical: f64) -> Tensor {
+/// The initial stress of a particle under the ground's weight: zero; geostatic, `vertical` (Pa)
+/// for syy, `k0 vertical` for the other normal stresses and, where gravity `g` leans, the shear
+/// `s_ay = mass g_a` (a in x, z) that carries its slope-wise pull on the ground above (`mass`: the
+/// ground's mass per unit area above the particle, kg/m^2); or hydrostatic, `vertical` on the
+/// diagonal.
+fn initial_stress<const D: usize>(
+    kind: InitialStress,
+    k0: f64,
+    (mass, vertical): (f64, f64),
+    g: &Vector<D>,
+) -> Tensor {
     match kind {
         InitialStress::Zero => Tensor::zeros(),
         InitialStress::Geostatic => {
             let mut s = Tensor::identity() * (k0 * vertical);
             s[(1, 1)] = vertical;
+            for a in (0..D).filter(|&a| a != 1 && g[a] != 0.0) {
+                s[(a, 1)] = mass * g[a];
+                s[(1, a)] = mass * g[a];
+            }
             s
         }
         InitialStress::Hydrostatic => Tensor::identity() * vertical,
     }
 }
 
-/// Fills the blocks, in order, with particles at the centres of the lattice cells they cover: a
-/// cell an earlier block took, or one inside a body (the bodies carve their place out of the
-/// blocks), is left out. Each particle starts at its block's velocity and initial stress, under
-/// the weight `rest density x g x depth` of its block (`g`: the magnitude of gravity, m/s^2).
+/// Fills the blocks, in order, with particles at the centres of the lattice cells of their box
+/// below their surface: a cell an earlier block took, or one inside a body (the bodies carve
+/// their place out of the blocks), is left out. Each particle starts at its block's velocity and
+/// initial stress, under the weight of the ground in the column above it
+/// ([`overburden`]) and the gravity `gravity`.
 fn fill_blocks<const D: usize>(
     scene: &Scene,
     materials: &[Material],
     shapes: &[Shape<D>],
     lower: &Vector<D>,
-    g: f64,
+    gravity: &Vector<D>,
     particles: &mut Particles<D>,
 ) {
     let dx = scene.simulation.spacing;
     let volume = dx.powi(D as i32);
     let mut occupied = HashSet::new();
     let soil_density_from_stress = scene.stabilisation.soil_density.treatment().from_stress();
-    for block in &scene.blocks {
-        let mi = scene
+    let material_of = |block: &BlockSection| {
+        scene
             .materials
             .keys()
             .position(|n| *n == block.material)
-            .expect("validated");
+            .expect("validated")
+    };
+    let regions: Vec<BlockRegion<D>> = (0..scene.blocks.len())
+        .map(|i| {
+            let density = materials[material_of(&scene.blocks[i])].density();
+            BlockRegion::of(scene, i, density)
+        })
+        .collect();
+    let g_down = -gravity[1];
+    for (block, region) in scene.blocks.iter().zip(&regions) {
+        let mi = material_of(block);
         let material = &materials[mi];
-        let bmin = vector_from_slice::<D>(&block.min).expect("validated");
-        let bmax = vector_from_slice::<D>(&block.max).expect("validated");
         let velocity = block.velocity.as_ref().map_or(Vector::<D>::zeros(), |v| {
             vector_from_slice(v).expect("validated")
         });
         let k0 = k0_of(scene, block);
-        for idx in cells_of_block(lower, dx, &bmin, &bmax) {
-            if !occupied.insert(idx) {
+        for idx in cells_of_block(lower, dx, &region.min, &region.max) {
+            let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
+            if !region.below_surface(&x) || !occupied.insert(idx) {
                 continue;
             }
-            let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
             if shapes.iter().any(|s| s.contains(&x)) {
                 continue;
             }
-            let rest_density = material.density();
-            let vertical = -rest_density * g * (bmax[1] - x[1]);
-            let sigma = initial_stress(block.initial_stress, k0, vertical);
+            let weight = match block.initial_stress {
+                InitialStress::Zero => (0.0, 0.0),
+                _ => overburden(&regions, &x, g_down),
+            };
+            let sigma = initial_stress(block.initial_stress, k0, weight, gravity);
             // Water starts at the density its equation of state gives for its pressure, soil
             // whose density follows its stress at the density of its initial stress.
             let density = material.initial_density(
                 &sigma,
-                vertical,
+                weight.1,
                 block.initial_stress == InitialStress::Hydrostatic,
                 soil_density_from_stress,
             );

@@ -31,8 +31,8 @@ use super::load::{SceneError, validate};
 use super::schema::{
     BlockSection, BodySection, DomainSection, InitialStress, MaterialSection, MotionKind,
     OutputSection, ProbeSection, Scene, ShapeKind, SimulationSection, StabilisationSection,
-    WallsSection, default_cfl, default_integrator, default_kernel, default_neighbour_skin,
-    default_precision, default_reorder_every, default_smoothing_ratio,
+    SurfaceSection, WallsSection, default_cfl, default_integrator, default_kernel,
+    default_neighbour_skin, default_precision, default_reorder_every, default_smoothing_ratio,
 };
 use crate::boundaries::{Side, WallCondition};
 use crate::gpu::Precision;
@@ -224,6 +224,7 @@ impl BlockSection {
             velocity: None,
             initial_stress: InitialStress::Zero,
             k0: None,
+            surface: None,
         }
     }
 
@@ -249,6 +250,12 @@ impl BlockSection {
     /// Initial velocity, m/s.
     pub fn velocity(mut self, v: &[f64]) -> Self {
         self.velocity = Some(v.to_vec());
+        self
+    }
+
+    /// The top of the block's material: a plane, a profile or a height map.
+    pub fn surface(mut self, surface: SurfaceSection) -> Self {
+        self.surface = Some(surface);
         self
     }
 }

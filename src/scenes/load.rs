@@ -4,8 +4,9 @@
 
 use super::schema::{
     BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
-    SimulationSection, SoilDensityMethod, StabilisationSection,
+    SimulationSection, SoilDensityMethod, StabilisationSection, SurfaceSection,
 };
+use super::terrain::block_surface;
 use crate::boundaries::Side;
 use std::fmt;
 use std::path::Path;
@@ -87,11 +88,20 @@ pub fn parse_scene_in(
     })?;
     let mut scene = scene;
     if let Some(dir) = directory.filter(|d| !d.as_os_str().is_empty()) {
+        let relative = |file: &mut String| {
+            if Path::new(file.as_str()).is_relative() {
+                *file = dir.join(&*file).to_string_lossy().into_owned();
+            }
+        };
         for b in &mut scene.bodies {
-            for file in [&mut b.file, &mut b.table].into_iter().flatten() {
-                if Path::new(file.as_str()).is_relative() {
-                    *file = dir.join(&*file).to_string_lossy().into_owned();
-                }
+            [&mut b.file, &mut b.table]
+                .into_iter()
+                .flatten()
+                .for_each(relative);
+        }
+        for b in &mut scene.blocks {
+            if let Some(SurfaceSection::HeightMap { file, .. }) = &mut b.surface {
+                relative(file);
             }
         }
     }
@@ -422,8 +432,9 @@ fn validate_blocks(scene: &Scene) -> Result<(), SceneError> {
 }
 
 /// Block `i`: a defined material, finite corners and velocity, max above min, the box inside
-/// the domain (to within 1e-9 times the larger of the spacing and 1 m), a positive K0, and no
-/// geostatic initial stress for water.
+/// the domain (to within 1e-9 times the larger of the spacing and 1 m), a positive K0, no
+/// geostatic initial stress for water, an initial weight only under gravity that does not point
+/// up, and a surface that [`block_surface`] accepts.
 fn validate_block(scene: &Scene, i: usize, b: &BlockSection) -> Result<(), SceneError> {
     let dim = scene.simulation.dimension;
     let tol = 1e-9 * scene.simulation.spacing.max(1.0);
@@ -476,6 +487,19 @@ fn validate_block(scene: &Scene, i: usize, b: &BlockSection) -> Result<(), Scene
             "a water block takes `zero` or `hydrostatic` (water carries no K0 state)",
         ));
     }
+    if b.initial_stress != InitialStress::Zero
+        && scene
+            .simulation
+            .gravity
+            .as_ref()
+            .is_some_and(|g| g.get(1).is_some_and(|gy| *gy > 0.0))
+    {
+        return Err(SceneError::new(
+            key("initial_stress"),
+            "the ground's initial weight needs gravity with no upward (+y) component",
+        ));
+    }
+    block_surface(i, b, dim)?;
     Ok(())
 }
 

@@ -184,6 +184,48 @@ pub struct BlockSection {
     /// Lateral earth-pressure coefficient for `geostatic` (default Jaky's `1 - sin phi`).
     #[serde(default)]
     pub k0: Option<f64>,
+    /// The top of the block's material, which fills the box below it (default: the box's top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceSection>,
+}
+
+/// `[blocks.surface]`: the ground's height `y = s(x, z)` over the horizontal plane (`s(x)` in
+/// 2D), tagged by `kind`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SurfaceSection {
+    /// A plane through `point` rising at `slope` degrees along x (and, in 3D, a second angle
+    /// along z).
+    Plane {
+        /// A point of the plane, m.
+        point: Vec<f64>,
+        /// Rise along x (and z), degrees.
+        slope: Vec<f64>,
+    },
+    /// A polyline `points = [[x, y], ...]`, x increasing, linear between the points (in 3D the
+    /// same at every z).
+    Profile {
+        /// The profile's vertices, m.
+        points: Vec<[f64; 2]>,
+    },
+    /// Heights sampled on a regular grid that spans `extent`, read from `file` (`.csv`, `.npy` or
+    /// a greyscale `.png`); row 0 at the smallest z, column 0 at the smallest x.
+    HeightMap {
+        /// The file, relative to the scene's folder.
+        file: String,
+        /// `[[x_min, x_max]]` in 2D, `[[x_min, x_max], [z_min, z_max]]` in 3D: where the first
+        /// and last samples lie, m.
+        extent: Vec<[f64; 2]>,
+        /// Distance between samples along x (and z), m: when given, checked against the extent.
+        #[serde(default)]
+        spacing: Option<Vec<f64>>,
+        /// For an image: the heights of black and of white, m.
+        #[serde(default)]
+        heights: Option<[f64; 2]>,
+        /// Added to every height, m (layers that share one map).
+        #[serde(default)]
+        offset: f64,
+    },
 }
 
 /// The geometry of a `[[bodies]]` entry.
