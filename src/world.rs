@@ -130,7 +130,16 @@ impl<const D: usize> WorldOf<D> {
                 scene.simulation.dimension
             )));
         }
-        Ok(WorldOf::new(build::<D>(scene).simulation))
+        let mut sim = build::<D>(scene).simulation;
+        crate::scenes::initial_state::prepare(scene, &mut sim).map_err(|e| match e {
+            crate::scenes::initial_state::StartError::Settling(error) => WorldError::Simulation {
+                time: sim.time,
+                step: sim.steps,
+                error,
+            },
+            other => WorldError::Scene(other.to_string()),
+        })?;
+        Ok(WorldOf::new(sim))
     }
 
     /// Moves the steps onto the device (a GPU through wgpu, in `precision`).

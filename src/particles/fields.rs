@@ -285,6 +285,12 @@ macro_rules! integrated_fields {
                 );
             }
 
+            /// Sets every field of particle `i` to those of particle `j` of `other`.
+            pub fn copy_row(&mut self, i: usize, other: &State<D>, j: usize) {
+                self.$first[i] = other.$first[j];
+                $(self.$name[i] = other.$name[j];)*
+            }
+
             /// Reorders every field so that particle `order[k]` moves to slot `k`, one parallel
             /// task per field, through `scratch` (no allocation once warmed up).
             pub fn gather(&mut self, order: &[u32], scratch: &mut StateScratch<D>) {

@@ -7,6 +7,7 @@ mod recorder;
 mod report;
 mod schedule;
 mod sleep_check;
+mod start;
 
 use crate::output::checkpoint::read_checkpoint;
 use crate::output::vtk::{Frame, frame_of};
@@ -172,6 +173,8 @@ pub enum RunError {
     Gpu(String),
     /// The checkpoint to resume from is missing or does not fit the scene.
     Resume(String),
+    /// The saved state to start from is missing or does not fit the scene.
+    Start(String),
     /// The run was asked to stop; everything up to that time is written.
     Interrupted {
         /// At which simulated time.
@@ -190,6 +193,7 @@ impl std::fmt::Display for RunError {
             }
             RunError::Io(e) => write!(f, "cannot write output: {e}"),
             RunError::Resume(e) => write!(f, "cannot resume: {e}"),
+            RunError::Start(e) => write!(f, "cannot start: {e}"),
             RunError::Gpu(e) => write!(f, "cannot run on the GPU: {e}"),
             RunError::Interrupted { time } => write!(
                 f,
@@ -225,8 +229,14 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
     let started = Instant::now();
     let out = &options.out_dir;
     std::fs::create_dir_all(out)?;
+    let observer: &dyn RunObserver = options.observer.as_deref().unwrap_or(&Stderr);
     let setup = build::<D>(scene);
     let mut sim = setup.simulation;
+    let start = if options.resume {
+        start::resumed(out)
+    } else {
+        start::start(scene, &mut sim, out, observer)?
+    };
     let mut recorder = Recorder::new(scene, out, &sim, setup.domain);
     if options.resume {
         resume(out, &mut sim)?;
@@ -238,7 +248,6 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         recorder.sample_probes(&mut sim);
         recorder.sample_bodies(&mut sim);
     }
-    let observer: &dyn RunObserver = options.observer.as_deref().unwrap_or(&Stderr);
     let mut schedule = Schedule::new(scene, sim.time);
     let mut world = WorldOf::new(sim);
     start_backend(
@@ -292,6 +301,7 @@ fn run_dim<const D: usize>(scene: &Scene, options: &RunOptions) -> Result<RunSum
         awake: recorder.awake.clone(),
         sleep_check: check.and_then(|c| c.result),
         on_device,
+        start,
         wall_layers: setup.wall_layers,
         wall_seconds: started.elapsed().as_secs_f64(),
     };

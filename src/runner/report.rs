@@ -26,6 +26,8 @@ pub struct RunFacts {
     pub sleep_check: Option<serde_json::Value>,
     /// Whether the steps ran on the device.
     pub on_device: bool,
+    /// Where the state at t = 0 came from: built, a saved state, or settled (with its figures).
+    pub start: serde_json::Value,
     /// Layers of wall particles.
     pub wall_layers: usize,
     /// Wall-clock seconds.
@@ -113,6 +115,7 @@ fn run_json<const D: usize>(
         "wall_seconds": facts.wall_seconds,
         "final_probes": facts.final_probes.iter().cloned().collect::<std::collections::BTreeMap<_, _>>(),
         "sleep": sleep_json(facts),
+        "start": facts.start,
     })
 }
 

@@ -68,6 +68,7 @@ impl Scene {
             max_steps: None,
             reorder_every: default_reorder_every(),
             neighbour_skin: default_neighbour_skin(),
+            start_from: None,
             precision: default_precision(),
         };
         SceneBuilder {
@@ -83,6 +84,7 @@ impl Scene {
                 bodies: Vec::new(),
                 stabilisation: StabilisationSection::default(),
                 sleep: Default::default(),
+                settling: Default::default(),
                 output: OutputSection::default(),
                 probes: Vec::new(),
             },

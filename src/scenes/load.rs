@@ -104,6 +104,9 @@ pub fn parse_scene_in(
                 relative(file);
             }
         }
+        if let Some(file) = &mut scene.simulation.start_from {
+            relative(file);
+        }
     }
     validate(&scene)?;
     Ok(scene)
@@ -234,6 +237,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
     validate_blocks(scene)?;
     validate_stabilisation(&scene.stabilisation)?;
     validate_sleep(scene)?;
+    validate_settling(scene)?;
     validate_output(&scene.output)?;
     validate_probes(&scene.probes, dim)?;
     // The bodies, and (once their shapes are read, before they are voxelised) the memory.
@@ -264,6 +268,36 @@ fn validate_simulation(sim: &SimulationSection) -> Result<(), SceneError> {
     }
     if let Some(g) = &sim.gravity {
         check_vector("simulation.gravity", g, sim.dimension)?;
+    }
+    Ok(())
+}
+
+/// The `[settling]` numbers: a positive ramp and fraction, a damping not negative, the longest
+/// time beyond the ramp; and not together with `simulation.start_from`, a state already settled.
+fn validate_settling(scene: &Scene) -> Result<(), SceneError> {
+    let s = &scene.settling;
+    if !s.enabled {
+        return Ok(());
+    }
+    if scene.simulation.start_from.is_some() {
+        return Err(SceneError::new(
+            "settling.enabled",
+            "a scene that starts from a saved state (simulation.start_from) does not settle again",
+        ));
+    }
+    positive("settling.ramp", s.ramp)?;
+    positive("settling.kinetic_fraction", s.kinetic_fraction)?;
+    if !(s.damping >= 0.0 && s.damping.is_finite()) {
+        return Err(SceneError::new(
+            "settling.damping",
+            format!("must be a non-negative number (got {})", s.damping),
+        ));
+    }
+    if !(s.max_time > s.ramp) {
+        return Err(SceneError::new(
+            "settling.max_time",
+            format!("must exceed the ramp, {} s (got {})", s.ramp, s.max_time),
+        ));
     }
     Ok(())
 }

@@ -36,6 +36,9 @@ pub struct Scene {
     /// Material at rest that sleeps.
     #[serde(default)]
     pub sleep: SleepSection,
+    /// A settling stage before the run.
+    #[serde(default)]
+    pub settling: SettlingSection,
     /// What is written and how often.
     #[serde(default)]
     pub output: OutputSection,
@@ -86,6 +89,11 @@ pub struct SimulationSection {
     /// the skin and kept until a particle has moved half the skin (0 rebuilds every evaluation).
     #[serde(default = "default_neighbour_skin")]
     pub neighbour_skin: f64,
+    /// A settled state (a `settled.bin` an earlier run with `[settling]` wrote) to start from
+    /// instead of the built one: the material's positions, density and stress, relative to the
+    /// scene's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_from: Option<String>,
     /// Floating-point precision of the GPU backend: `f64` (default; adapters with SHADER_F64)
     /// or `f32` (every adapter). The CPU computes in f64 whatever this says.
     #[serde(default = "default_precision")]
@@ -187,6 +195,67 @@ pub struct BlockSection {
     /// The top of the block's material, which fills the box below it (default: the box's top).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface: Option<SurfaceSection>,
+}
+
+/// `[settling]`: bring the ground to rest before the run (`simulation/settling.rs`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettlingSection {
+    /// Whether the scene settles first (default false).
+    #[serde(default)]
+    pub enabled: bool,
+    /// Time over which gravity rises from zero, s (default 0.1).
+    #[serde(default = "default_settling_ramp")]
+    pub ramp: f64,
+    /// Viscous damping while settling, as a fraction of the critical damping of the ground's
+    /// fundamental compression mode (default 1).
+    #[serde(default = "default_settling_damping")]
+    pub damping: f64,
+    /// The settling ends once the kinetic energy is below this fraction of the material's
+    /// potential energy above its lowest point (default 1e-8).
+    #[serde(default = "default_settling_fraction")]
+    pub kinetic_fraction: f64,
+    /// The longest the settling may take, s (default 1).
+    #[serde(default = "default_settling_max_time")]
+    pub max_time: f64,
+}
+
+fn default_settling_ramp() -> f64 {
+    0.1
+}
+fn default_settling_damping() -> f64 {
+    1.0
+}
+fn default_settling_fraction() -> f64 {
+    1e-8
+}
+fn default_settling_max_time() -> f64 {
+    1.0
+}
+
+impl Default for SettlingSection {
+    fn default() -> Self {
+        SettlingSection {
+            enabled: false,
+            ramp: default_settling_ramp(),
+            damping: default_settling_damping(),
+            kinetic_fraction: default_settling_fraction(),
+            max_time: default_settling_max_time(),
+        }
+    }
+}
+
+impl SettlingSection {
+    /// The settings of an enabled stage.
+    pub fn settings(&self) -> Option<crate::simulation::settling::SettlingSettings> {
+        self.enabled
+            .then_some(crate::simulation::settling::SettlingSettings {
+                ramp: self.ramp,
+                damping: self.damping,
+                kinetic_fraction: self.kinetic_fraction,
+                max_time: self.max_time,
+            })
+    }
 }
 
 /// `[blocks.surface]`: the ground's height `y = s(x, z)` over the horizontal plane (`s(x)` in

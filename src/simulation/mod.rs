@@ -10,6 +10,7 @@
 mod errors;
 mod passes;
 pub mod rates;
+pub mod settling;
 pub mod sleep;
 mod snapshot;
 
