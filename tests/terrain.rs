@@ -6,6 +6,7 @@
 use npyz::WriterBuilder;
 use std::path::{Path, PathBuf};
 use tisphi::particles::Kind;
+use tisphi::scenes::initial_state::prepare;
 use tisphi::scenes::load::parse_scene_in;
 use tisphi::scenes::{Scene, SceneError, build};
 
@@ -495,4 +496,66 @@ fn malformed_terrain_is_refused_with_the_problem_named() {
             assert!(text.contains(w), "{name}: `{text}` lacks `{w}`");
         }
     }
+}
+
+/// The displacement of the soil of the middle third of `scene`'s 1 m layer over its 0.5 s,
+/// after its settling stage: the largest and the mean, m.
+fn middle_third_displacement(scene: &Scene) -> (f64, f64) {
+    let mut sim = build::<2>(scene).simulation;
+    prepare(scene, &mut sim).unwrap();
+    let start: std::collections::HashMap<u32, [f64; 2]> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+        .map(|i| {
+            (
+                sim.particles.id[i],
+                [sim.particles.state.x[i][0], sim.particles.state.x[i][1]],
+            )
+        })
+        .collect();
+    while sim.time < scene.simulation.end_time {
+        sim.step().unwrap();
+    }
+    let moved: Vec<f64> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+        .filter_map(|i| {
+            let x0 = start.get(&sim.particles.id[i])?;
+            let x = sim.particles.state.x[i];
+            (x0[0] > 1.0 / 3.0 && x0[0] < 2.0 / 3.0).then(|| (x[0] - x0[0]).hypot(x[1] - x0[1]))
+        })
+        .collect();
+    assert!(moved.len() > 100);
+    let mean = moved.iter().sum::<f64>() / moved.len() as f64;
+    (moved.iter().copied().fold(0.0, f64::max), mean)
+}
+
+#[test]
+fn a_coarse_infinite_slope_stands_below_its_limit_and_flows_above() {
+    // scenes/infinite_slope.toml at dx = 0.01 m (four particles deep), phi = 21.9 degrees.
+    let dir = folder("slope");
+    let slope = |theta: f64| {
+        let (sin, cos) = theta.to_radians().sin_cos();
+        let path = format!("{}/scenes/infinite_slope.toml", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(path).unwrap();
+        parse_text(
+            &text,
+            &[
+                "simulation.spacing=0.01",
+                "settling.max_time=0.3",
+                &format!("simulation.gravity.0={}", G * sin),
+                &format!("simulation.gravity.1={}", -G * cos),
+            ],
+            &dir,
+        )
+        .unwrap()
+    };
+    let (largest, _) = middle_third_displacement(&slope(21.9 - 3.0));
+    assert!(
+        largest < 0.01,
+        "phi - 3: moved up to {largest} m, a spacing is 0.01 m"
+    );
+    let (_, mean) = middle_third_displacement(&slope(21.9 + 3.0));
+    assert!(
+        mean > 0.03,
+        "phi + 3: moved {mean} m on average, under three spacings"
+    );
 }

@@ -75,7 +75,8 @@ pub fn resumed(out: &Path) -> Value {
     std::fs::read_to_string(out.join("settling.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-        .map_or(json!("resumed"), |figures| {
-            json!({ "resumed": true, "settling": figures })
-        })
+        .map_or(
+            json!("resumed"),
+            |figures| json!({ "resumed": true, "settling": figures }),
+        )
 }

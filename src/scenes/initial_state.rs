@@ -39,7 +39,10 @@ impl std::fmt::Display for StartError {
 impl std::error::Error for StartError {}
 
 /// Brings `sim`, just built from `scene`, to the state its run starts from.
-pub fn prepare<const D: usize>(scene: &Scene, sim: &mut Simulation<D>) -> Result<Start, StartError> {
+pub fn prepare<const D: usize>(
+    scene: &Scene,
+    sim: &mut Simulation<D>,
+) -> Result<Start, StartError> {
     if let Some(file) = &scene.simulation.start_from {
         let saved = read_checkpoint::<D>(Path::new(file))
             .map_err(|e| StartError::StartFrom(format!("{file}: {e}")))?;
@@ -47,7 +50,7 @@ pub fn prepare<const D: usize>(scene: &Scene, sim: &mut Simulation<D>) -> Result
             .map_err(|e| StartError::StartFrom(format!("{file} does not fit the scene: {e}")))?;
         return Ok(Start::From(file.clone()));
     }
-    match scene.settling.settings() {
+    match scene.settling.settings(&scene.blocks) {
         None => Ok(Start::Built),
         Some(settings) => sim
             .settle(&settings)

@@ -204,7 +204,8 @@ pub struct SettlingSection {
     /// Whether the scene settles first (default false).
     #[serde(default)]
     pub enabled: bool,
-    /// Time over which gravity rises from zero, s (default 0.1).
+    /// Time over which gravity rises from zero, s (default 0.1), for a ground that starts
+    /// stress-free; one whose blocks start under their weight takes gravity whole.
     #[serde(default = "default_settling_ramp")]
     pub ramp: f64,
     /// Viscous damping while settling, as a fraction of the critical damping of the ground's
@@ -212,7 +213,7 @@ pub struct SettlingSection {
     #[serde(default = "default_settling_damping")]
     pub damping: f64,
     /// The settling ends once the kinetic energy is below this fraction of the material's
-    /// potential energy above its lowest point (default 1e-8).
+    /// potential energy above its lowest point (default 2e-8).
     #[serde(default = "default_settling_fraction")]
     pub kinetic_fraction: f64,
     /// The longest the settling may take, s (default 1).
@@ -227,7 +228,7 @@ fn default_settling_damping() -> f64 {
     1.0
 }
 fn default_settling_fraction() -> f64 {
-    1e-8
+    2e-8
 }
 fn default_settling_max_time() -> f64 {
     1.0
@@ -246,11 +247,18 @@ impl Default for SettlingSection {
 }
 
 impl SettlingSection {
-    /// The settings of an enabled stage.
-    pub fn settings(&self) -> Option<crate::simulation::settling::SettlingSettings> {
+    /// The settings of an enabled stage for the blocks `blocks`: the ramp only if every block
+    /// starts stress-free (a block under its weight would be out of balance under less gravity).
+    pub fn settings(
+        &self,
+        blocks: &[BlockSection],
+    ) -> Option<crate::simulation::settling::SettlingSettings> {
+        let stress_free = blocks
+            .iter()
+            .all(|b| b.initial_stress == InitialStress::Zero);
         self.enabled
             .then_some(crate::simulation::settling::SettlingSettings {
-                ramp: self.ramp,
+                ramp: if stress_free { self.ramp } else { 0.0 },
                 damping: self.damping,
                 kinetic_fraction: self.kinetic_fraction,
                 max_time: self.max_time,

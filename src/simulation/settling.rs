@@ -7,7 +7,9 @@
 //! critical rate of the ground's fundamental compression mode, `mu = zeta pi c / H` (a layer of
 //! depth `H` on a rigid base rings at `omega = pi c / (2 H)`, critical damping is `2 omega`; `c` the
 //! compression wave speed), so that it means the same at every spacing; the shear mode, at about
-//! half that frequency, is then about twice over-damped. The run then starts from that state
+//! half that frequency, is then about twice over-damped. The energy is first compared after ten
+//! round trips of a compression wave through the ground, `20 H / c`, past the ramp. A ground that
+//! starts under its weight (geostatic) takes gravity whole from the start: no ramp. The run then starts from that state
 //! at t = 0: positions, density and stress as settled, velocities zero, accumulated strains zero,
 //! bodies, gravity and damping as the scene gives them.
 
@@ -22,7 +24,8 @@ use std::collections::HashMap;
 /// How a scene settles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SettlingSettings {
-    /// Time over which gravity rises from zero to its full value, s.
+    /// Time over which gravity rises from zero to its full value, s (0: whole from the start,
+    /// for a ground whose initial stress carries its weight already).
     pub ramp: f64,
     /// Damping while settling, as a fraction of the critical damping of the ground's
     /// fundamental compression mode.
@@ -53,7 +56,7 @@ pub struct SettlingReport {
 /// The smooth rise of gravity, `(1 - cos(pi t / ramp)) / 2` up to the ramp's end, then 1: no
 /// jump in the load nor in its rate.
 fn ramp_factor(t: f64, ramp: f64) -> f64 {
-    if t >= ramp {
+    if t >= ramp || ramp == 0.0 {
         1.0
     } else {
         0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos())
@@ -78,7 +81,9 @@ fn material_height<const D: usize>(p: &Particles<D>) -> f64 {
     let (low, high) = (0..p.len())
         .filter(|&i| p.kind[i].is_material())
         .map(|i| p.state.x[i][1])
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| (l.min(y), h.max(y)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+            (l.min(y), h.max(y))
+        });
     (high - low).max(0.0)
 }
 
@@ -113,13 +118,16 @@ impl<const D: usize> Simulation<D> {
         self.damping_rates = vec![mu; self.physics.materials.len()];
         self.physics.damping = Some(settings.damping);
         let reference = reference_energy(&self.particles, gravity.norm());
+        // Not before ten round trips of a compression wave through the ground after the ramp:
+        // a ground that starts under its weight is at rest at t = 0 without being in balance.
+        let earliest = settings.ramp + 10.0 * 2.0 * height / self.wave_speed;
         let mut residual = f64::INFINITY;
         let outcome = loop {
             self.physics.gravity = gravity * ramp_factor(self.time, settings.ramp);
             if let Err(e) = self.step() {
                 break Err(e);
             }
-            if self.time >= settings.ramp {
+            if self.time >= earliest {
                 residual = kinetic_energy(&self.particles) / reference;
                 if residual < settings.kinetic_fraction || self.time >= settings.max_time {
                     break Ok(());
@@ -196,7 +204,10 @@ fn largest_displacement<const D: usize>(start: &Particles<D>, now: &Particles<D>
     let at: HashMap<u32, usize> = (0..start.len()).map(|i| (start.id[i], i)).collect();
     (0..now.len())
         .filter(|&i| now.kind[i].is_material())
-        .filter_map(|i| at.get(&now.id[i]).map(|&j| (now.state.x[i] - start.state.x[j]).norm()))
+        .filter_map(|i| {
+            at.get(&now.id[i])
+                .map(|&j| (now.state.x[i] - start.state.x[j]).norm())
+        })
         .fold(0.0, f64::max)
 }
 
