@@ -26,6 +26,17 @@ pub struct SceneSetup<const D: usize> {
     pub domain: (Vector<D>, Vector<D>),
     /// Number of dummy layers.
     pub wall_layers: usize,
+    /// What each block filled, in the scene's order.
+    pub blocks: Vec<BlockFill>,
+}
+
+/// What a block filled: its particles and the height of the top of its material over them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlockFill {
+    /// Particles of the block.
+    pub particles: usize,
+    /// Lowest and highest top of its material over its particles' columns, m (NaN for none).
+    pub top: (f64, f64),
 }
 
 /// Gravity of the scene, or `-9.81` along y.
@@ -59,7 +70,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         .map(|(i, b)| body_shape::<D>(i, b).expect("validated"))
         .collect();
     let mut particles = Particles::<D>::default();
-    fill_blocks(scene, &materials, &shapes, &lower, &gravity, &mut particles);
+    let blocks = fill_blocks(scene, &materials, &shapes, &lower, &gravity, &mut particles);
     let rest_density = materials.first().map_or(1000.0, Material::density);
     let bodies = add_bodies(scene, &shapes, &lower, rest_density, &mut particles);
     let layers = scene
@@ -85,6 +96,7 @@ pub fn build<const D: usize>(scene: &Scene) -> SceneSetup<D> {
         simulation,
         domain: (lower, upper),
         wall_layers: layers,
+        blocks,
     }
 }
 
@@ -160,7 +172,7 @@ fn initial_stress<const D: usize>(
 /// below their surface: a cell an earlier block took, or one inside a body (the bodies carve
 /// their place out of the blocks), is left out. Each particle starts at its block's velocity and
 /// initial stress, under the weight of the ground in the column above it
-/// ([`overburden`]) and the gravity `gravity`.
+/// ([`overburden`]) and the gravity `gravity`. Returns what each block filled.
 fn fill_blocks<const D: usize>(
     scene: &Scene,
     materials: &[Material],
@@ -168,7 +180,7 @@ fn fill_blocks<const D: usize>(
     lower: &Vector<D>,
     gravity: &Vector<D>,
     particles: &mut Particles<D>,
-) {
+) -> Vec<BlockFill> {
     let dx = scene.simulation.spacing;
     let volume = dx.powi(D as i32);
     let mut occupied = HashSet::new();
@@ -187,7 +199,12 @@ fn fill_blocks<const D: usize>(
         })
         .collect();
     let g_down = -gravity[1];
+    let mut fills = Vec::new();
     for (block, region) in scene.blocks.iter().zip(&regions) {
+        let mut fill = BlockFill {
+            particles: 0,
+            top: (f64::NAN, f64::NAN),
+        };
         let mi = material_of(block);
         let material = &materials[mi];
         let velocity = block.velocity.as_ref().map_or(Vector::<D>::zeros(), |v| {
@@ -225,8 +242,13 @@ fn fill_blocks<const D: usize>(
                 sigma,
                 Vector::<D>::zeros(),
             );
+            let top = region.top(&x);
+            fill.particles += 1;
+            fill.top = (fill.top.0.min(top), fill.top.1.max(top));
         }
+        fills.push(fill);
     }
+    fills
 }
 
 /// The rigid bodies of the scene, each voxelised on the lattice into particles (appended to

@@ -14,7 +14,7 @@ pub mod load;
 pub mod schema;
 pub mod terrain;
 
-pub use build::{SceneSetup, build};
+pub use build::{BlockFill, SceneSetup, build};
 pub use builder::SceneBuilder;
 pub use load::{SceneError, apply_override, load_scene, parse_scene};
 pub use schema::Scene;

@@ -5,9 +5,9 @@
 
 use std::path::Path;
 use std::time::Instant;
-use tisphi::World;
 use tisphi::particles::Kind;
-use tisphi::scenes::{Scene, SceneError, load_scene};
+use tisphi::scenes::schema::SurfaceSection;
+use tisphi::scenes::{BlockFill, Scene, SceneError, build, load_scene};
 
 /// The segments of a key as errors name it: `bodies[1].radius` -> `bodies`, `1`, `radius`.
 fn segments(key: &str) -> Vec<String> {
@@ -96,29 +96,34 @@ fn duration(seconds: f64) -> String {
 }
 
 /// Builds the scene, times `calibration` seconds of its first steps (at least five steps) and
-/// estimates the whole run: the report, line by line.
+/// estimates the whole run: the report, line by line. A settling stage is described, not run.
 pub fn estimate(scene: &Scene, calibration: f64) -> Result<Vec<String>, String> {
+    match scene.simulation.dimension {
+        2 => estimate_dim::<2>(scene, calibration),
+        _ => estimate_dim::<3>(scene, calibration),
+    }
+}
+
+fn estimate_dim<const D: usize>(scene: &Scene, calibration: f64) -> Result<Vec<String>, String> {
     let before = resident();
-    let mut world = World::from_scene(scene).map_err(|e| e.to_string())?;
-    let sim = &scene.simulation;
+    let setup = build::<D>(scene);
+    let mut sim = setup.simulation;
+    let s = &scene.simulation;
     let mut lines = vec![format!(
         "{}D{}, spacing {} m, smoothing length h = {:.4e} m ({} x spacing), {:?} kernel, {:?}",
-        sim.dimension,
-        if sim.dimension == 2 {
+        s.dimension,
+        if s.dimension == 2 {
             " plane strain"
         } else {
             ""
         },
-        sim.spacing,
-        sim.smoothing_ratio * sim.spacing,
-        sim.smoothing_ratio,
-        sim.kernel,
-        sim.integrator
+        s.spacing,
+        s.smoothing_ratio * s.spacing,
+        s.smoothing_ratio,
+        s.kernel,
+        s.integrator
     )];
-    let (counts, bodies, wave, dt) = match &world {
-        World::Two(w) => summary(w.simulation()),
-        World::Three(w) => summary(w.simulation()),
-    };
+    let (counts, bodies, wave, dt) = summary(&sim);
     lines.push(format!(
         "particles: {} ({})",
         counts.iter().map(|c| c.1).sum::<usize>(),
@@ -128,31 +133,30 @@ pub fn estimate(scene: &Scene, calibration: f64) -> Result<Vec<String>, String> 
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    lines.extend(blocks(scene, &setup.blocks));
     for (name, n, mass) in &bodies {
         lines.push(format!("  body `{name}`: {n} particles, {mass}"));
     }
-    let steps = (sim.end_time / dt).ceil();
     lines.push(format!(
         "wave speed {wave:.4} m/s; first time step {dt:.4e} s ({:?}, CFL {})",
-        sim.time_step, sim.cfl
+        s.time_step, s.cfl
     ));
+    lines.extend(start(scene, dt));
+    let steps = (s.end_time / dt).ceil();
     lines.push(format!(
         "end time {} s: about {steps:.0} steps at the first time step{}",
-        sim.end_time,
-        sim.max_steps
+        s.end_time,
+        s.max_steps
             .map(|m| format!(" (max_steps {m})"))
             .unwrap_or_default()
     ));
-    let steps = sim.max_steps.map_or(steps, |m| steps.min(m as f64));
-    let (timed, per_step) = match &mut world {
-        World::Two(w) => calibrate(w.simulation_mut(), calibration),
-        World::Three(w) => calibrate(w.simulation_mut(), calibration),
-    }?;
+    let steps = s.max_steps.map_or(steps, |m| steps.min(m as f64));
+    let (timed, per_step) = calibrate(&mut sim, calibration)?;
     if let (Some(a), Some(b)) = (before, resident()) {
         lines.push(format!(
             "memory: {:.1} MiB ({:.0} bytes per particle)",
             b.saturating_sub(a) as f64 / (1u64 << 20) as f64,
-            b.saturating_sub(a) as f64 / world.len() as f64
+            b.saturating_sub(a) as f64 / sim.particles.len() as f64
         ));
     }
     let wall = per_step * steps;
@@ -164,6 +168,48 @@ pub fn estimate(scene: &Scene, calibration: f64) -> Result<Vec<String>, String> 
         duration(wall)
     ));
     Ok(lines)
+}
+
+/// A line for each block (layer): its material and particles, its top and its initial stress.
+fn blocks(scene: &Scene, fills: &[BlockFill]) -> Vec<String> {
+    scene
+        .blocks
+        .iter()
+        .zip(fills)
+        .enumerate()
+        .map(|(i, (b, f))| {
+            let top = match &b.surface {
+                None => "box top".to_string(),
+                Some(SurfaceSection::Plane { .. }) => "plane".to_string(),
+                Some(SurfaceSection::Profile { points }) => format!("profile of {} points", points.len()),
+                Some(SurfaceSection::HeightMap { file, .. }) => format!("height map {file}"),
+            };
+            format!(
+                "  block {i} `{}`: {} particles, top: {top}, y = {:.4}..{:.4} m; initial stress {:?}",
+                b.material, f.particles, f.top.0, f.top.1, b.initial_stress
+            )
+        })
+        .collect()
+}
+
+/// What the run starts from: the built state, a saved one, or a settling stage (not run here).
+fn start(scene: &Scene, dt: f64) -> Option<String> {
+    if let Some(file) = &scene.simulation.start_from {
+        return Some(format!("starts from the saved state {file}"));
+    }
+    let st = scene.settling.settings(&scene.blocks)?;
+    Some(format!(
+        "settling stage first: gravity {}, damping {} x critical, until the kinetic energy is under {:.0e} of the potential energy, at most {} s (up to about {:.0} steps at the first time step); saved as settled.bin",
+        if st.ramp > 0.0 {
+            format!("ramped over {} s", st.ramp)
+        } else {
+            "whole from the start (the ground starts under its weight)".into()
+        },
+        st.damping,
+        st.kinetic_fraction,
+        st.max_time,
+        (st.max_time / dt).ceil()
+    ))
 }
 
 /// Steps taken and seconds per step over `seconds` of steps (at least five), after two untimed.
