@@ -5,6 +5,7 @@
 use super::bodies::body_shape;
 use super::load::SceneError;
 use super::schema::Scene;
+use super::terrain::highest_top;
 use crate::boundaries::dummy_walls::layers_for_support;
 use crate::kernel::Kernel;
 use crate::math::Vector;
@@ -17,7 +18,8 @@ pub const BYTES_PER_PARTICLE: [u64; 2] = [1200, 2000];
 /// A scene's estimated size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Footprint {
-    /// Material, wall and body particles (an upper bound: blocks are counted whole).
+    /// Material, wall and body particles (an upper bound: blocks are counted whole, up to the
+    /// highest point of their surface).
     pub particles: u64,
     /// Resident memory of the simulation, bytes.
     pub bytes: u64,
@@ -46,7 +48,16 @@ pub fn estimate_with(scene: &Scene, body_boxes: &[(Vec<f64>, Vec<f64>)]) -> Foot
             .map(|(a, b)| ((b - a) / dx).max(0.0).round())
             .product()
     };
-    let mut n: f64 = scene.blocks.iter().map(|b| cells(&b.min, &b.max)).sum();
+    // A block with a surface up to the surface's highest point.
+    let mut n: f64 = (scene.blocks.iter().enumerate())
+        .map(|(i, b)| {
+            let mut max = b.max.clone();
+            if b.surface.is_some() {
+                max[1] = highest_top(i, b, dim).max(b.min[1]);
+            }
+            cells(&b.min, &max)
+        })
+        .sum();
     let h = scene.simulation.smoothing_ratio * dx;
     let kernel = Kernel::new(scene.simulation.kernel, h, dim);
     let layers = scene

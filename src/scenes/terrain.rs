@@ -325,14 +325,13 @@ fn check_covers(
             ));
         }
     }
-    let corners = |k: usize| [block.min[horizontal[k]], block.max[horizontal[k]]];
-    let xs = corners(0);
+    let span = |k: usize| [block.min[horizontal[k]], block.max[horizontal[k]]];
     let zs = if horizontal.len() == 2 {
-        corners(1)
+        span(1)
     } else {
         [0.0, 0.0]
     };
-    let highest = highest_over(surface, xs, zs);
+    let highest = highest_over(surface, span(0), zs);
     if highest <= block.min[1] {
         return Err(SceneError::new(
             key(""),
@@ -344,6 +343,24 @@ fn check_covers(
         ));
     }
     Ok(())
+}
+
+/// The highest top of the material of `blocks[i]`: its surface's highest point over the block,
+/// cut by the box's top (the box's top where it has no surface, or one that does not load).
+pub fn highest_top(i: usize, block: &BlockSection, dimension: usize) -> f64 {
+    let horizontal = horizontal_axes(dimension);
+    let span = |k: usize| [block.min[horizontal[k]], block.max[horizontal[k]]];
+    match block_surface(i, block, dimension) {
+        Ok(Some(surface)) => {
+            let zs = if horizontal.len() == 2 {
+                span(1)
+            } else {
+                [0.0, 0.0]
+            };
+            highest_over(&surface, span(0), zs).min(block.max[1])
+        }
+        _ => block.max[1],
+    }
 }
 
 /// The largest height of `surface` over the horizontal box `xs` x `zs` (at its vertices, breaks

@@ -42,7 +42,7 @@ enum Command {
     Check(commands::check::Args),
     /// List the bundled scenes, one line each.
     Scenes,
-    /// Write a copy of a bundled scene to edit (with the meshes it reads).
+    /// Write a copy of a bundled scene to edit (with the meshes and height maps it reads).
     New(commands::new::Args),
     /// Convert a scene file of the original tiSPHi (JSON) to the equivalent TOML scene, listing
     /// the fields it leaves out.

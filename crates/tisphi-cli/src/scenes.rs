@@ -18,6 +18,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../scenes/column_collapse_slab.toml"),
     ),
     (
+        "crater_field",
+        include_str!("../../../scenes/crater_field.toml"),
+    ),
+    (
         "cylinder_drop",
         include_str!("../../../scenes/cylinder_drop.toml"),
     ),
@@ -46,6 +50,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
         "hydrostatic_water",
         include_str!("../../../scenes/hydrostatic_water.toml"),
     ),
+    (
+        "infinite_slope",
+        include_str!("../../../scenes/infinite_slope.toml"),
+    ),
+    (
+        "layered_ground",
+        include_str!("../../../scenes/layered_ground.toml"),
+    ),
     ("mesh_foot", include_str!("../../../scenes/mesh_foot.toml")),
     (
         "plate_drag",
@@ -56,6 +68,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../scenes/plate_vertical.toml"),
     ),
     ("rft_plate", include_str!("../../../scenes/rft_plate.toml")),
+    ("slope", include_str!("../../../scenes/slope.toml")),
     (
         "rft_plate_3d",
         include_str!("../../../scenes/rft_plate_3d.toml"),
@@ -64,19 +77,23 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("wheel_3d", include_str!("../../../scenes/wheel_3d.toml")),
 ];
 
-/// The meshes the bundled scenes read, by their path relative to the scene.
-const MESHES: &[(&str, &str)] = &[
+/// The meshes and height maps the bundled scenes read, by their path relative to the scene.
+const FILES: &[(&str, &[u8])] = &[
     (
         "meshes/foot.obj",
-        include_str!("../../../scenes/meshes/foot.obj"),
+        include_bytes!("../../../scenes/meshes/foot.obj"),
     ),
     (
         "meshes/rft_plate.obj",
-        include_str!("../../../scenes/meshes/rft_plate.obj"),
+        include_bytes!("../../../scenes/meshes/rft_plate.obj"),
     ),
     (
         "meshes/wheel.obj",
-        include_str!("../../../scenes/meshes/wheel.obj"),
+        include_bytes!("../../../scenes/meshes/wheel.obj"),
+    ),
+    (
+        "terrain/crater.png",
+        include_bytes!("../../../scenes/terrain/crater.png"),
     ),
 ];
 
@@ -114,7 +131,7 @@ pub fn find(name: &str) -> Option<&'static str> {
 }
 
 /// `tisphi new NAME --from SCENE`: writes the bundled scene as `NAME.toml` (NAME may be a path)
-/// and the meshes it reads beside it; refuses to overwrite a file unless `force`.
+/// and the meshes and height maps it reads beside it; refuses to overwrite a file unless `force`.
 pub fn new_scene(name: &Path, from: &str, force: bool) -> Result<Vec<PathBuf>, String> {
     let text = find(from).ok_or_else(|| {
         let names: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
@@ -130,11 +147,11 @@ pub fn new_scene(name: &Path, from: &str, force: bool) -> Result<Vec<PathBuf>, S
         p.push(".toml");
         PathBuf::from(p)
     };
-    let mut files = vec![(path.clone(), text)];
+    let mut files = vec![(path.clone(), text.as_bytes())];
     let dir = path.parent().unwrap_or(Path::new(""));
-    for (mesh, data) in MESHES {
-        if text.contains(&format!("\"{mesh}\"")) {
-            files.push((dir.join(mesh), data));
+    for (file, data) in FILES {
+        if text.contains(&format!("\"{file}\"")) {
+            files.push((dir.join(file), data));
         }
     }
     for (p, _) in &files {
