@@ -559,3 +559,45 @@ fn a_coarse_infinite_slope_stands_below_its_limit_and_flows_above() {
         "phi + 3: moved {mean} m on average, under three spacings"
     );
 }
+
+#[test]
+fn cuts_leave_their_region_empty_and_the_weight_above_without_it() {
+    let dir = folder("cuts");
+    // A trench 4 cm wide and 2.8 cm deep, and a cave: a disc of radius 2 cm centred 4 cm deep
+    // (the cuts' edges off the cell centres, which lie at 0.002 + 0.004 k).
+    let text = scene_text("hydrostatic.toml", "")
+        + "\n[[cuts]]\nshape = \"box\"\nmin = [0.032, 0.072]\nmax = [0.072, 0.2]\n\
+           \n[[cuts]]\nshape = \"ball\"\ncentre = [0.14, 0.06]\nradius = 0.02\n";
+    let s = parse_text(&text, &["simulation.spacing=0.004"], &dir).unwrap();
+    let built = state::<2>(&s);
+    let full =
+        state::<2>(&parse("hydrostatic.toml", "", &["simulation.spacing=0.004"], &dir).unwrap());
+    let in_trench = |x: &[f64]| x[0] > 0.032 && x[0] < 0.072 && x[1] > 0.072;
+    let in_cave = |x: &[f64]| (x[0] - 0.14).hypot(x[1] - 0.06) < 0.02;
+    assert!(built.iter().all(|p| !in_trench(&p.0) && !in_cave(&p.0)));
+    let kept = full
+        .iter()
+        .filter(|p| !in_trench(&p.0) && !in_cave(&p.0))
+        .count();
+    assert_eq!(built.len(), kept, "every other cell is filled");
+    check_vertical_stress::<2>(&s, |x| {
+        let (x, y) = (x[0], x[1]);
+        let mut depth = 0.1 - y;
+        if x > 0.032 && x < 0.072 {
+            depth -= 0.028;
+        }
+        let half = (0.02f64.powi(2) - (x - 0.14).powi(2)).max(0.0).sqrt();
+        if half > 0.0 && y < 0.06 - half {
+            depth -= 2.0 * half;
+        }
+        -RHO * G * depth
+    });
+    let e = parse_text(
+        &(scene_text("hydrostatic.toml", "")
+            + "\n[[cuts]]\nshape = \"ball\"\ncentre = [0.1, 0.05]\nradius = -1.0\n"),
+        &[],
+        &dir,
+    )
+    .unwrap_err();
+    assert_eq!(e.key, "cuts[0].radius", "{e}");
+}

@@ -37,7 +37,13 @@ fn length(key: String, v: Option<f64>) -> Result<f64, SceneError> {
 
 /// The geometry of body `i`.
 pub fn body_shape<const D: usize>(i: usize, b: &BodySection) -> Result<Shape<D>, SceneError> {
-    let key = |k: &str| format!("bodies[{i}].{k}");
+    shape_of(&format!("bodies[{i}]"), b)
+}
+
+/// The geometry of the shape keys of `b` (a body, or a cut made one), errors named under
+/// `prefix`.
+pub fn shape_of<const D: usize>(prefix: &str, b: &BodySection) -> Result<Shape<D>, SceneError> {
+    let key = |k: &str| format!("{prefix}.{k}");
     Ok(match b.shape {
         ShapeKind::Box => {
             let (min, max) = (vector(key("min"), &b.min)?, vector(key("max"), &b.max)?);

@@ -3,7 +3,7 @@
 
 use super::bodies::{body_motion, body_shape};
 use super::schema::{BlockSection, InitialStress, MaterialSection, Scene};
-use super::terrain::{BlockRegion, overburden};
+use super::terrain::{BlockRegion, column_inside, cut_shape, overburden};
 use crate::boundaries::collision::WallBox;
 use crate::boundaries::dummy_walls::{dummy_walls, layers_for_support};
 use crate::dynamics::DensityDiffusion;
@@ -16,7 +16,7 @@ use crate::rigid::{RigidBody, Shape};
 use crate::simulation::sleep::SleepSettings;
 use crate::simulation::{Physics, Simulation};
 use crate::stabilisation::Regularisation;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// A simulation built from a scene, with what the runner needs to know about it.
 pub struct SceneSetup<const D: usize> {
@@ -169,8 +169,8 @@ fn initial_stress<const D: usize>(
 }
 
 /// Fills the blocks, in order, with particles at the centres of the lattice cells of their box
-/// below their surface: a cell an earlier block took, or one inside a body (the bodies carve
-/// their place out of the blocks), is left out. Each particle starts at its block's velocity and
+/// below their surface: a cell an earlier block took, one inside a cut, or one inside a body (the
+/// bodies carve their place out of the blocks), is left out. Each particle starts at its block's velocity and
 /// initial stress, under the weight of the ground in the column above it
 /// ([`overburden`]) and the gravity `gravity`. Returns what each block filled.
 fn fill_blocks<const D: usize>(
@@ -192,6 +192,11 @@ fn fill_blocks<const D: usize>(
             .position(|n| *n == block.material)
             .expect("validated")
     };
+    let cuts: Vec<Shape<D>> = (scene.cuts.iter().enumerate())
+        .map(|(i, c)| cut_shape::<D>(i, c).expect("validated"))
+        .collect();
+    // The intervals of each lattice column inside the cuts, found once per column.
+    let mut cut_columns: HashMap<[i64; D], Vec<[f64; 2]>> = HashMap::new();
     let regions: Vec<BlockRegion<D>> = (0..scene.blocks.len())
         .map(|i| {
             let density = materials[material_of(&scene.blocks[i])].density();
@@ -216,12 +221,19 @@ fn fill_blocks<const D: usize>(
             if !region.below_surface(&x) || !occupied.insert(idx) {
                 continue;
             }
-            if shapes.iter().any(|s| s.contains(&x)) {
+            if shapes.iter().chain(&cuts).any(|s| s.contains(&x)) {
                 continue;
             }
             let weight = match block.initial_stress {
                 InitialStress::Zero => (0.0, 0.0),
-                _ => overburden(&regions, &x, g_down),
+                _ => {
+                    let mut column = idx;
+                    column[1] = 0;
+                    let cut = cut_columns.entry(column).or_insert_with(|| {
+                        cuts.iter().flat_map(|c| column_inside(c, &x, dx)).collect()
+                    });
+                    overburden(&regions, &x, g_down, cut)
+                }
             };
             let sigma = initial_stress(block.initial_stress, k0, weight, gravity);
             // Water starts at the density its equation of state gives for its pressure, soil

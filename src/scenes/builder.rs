@@ -81,6 +81,7 @@ impl Scene {
                 walls: WallsSection::default(),
                 materials: BTreeMap::new(),
                 blocks: Vec::new(),
+                cuts: Vec::new(),
                 bodies: Vec::new(),
                 stabilisation: StabilisationSection::default(),
                 sleep: Default::default(),
@@ -263,7 +264,7 @@ impl BlockSection {
 }
 
 impl BodySection {
-    fn of_shape(name: &str, shape: ShapeKind, density: f64) -> BodySection {
+    pub(crate) fn of_shape(name: &str, shape: ShapeKind, density: f64) -> BodySection {
         BodySection {
             name: name.to_string(),
             density,

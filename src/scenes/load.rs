@@ -6,7 +6,7 @@ use super::schema::{
     BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
     SimulationSection, SoilDensityMethod, StabilisationSection, SurfaceSection,
 };
-use super::terrain::block_surface;
+use super::terrain::{block_surface, cut_shape};
 use crate::boundaries::Side;
 use std::fmt;
 use std::path::Path;
@@ -103,6 +103,9 @@ pub fn parse_scene_in(
             if let Some(SurfaceSection::HeightMap { file, .. }) = &mut b.surface {
                 relative(file);
             }
+        }
+        for c in &mut scene.cuts {
+            c.file.iter_mut().for_each(relative);
         }
         if let Some(file) = &mut scene.simulation.start_from {
             relative(file);
@@ -235,6 +238,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneError> {
         validate_material(name, m)?;
     }
     validate_blocks(scene)?;
+    for (i, c) in scene.cuts.iter().enumerate() {
+        match dim {
+            2 => cut_shape::<2>(i, c).map(|_| ())?,
+            _ => cut_shape::<3>(i, c).map(|_| ())?,
+        }
+    }
     validate_stabilisation(&scene.stabilisation)?;
     validate_sleep(scene)?;
     validate_settling(scene)?;

@@ -27,6 +27,9 @@ pub struct Scene {
     pub materials: BTreeMap<String, MaterialSection>,
     /// Boxes filled with particles.
     pub blocks: Vec<BlockSection>,
+    /// Regions cut out of the blocks, left empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cuts: Vec<CutSection>,
     /// Rigid bodies.
     #[serde(default)]
     pub bodies: Vec<BodySection>,
@@ -195,6 +198,45 @@ pub struct BlockSection {
     /// The top of the block's material, which fills the box below it (default: the box's top).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface: Option<SurfaceSection>,
+}
+
+/// `[[cuts]]`: a region taken out of every block (a trench, a crater, a cave), of a body's
+/// shapes and with a body's geometry keys.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CutSection {
+    /// `box`, `ball`, `cylinder`, `polygon` (2D) or `mesh` (3D).
+    pub shape: ShapeKind,
+    /// Box: lower corner, m.
+    #[serde(default)]
+    pub min: Option<Vec<f64>>,
+    /// Box: upper corner, m.
+    #[serde(default)]
+    pub max: Option<Vec<f64>>,
+    /// Ball, cylinder: centre, m.
+    #[serde(default)]
+    pub centre: Option<Vec<f64>>,
+    /// Ball, cylinder: radius, m.
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// Cylinder: length, m.
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// Cylinder: axis, `x`, `y` or `z`.
+    #[serde(default)]
+    pub axis: Option<String>,
+    /// Polygon: vertices, m.
+    #[serde(default)]
+    pub vertices: Option<Vec<Vec<f64>>>,
+    /// Mesh: OBJ or STL file, relative to the scene.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Mesh: scale.
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// Mesh: offset after scaling, m.
+    #[serde(default)]
+    pub offset: Option<Vec<f64>>,
 }
 
 /// `[settling]`: bring the ground to rest before the run (`simulation/settling.rs`).

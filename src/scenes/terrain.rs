@@ -7,9 +7,11 @@
 //! points, both written `a + t (b - a)` so that a flat surface gives its height exactly.
 
 use super::SceneError;
+use super::bodies::shape_of;
 use super::height_map::{HeightGrid, HeightMapFormat};
-use super::schema::{BlockSection, Scene, SurfaceSection};
+use super::schema::{BlockSection, BodySection, CutSection, Scene, SurfaceSection};
 use crate::math::{Vector, vector_from_slice};
+use crate::rigid::Shape;
 use std::path::Path;
 
 /// The horizontal axes of a `D`-dimensional scene: x, and z in 3D.
@@ -449,16 +451,17 @@ impl<const D: usize> BlockRegion<D> {
 /// The mass per unit area of the ground above `x` (kg/m^2), and the same divided among the
 /// regions as `-density * g_down * thickness` summed (the vertical stress, Pa, under the
 /// downward gravity `g_down`): every region whose box the column crosses contributes its
-/// material between `x` and its top, less what earlier regions took (a lattice cell belongs to
-/// the first block that covers it).
+/// material between `x` and its top, less what the cuts (`cut`: the column's intervals inside
+/// them) and earlier regions took (a lattice cell belongs to the first block that covers it).
 pub fn overburden<const D: usize>(
     regions: &[BlockRegion<D>],
     x: &Vector<D>,
     g_down: f64,
+    cut: &[[f64; 2]],
 ) -> (f64, f64) {
     let mut mass = 0.0;
     let mut vertical = 0.0;
-    let mut taken: Vec<[f64; 2]> = Vec::new();
+    let mut taken: Vec<[f64; 2]> = cut.to_vec();
     for region in regions.iter().filter(|r| r.spans_column(x)) {
         let (bottom, top) = (region.min[1], region.top(x));
         if top <= bottom {
@@ -478,6 +481,49 @@ pub fn overburden<const D: usize>(
     (mass, vertical)
 }
 
+/// The intervals of y, bottom up, where the vertical line through the horizontal position of `x`
+/// lies inside `shape`: sampled at a tenth of `dx` over the shape's bounds, each crossing refined
+/// by bisection to 1e-12 m (a shape thinner than the sampling along the line may be missed).
+pub fn column_inside<const D: usize>(shape: &Shape<D>, x: &Vector<D>, dx: f64) -> Vec<[f64; 2]> {
+    let (lo, hi) = shape.bounds();
+    if (0..D).any(|a| a != 1 && (x[a] < lo[a] || x[a] > hi[a])) {
+        return Vec::new();
+    }
+    let at = |y: f64| {
+        let mut p = *x;
+        p[1] = y;
+        shape.contains(&p)
+    };
+    let crossing = |mut a: f64, mut b: f64, inside_at_a: bool| {
+        while b - a > 1e-12 {
+            let m = 0.5 * (a + b);
+            if at(m) == inside_at_a { a = m } else { b = m }
+        }
+        0.5 * (a + b)
+    };
+    let steps = ((hi[1] - lo[1]) / (0.1 * dx)).ceil().max(1.0) as usize;
+    let y_at = |k: usize| lo[1] + (hi[1] - lo[1]) * k as f64 / steps as f64;
+    let mut intervals = Vec::new();
+    let mut inside = at(lo[1]);
+    let mut start = lo[1];
+    for k in 1..=steps {
+        let now = at(y_at(k));
+        if now != inside {
+            let y = crossing(y_at(k - 1), y_at(k), inside);
+            if inside {
+                intervals.push([start, y]);
+            } else {
+                start = y;
+            }
+            inside = now;
+        }
+    }
+    if inside {
+        intervals.push([start, hi[1]]);
+    }
+    intervals
+}
+
 /// The interval `p` less the interval `t`: none, one or two pieces.
 fn subtract(p: [f64; 2], t: [f64; 2]) -> Vec<[f64; 2]> {
     if t[1] <= p[0] || t[0] >= p[1] {
@@ -487,4 +533,20 @@ fn subtract(p: [f64; 2], t: [f64; 2]) -> Vec<[f64; 2]> {
         .into_iter()
         .filter(|q| q[1] > q[0])
         .collect()
+}
+
+/// The region of `cuts[i]`, of a body's shapes and keys (errors named `cuts[i].KEY`).
+pub fn cut_shape<const D: usize>(i: usize, cut: &CutSection) -> Result<Shape<D>, SceneError> {
+    let mut b = BodySection::of_shape("cut", cut.shape, 1.0);
+    b.min.clone_from(&cut.min);
+    b.max.clone_from(&cut.max);
+    b.centre.clone_from(&cut.centre);
+    b.radius = cut.radius;
+    b.length = cut.length;
+    b.axis.clone_from(&cut.axis);
+    b.vertices.clone_from(&cut.vertices);
+    b.file.clone_from(&cut.file);
+    b.scale = cut.scale;
+    b.offset.clone_from(&cut.offset);
+    shape_of(&format!("cuts[{i}]"), &b)
 }
