@@ -4,7 +4,7 @@
 
 use super::SceneError;
 use super::footprint::{bounds_of, check_memory};
-use super::schema::{BodySection, MotionKind, Scene, ShapeKind};
+use super::schema::{BodySection, Geometry, MotionKind, Scene, ShapeKind};
 use crate::math::{Vector, vector_from_slice};
 use crate::rigid::mesh::TriangleMesh;
 use crate::rigid::motion::dof_index;
@@ -37,16 +37,15 @@ fn length(key: String, v: Option<f64>) -> Result<f64, SceneError> {
 
 /// The geometry of body `i`.
 pub fn body_shape<const D: usize>(i: usize, b: &BodySection) -> Result<Shape<D>, SceneError> {
-    shape_of(&format!("bodies[{i}]"), b)
+    shape_of(&format!("bodies[{i}]"), b.geometry())
 }
 
-/// The geometry of the shape keys of `b` (a body, or a cut made one), errors named under
-/// `prefix`.
-pub fn shape_of<const D: usize>(prefix: &str, b: &BodySection) -> Result<Shape<D>, SceneError> {
+/// The shape the geometry keys `b` give (a body's or a cut's), errors named under `prefix`.
+pub fn shape_of<const D: usize>(prefix: &str, b: Geometry<'_>) -> Result<Shape<D>, SceneError> {
     let key = |k: &str| format!("{prefix}.{k}");
     Ok(match b.shape {
         ShapeKind::Box => {
-            let (min, max) = (vector(key("min"), &b.min)?, vector(key("max"), &b.max)?);
+            let (min, max) = (vector(key("min"), b.min)?, vector(key("max"), b.max)?);
             if (0..D).any(|a| max[a] <= min[a]) {
                 return Err(SceneError::new(
                     key("max"),
@@ -56,7 +55,7 @@ pub fn shape_of<const D: usize>(prefix: &str, b: &BodySection) -> Result<Shape<D
             Shape::Box { min, max }
         }
         ShapeKind::Ball => Shape::Ball {
-            centre: vector(key("centre"), &b.centre)?,
+            centre: vector(key("centre"), b.centre)?,
             radius: length(key("radius"), b.radius)?,
         },
         ShapeKind::Cylinder => {
@@ -72,7 +71,7 @@ pub fn shape_of<const D: usize>(prefix: &str, b: &BodySection) -> Result<Shape<D
                 }
             };
             Shape::Cylinder {
-                centre: vector(key("centre"), &b.centre)?,
+                centre: vector(key("centre"), b.centre)?,
                 radius: length(key("radius"), b.radius)?,
                 length: if D == 2 && axis == 2 {
                     b.length.unwrap_or(1.0)
@@ -118,7 +117,7 @@ pub fn shape_of<const D: usize>(prefix: &str, b: &BodySection) -> Result<Shape<D
                 .as_ref()
                 .ok_or_else(|| SceneError::new(key("file"), "required for a mesh"))?;
             let offset = match b.offset {
-                Some(_) => vector::<3>(key("offset"), &b.offset)?.into(),
+                Some(_) => vector::<3>(key("offset"), b.offset)?.into(),
                 None => [0.0; 3],
             };
             let scale = match b.scale {

@@ -264,7 +264,7 @@ impl BlockSection {
 }
 
 impl BodySection {
-    pub(crate) fn of_shape(name: &str, shape: ShapeKind, density: f64) -> BodySection {
+    fn of_shape(name: &str, shape: ShapeKind, density: f64) -> BodySection {
         BodySection {
             name: name.to_string(),
             density,

@@ -200,45 +200,6 @@ pub struct BlockSection {
     pub surface: Option<SurfaceSection>,
 }
 
-/// `[[cuts]]`: a region taken out of every block (a trench, a crater, a cave), of a body's
-/// shapes and with a body's geometry keys.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CutSection {
-    /// `box`, `ball`, `cylinder`, `polygon` (2D) or `mesh` (3D).
-    pub shape: ShapeKind,
-    /// Box: lower corner, m.
-    #[serde(default)]
-    pub min: Option<Vec<f64>>,
-    /// Box: upper corner, m.
-    #[serde(default)]
-    pub max: Option<Vec<f64>>,
-    /// Ball, cylinder: centre, m.
-    #[serde(default)]
-    pub centre: Option<Vec<f64>>,
-    /// Ball, cylinder: radius, m.
-    #[serde(default)]
-    pub radius: Option<f64>,
-    /// Cylinder: length, m.
-    #[serde(default)]
-    pub length: Option<f64>,
-    /// Cylinder: axis, `x`, `y` or `z`.
-    #[serde(default)]
-    pub axis: Option<String>,
-    /// Polygon: vertices, m.
-    #[serde(default)]
-    pub vertices: Option<Vec<Vec<f64>>>,
-    /// Mesh: OBJ or STL file, relative to the scene.
-    #[serde(default)]
-    pub file: Option<String>,
-    /// Mesh: scale.
-    #[serde(default)]
-    pub scale: Option<f64>,
-    /// Mesh: offset after scaling, m.
-    #[serde(default)]
-    pub offset: Option<Vec<f64>>,
-}
-
 /// `[settling]`: bring the ground to rest before the run (`simulation/settling.rs`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -377,7 +338,89 @@ pub enum MotionKind {
     Table,
 }
 
-/// `[[bodies]]`: a rigid body.
+/// Declares a scene table that has a shape: its own fields first, then the geometry keys of the
+/// shapes (`shape` and the keys each shape takes, every one optional but `shape`), declared here
+/// once for the bodies and the cuts, with the [`Geometry`] view that reads them.
+macro_rules! with_geometry {
+    ($(#[$meta:meta])* pub struct $name:ident {
+        $($(#[$field_meta:meta])* pub $field:ident : $ty:ty,)*
+    }) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: $ty,)*
+            /// `box`, `ball`, `cylinder`, `polygon` (2D) or `mesh` (3D).
+            pub shape: ShapeKind,
+            /// Box lower corner, m.
+            #[serde(default)]
+            pub min: Option<Vec<f64>>,
+            /// Box upper corner, m.
+            #[serde(default)]
+            pub max: Option<Vec<f64>>,
+            /// Ball or cylinder centre, m.
+            #[serde(default)]
+            pub centre: Option<Vec<f64>>,
+            /// Ball or cylinder radius, m.
+            #[serde(default)]
+            pub radius: Option<f64>,
+            /// Cylinder length, m.
+            #[serde(default)]
+            pub length: Option<f64>,
+            /// Cylinder axis: `x`, `y` or `z` (default `z`).
+            #[serde(default)]
+            pub axis: Option<String>,
+            /// Polygon vertices `[[x, y], ...]`, m.
+            #[serde(default)]
+            pub vertices: Option<Vec<Vec<f64>>>,
+            /// Mesh file (relative to the scene file).
+            #[serde(default)]
+            pub file: Option<String>,
+            /// Mesh scale factor (default 1).
+            #[serde(default)]
+            pub scale: Option<f64>,
+            /// Mesh offset after scaling, m.
+            #[serde(default)]
+            pub offset: Option<Vec<f64>>,
+        }
+
+        impl $name {
+            /// The geometry keys.
+            pub fn geometry(&self) -> Geometry<'_> {
+                Geometry {
+                    shape: self.shape,
+                    min: &self.min,
+                    max: &self.max,
+                    centre: &self.centre,
+                    radius: self.radius,
+                    length: self.length,
+                    axis: &self.axis,
+                    vertices: &self.vertices,
+                    file: &self.file,
+                    scale: self.scale,
+                    offset: &self.offset,
+                }
+            }
+        }
+    };
+}
+
+/// The geometry keys of a body or a cut (see [`BodySection`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Geometry<'a> {
+    pub shape: ShapeKind,
+    pub min: &'a Option<Vec<f64>>,
+    pub max: &'a Option<Vec<f64>>,
+    pub centre: &'a Option<Vec<f64>>,
+    pub radius: Option<f64>,
+    pub length: Option<f64>,
+    pub axis: &'a Option<String>,
+    pub vertices: &'a Option<Vec<Vec<f64>>>,
+    pub file: &'a Option<String>,
+    pub scale: Option<f64>,
+    pub offset: &'a Option<Vec<f64>>,
+}
+
+with_geometry! {
+/// `[[bodies]]`: a rigid body of the shape its geometry keys give.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySection {
@@ -385,38 +428,6 @@ pub struct BodySection {
     pub name: String,
     /// Density, kg/m^3.
     pub density: f64,
-    /// Geometry.
-    pub shape: ShapeKind,
-    /// Box lower corner, m.
-    #[serde(default)]
-    pub min: Option<Vec<f64>>,
-    /// Box upper corner, m.
-    #[serde(default)]
-    pub max: Option<Vec<f64>>,
-    /// Ball or cylinder centre, m.
-    #[serde(default)]
-    pub centre: Option<Vec<f64>>,
-    /// Ball or cylinder radius, m.
-    #[serde(default)]
-    pub radius: Option<f64>,
-    /// Cylinder length, m.
-    #[serde(default)]
-    pub length: Option<f64>,
-    /// Cylinder axis: `x`, `y` or `z` (default `z`).
-    #[serde(default)]
-    pub axis: Option<String>,
-    /// Polygon vertices `[[x, y], ...]`, m.
-    #[serde(default)]
-    pub vertices: Option<Vec<Vec<f64>>>,
-    /// Mesh file (relative to the scene file).
-    #[serde(default)]
-    pub file: Option<String>,
-    /// Mesh scale factor (default 1).
-    #[serde(default)]
-    pub scale: Option<f64>,
-    /// Mesh offset after scaling, m.
-    #[serde(default)]
-    pub offset: Option<Vec<f64>>,
     /// Friction angle `delta` of the body's surface against the material, degrees: a Coulomb
     /// surface that holds at most `tan(delta)` times its normal pressure in shear and slips
     /// beyond (a smooth rim, say). Absent: the surface is rough (no-slip), the shear limited
@@ -443,6 +454,15 @@ pub struct BodySection {
     /// `time,x,y,angle` (2D, angle about z in rad) or `time,x,y,z,rx,ry,rz` (3D rotation vector).
     #[serde(default)]
     pub table: Option<String>,
+}
+}
+
+with_geometry! {
+/// `[[cuts]]`: a region taken out of every block and left empty (a trench, a crater, a cave), of a
+/// body's shapes and geometry keys.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CutSection {}
 }
 
 /// `[sleep]`: material at rest, far from anything moving, stops being integrated until motion

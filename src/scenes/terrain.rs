@@ -9,7 +9,7 @@
 use super::SceneError;
 use super::bodies::shape_of;
 use super::height_map::{HeightGrid, HeightMapFormat};
-use super::schema::{BlockSection, BodySection, CutSection, Scene, SurfaceSection};
+use super::schema::{BlockSection, CutSection, Scene, SurfaceSection};
 use crate::math::{Vector, vector_from_slice};
 use crate::rigid::Shape;
 use std::path::Path;
@@ -537,16 +537,5 @@ fn subtract(p: [f64; 2], t: [f64; 2]) -> Vec<[f64; 2]> {
 
 /// The region of `cuts[i]`, of a body's shapes and keys (errors named `cuts[i].KEY`).
 pub fn cut_shape<const D: usize>(i: usize, cut: &CutSection) -> Result<Shape<D>, SceneError> {
-    let mut b = BodySection::of_shape("cut", cut.shape, 1.0);
-    b.min.clone_from(&cut.min);
-    b.max.clone_from(&cut.max);
-    b.centre.clone_from(&cut.centre);
-    b.radius = cut.radius;
-    b.length = cut.length;
-    b.axis.clone_from(&cut.axis);
-    b.vertices.clone_from(&cut.vertices);
-    b.file.clone_from(&cut.file);
-    b.scale = cut.scale;
-    b.offset.clone_from(&cut.offset);
-    shape_of(&format!("cuts[{i}]"), &b)
+    shape_of(&format!("cuts[{i}]"), cut.geometry())
 }
