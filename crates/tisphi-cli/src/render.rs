@@ -30,6 +30,10 @@ pub enum View {
     Slice,
     /// Every particle, seen along -z (the nearest in front), walls across the view left out.
     Side,
+    /// The material and bodies seen from above, along -y (the highest on top), x to the right
+    /// and z down the picture, as a height map is laid out; walls left out. `--field y` colours
+    /// by height.
+    Top,
 }
 
 /// What to draw and how.
@@ -251,16 +255,6 @@ pub fn draw(
     name: &str,
 ) -> Result<Picture, String> {
     let values = field_values(frame, &style.field)?;
-    let (lo, hi) = box_;
-    let pad = spacing;
-    let scale = f64::from(style.width) / (hi[0] - lo[0] + 2.0 * pad);
-    // At most 8000 pixels high (a tall, narrow domain at a large width).
-    let plot_h = ((hi[1] - lo[1] + 2.0 * pad) * scale)
-        .ceil()
-        .clamp(1.0, 8000.0) as u32;
-    let width = MARGIN + style.width + RIGHT;
-    let height = TOP + plot_h.max(160) + MARGIN;
-    let mut rgb = vec![255u8; (width * height * 3) as usize];
     let xyz = &frame.arrays["Points"].1;
     let kind = &frame.arrays["kind"].1;
     let three_d = xyz.chunks(3).any(|x| x[2] != 0.0);
@@ -271,6 +265,23 @@ pub fn draw(
         .fold((f64::MAX, f64::MIN), |(a, b), (x, _)| {
             (a.min(x[2]), b.max(x[2]))
         });
+    let top = three_d && style.view == View::Top;
+    // The picture's axes: x to the right, and y up (z down the picture from above).
+    let (lo, hi) = if top {
+        ([box_.0[0], -z_hi], [box_.1[0], -z_lo])
+    } else {
+        box_
+    };
+    let up = |i: usize| if top { -xyz[3 * i + 2] } else { xyz[3 * i + 1] };
+    let pad = spacing;
+    let scale = f64::from(style.width) / (hi[0] - lo[0] + 2.0 * pad);
+    // At most 8000 pixels high (a tall, narrow domain at a large width).
+    let plot_h = ((hi[1] - lo[1] + 2.0 * pad) * scale)
+        .ceil()
+        .clamp(1.0, 8000.0) as u32;
+    let width = MARGIN + style.width + RIGHT;
+    let height = TOP + plot_h.max(160) + MARGIN;
+    let mut rgb = vec![255u8; (width * height * 3) as usize];
     let z_mid = 0.5 * (z_lo + z_hi);
     let mut order: Vec<usize> = (0..frame.len())
         .filter(|&i| {
@@ -279,11 +290,14 @@ pub fn draw(
                 || match style.view {
                     View::Slice => (z - z_mid).abs() < spacing,
                     View::Side => kind[i] != 2.0 || (z >= z_lo && z <= z_hi),
+                    View::Top => kind[i] != 2.0,
                 }
         })
         .collect();
-    if three_d && style.view == View::Side {
-        order.sort_by(|&a, &b| xyz[3 * a + 2].total_cmp(&xyz[3 * b + 2]));
+    if three_d && style.view != View::Slice {
+        // The nearest drawn last: the front (largest z) from the side, the highest from above.
+        let axis = if top { 1 } else { 2 };
+        order.sort_by(|&a, &b| xyz[3 * a + axis].total_cmp(&xyz[3 * b + axis]));
     }
     let t = |v: f64| {
         if style.log {
@@ -306,7 +320,7 @@ pub fn draw(
             _ => colour(t(values[i])),
         };
         let cx = (MARGIN as f64 + (xyz[3 * i] - lo[0] + pad) * scale).round() as i64;
-        let cy = (TOP as f64 + (hi[1] + pad - xyz[3 * i + 1]) * scale).round() as i64;
+        let cy = (TOP as f64 + (hi[1] + pad - up(i)) * scale).round() as i64;
         fill_disc(&mut rgb, width, clip, (cx, cy), radius, c);
     }
     let plot_bottom = TOP + plot_h.max(160);

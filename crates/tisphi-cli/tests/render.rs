@@ -151,3 +151,46 @@ fn a_run_renders_and_plots_to_pictures_that_are_not_blank() {
     }
     std::fs::remove_dir_all(&out).ok();
 }
+
+#[test]
+fn a_3d_terrain_renders_from_above_as_its_height_map_is_laid_out() {
+    let dir = std::env::temp_dir().join(format!("tisphi-render-top-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let scene = format!(
+        "{}/../../scenes/crater_field.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    lines(&tisphi(&[
+        "run",
+        &scene,
+        "--out",
+        out,
+        "--quiet",
+        "--set",
+        "simulation.spacing=0.02",
+        "--set",
+        "simulation.max_steps=2",
+        "--set",
+        "settling.enabled=false",
+    ]));
+    // Coloured by z from above, a row of the picture is one depth, a column spans them all.
+    let top = lines(&tisphi(&[
+        "render", out, "--width", "300", "--field", "z", "--view", "top",
+    ]));
+    let (width, height, rgb) = decode(Path::new(top.last().unwrap()));
+    let colours = |pixels: Vec<usize>| {
+        pixels
+            .into_iter()
+            .map(|p| [rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]])
+            .filter(|c| c[0] != c[1] || c[1] != c[2])
+            .collect::<std::collections::HashSet<_>>()
+            .len()
+    };
+    let (w, h) = (width as usize, height as usize);
+    let row = colours((0..w).map(|x| (h / 2) * w + x).collect());
+    let column = colours((0..h).map(|y| y * w + w / 4).collect());
+    assert!(
+        row <= 3 && column > 8,
+        "{row} colours along a row, {column} down a column"
+    );
+}
