@@ -170,8 +170,8 @@ fn initial_stress<const D: usize>(
 
 /// Fills the blocks, in order, with particles at the centres of the lattice cells of their box
 /// below their surface: a cell an earlier block took, one inside a cut, or one inside a body (the
-/// bodies carve their place out of the blocks), is left out. Each particle starts at its block's velocity and
-/// initial stress, under the weight of the ground in the column above it
+/// bodies carve their place out of the blocks), is left out. Each particle starts at its
+/// block's velocity and initial stress, under the weight of the ground in the column above it
 /// ([`overburden`]) and the gravity `gravity`. Returns what each block filled.
 fn fill_blocks<const D: usize>(
     scene: &Scene,
