@@ -8,10 +8,10 @@ usage:
 The slope (10 cm high at 45 degrees on a 10 cm foundation, c = 500 Pa, phi = 20 degrees,
 rho = 2040 kg/m^3) settles once at its own strength (OUT_DIR/dxSPACING/base/settled.bin). Each
 trial starts from that state with the strength divided by F, c/F and atan(tan(phi)/F), and runs
-0.3 s undamped (Bui et al. 2011 reduce the strength the same way); the crest's edge (the probe
-`crest_edge_x`) moves by d(F). A stable slope only readjusts (d well under a spacing); one that
-fails slides, d growing with F. The factor of safety is where the line through the failed
-trials (d above a fifth of a spacing) reaches d = 0.
+0.3 s without the settling's damping (Bui et al. 2011 reduce the strength the same way); the
+crest's edge (the probe `crest_edge_x`) moves horizontally by d(F). A stable slope only
+readjusts (d well under a spacing); one that fails slides, d growing with F. The factor of
+safety is where the line through the failed trials (d above a fifth of a spacing) reaches 0.
 
 Bishop's simplified method (circles through the crest and the toe region, entry and exit inside
 the domain, above the rigid floor; a grid of centres and radii refined by pattern search):
@@ -159,7 +159,8 @@ def report(out, png=None):
             continue
         dx = float(d[2:])
         trials = sorted((float(f[1:]), crest_displacement(os.path.join(out, d, f)))
-                        for f in os.listdir(os.path.join(out, d)) if f.startswith("F"))
+                        for f in os.listdir(os.path.join(out, d))
+                        if f.startswith("F") and os.path.exists(os.path.join(out, d, f, "run.json")))
         failed = [(F, u) for F, u in trials if u > 0.2 * dx]
         fos = None
         if len(failed) >= 2:
