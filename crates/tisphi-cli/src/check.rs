@@ -134,6 +134,9 @@ fn estimate_dim<const D: usize>(scene: &Scene, calibration: f64) -> Result<Vec<S
             .join(", ")
     ));
     lines.extend(blocks(scene, &setup.blocks));
+    for (i, c) in scene.cuts.iter().enumerate() {
+        lines.push(format!("  cut {i}: {:?}, left empty", c.shape));
+    }
     for (name, n, mass) in &bodies {
         lines.push(format!("  body `{name}`: {n} particles, {mass}"));
     }
