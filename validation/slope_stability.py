@@ -34,6 +34,14 @@ C, PHI, RHO, G = 500.0, 20.0, 2040.0, 9.81
 END = 0.3
 
 
+def surface_at(x):
+    """The height of the initial surface at x, m."""
+    for (x0, y0), (x1, y1) in zip(SURFACE, SURFACE[1:]):
+        if x <= x1:
+            return y0 + (y1 - y0) * (max(x, x0) - x0) / (x1 - x0)
+    return SURFACE[-1][1]
+
+
 def tisphi(out, sets):
     binary = os.environ.get("TISPHI", os.path.join(ROOT, "target", "release", "tisphi"))
     cmd = [binary, "run", SCENE, "--out", out, "--quiet", "--threads", "1"]
@@ -204,7 +212,7 @@ def figure(out, rows, circle, png):
     xc, yc, R = circle
     t = [i / 200 * 2 * math.pi for i in range(201)]
     arc = [(xc + R * math.cos(a), yc + R * math.sin(a)) for a in t]
-    arc = [(x, y) for x, y in arc if y < yc and 0 <= x <= 0.6]
+    arc = [(x, y) for x, y in arc if y < yc and 0 <= x <= 0.6 and y <= surface_at(x) + 1e-3]
     ax.plot([p[0] for p in arc], [p[1] for p in arc], "r-", lw=1.5, label="Bishop's critical circle")
     ax.plot(*zip(*SURFACE), "k--", lw=0.8, label="initial surface")
     ax.set_aspect("equal"); ax.set_xlim(0, 0.6); ax.set_ylim(0, 0.24)
