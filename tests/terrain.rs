@@ -601,3 +601,50 @@ fn cuts_leave_their_region_empty_and_the_weight_above_without_it() {
     .unwrap_err();
     assert_eq!(e.key, "cuts[0].radius", "{e}");
 }
+
+#[test]
+fn a_block_fills_its_region_a_mound_and_a_closed_mesh() {
+    let dir = folder("region");
+    // A half-disc mound of radius 3.1 cm on a bed 5 cm deep, listed after the bed (which takes the
+    // disc's lower half): the top is s(x) = 0.05 + sqrt(r^2 - (x - 0.1)^2) over the disc. (No
+    // column of cell centres, at 0.002 + 0.004 k, is tangent to the disc, where the chord that
+    // `contains` gives is a rounding's length.)
+    let text = scene_text("hydrostatic.toml", "")
+        .replace("max = [0.2, 0.1]\n", "max = [0.2, 0.05]\n")
+        + "\n[[blocks]]\nmaterial = \"sand\"\nmin = [0.0, 0.0]\nmax = [0.2, 0.12]\n\
+           initial_stress = \"geostatic\"\nregion = { shape = \"ball\", centre = [0.1, 0.05], radius = 0.031 }\n";
+    let s = parse_text(&text, &["simulation.spacing=0.004"], &dir).unwrap();
+    let top = |x: f64| 0.05 + (0.031f64.powi(2) - (x - 0.1).powi(2)).max(0.0).sqrt();
+    let built = state::<2>(&s);
+    let above = built.iter().filter(|p| p.0[1] > 0.05).count();
+    assert!(above > 20 && built.iter().all(|p| p.0[1] <= top(p.0[0]) + 1e-12));
+    check_vertical_stress::<2>(&s, |x| -RHO * G * (top(x[0]) - x[1]));
+
+    // The foot of mesh_foot.toml as a block's region fills the cells its body would take.
+    let foot = format!("{}/scenes/meshes/foot.obj", env!("CARGO_MANIFEST_DIR"));
+    let text = scene_text("hydrostatic_3d.toml", "").replace(
+        "initial_stress = \"geostatic\"\n",
+        &format!(
+            "initial_stress = \"geostatic\"\nregion = {{ shape = \"mesh\", file = \"{foot}\", offset = [0.1, 0.05, 0.025] }}\n"
+        ),
+    );
+    let s = parse_text(&text, &["simulation.spacing=0.005"], &dir).unwrap();
+    let filled: Vec<Vec<f64>> = state::<3>(&s).into_iter().map(|p| p.0).collect();
+    let body = format!(
+        "[[bodies]]\nname = \"foot\"\nshape = \"mesh\"\nfile = \"{foot}\"\noffset = [0.1, 0.05, 0.025]\ndensity = 1000.0\n"
+    );
+    let with_body = parse_text(
+        &(scene_text("hydrostatic_3d.toml", "") + &body),
+        &["simulation.spacing=0.005"],
+        &dir,
+    )
+    .unwrap();
+    let sim = build::<3>(&with_body).simulation;
+    let p = &sim.particles;
+    let voxels: Vec<Vec<f64>> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Rigid)
+        .map(|i| p.state.x[i].iter().copied().collect())
+        .collect();
+    assert!(filled.len() > 50, "{} particles", filled.len());
+    assert_eq!(filled, voxels);
+}

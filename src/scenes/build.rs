@@ -195,8 +195,9 @@ fn fill_blocks<const D: usize>(
     let cuts: Vec<Shape<D>> = (scene.cuts.iter().enumerate())
         .map(|(i, c)| cut_shape::<D>(i, c).expect("validated"))
         .collect();
-    // The intervals of each lattice column inside the cuts, found once per column.
-    let mut cut_columns: HashMap<[i64; D], Vec<[f64; 2]>> = HashMap::new();
+    // The intervals of each lattice column inside the cuts and inside each block's region shape,
+    // found once per column.
+    let mut columns: HashMap<[i64; D], (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>)> = HashMap::new();
     let regions: Vec<BlockRegion<D>> = (0..scene.blocks.len())
         .map(|i| {
             let density = materials[material_of(&scene.blocks[i])].density();
@@ -218,7 +219,7 @@ fn fill_blocks<const D: usize>(
         let k0 = k0_of(scene, block);
         for idx in cells_of_block(lower, dx, &region.min, &region.max) {
             let x = Vector::<D>::from_fn(|a, _| lower[a] + (idx[a] as f64 + 0.5) * dx);
-            if !region.below_surface(&x) || !occupied.insert(idx) {
+            if !region.holds(&x) || !occupied.insert(idx) {
                 continue;
             }
             if shapes.iter().chain(&cuts).any(|s| s.contains(&x)) {
@@ -229,10 +230,17 @@ fn fill_blocks<const D: usize>(
                 _ => {
                     let mut column = idx;
                     column[1] = 0;
-                    let cut = cut_columns.entry(column).or_insert_with(|| {
-                        cuts.iter().flat_map(|c| column_inside(c, &x, dx)).collect()
+                    let (cut, inside) = columns.entry(column).or_insert_with(|| {
+                        let within = |s: &Shape<D>| column_inside(s, &x, dx);
+                        (
+                            cuts.iter().flat_map(within).collect(),
+                            regions
+                                .iter()
+                                .map(|r| r.shape.as_ref().map_or_else(Vec::new, within))
+                                .collect(),
+                        )
                     });
-                    overburden(&regions, &x, g_down, cut)
+                    overburden(&regions, &x, g_down, cut, inside)
                 }
             };
             let sigma = initial_stress(block.initial_stress, k0, weight, gravity);

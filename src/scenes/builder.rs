@@ -228,6 +228,7 @@ impl BlockSection {
             initial_stress: InitialStress::Zero,
             k0: None,
             surface: None,
+            region: None,
         }
     }
 

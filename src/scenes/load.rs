@@ -6,7 +6,7 @@ use super::schema::{
     BlockSection, InitialStress, MaterialSection, OutputSection, ProbeSection, Scene,
     SimulationSection, SoilDensityMethod, StabilisationSection, SurfaceSection,
 };
-use super::terrain::{block_surface, cut_shape};
+use super::terrain::{block_region_shape, block_surface, cut_shape};
 use crate::boundaries::Side;
 use std::fmt;
 use std::path::Path;
@@ -102,6 +102,9 @@ pub fn parse_scene_in(
         for b in &mut scene.blocks {
             if let Some(SurfaceSection::HeightMap { file, .. }) = &mut b.surface {
                 relative(file);
+            }
+            if let Some(r) = &mut b.region {
+                r.file.iter_mut().for_each(relative);
             }
         }
         for c in &mut scene.cuts {
@@ -543,6 +546,10 @@ fn validate_block(scene: &Scene, i: usize, b: &BlockSection) -> Result<(), Scene
         ));
     }
     block_surface(i, b, dim)?;
+    match dim {
+        2 => block_region_shape::<2>(i, b).map(|_| ())?,
+        _ => block_region_shape::<3>(i, b).map(|_| ())?,
+    }
     Ok(())
 }
 

@@ -29,7 +29,7 @@ pub struct Scene {
     pub blocks: Vec<BlockSection>,
     /// Regions cut out of the blocks, left empty.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub cuts: Vec<CutSection>,
+    pub cuts: Vec<RegionSection>,
     /// Rigid bodies.
     #[serde(default)]
     pub bodies: Vec<BodySection>,
@@ -198,6 +198,9 @@ pub struct BlockSection {
     /// The top of the block's material, which fills the box below it (default: the box's top).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface: Option<SurfaceSection>,
+    /// The part of the box the block fills, of a body's shapes (default: all of it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<RegionSection>,
 }
 
 /// `[settling]`: bring the ground to rest before the run (`simulation/settling.rs`).
@@ -458,11 +461,12 @@ pub struct BodySection {
 }
 
 with_geometry! {
-/// `[[cuts]]`: a region taken out of every block and left empty (a trench, a crater, a cave), of a
-/// body's shapes and geometry keys.
+/// A region of a body's shapes and geometry keys: a `[[cuts]]` entry, taken out of every block
+/// and left empty (a trench, a crater, a cave), or a block's `region`, the part of its box it
+/// fills (a mound, a closed mesh filled like a body).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CutSection {}
+pub struct RegionSection {}
 }
 
 /// `[sleep]`: material at rest, far from anything moving, stops being integrated until motion

@@ -9,7 +9,7 @@
 use super::SceneError;
 use super::bodies::shape_of;
 use super::height_map::{HeightGrid, HeightMapFormat};
-use super::schema::{BlockSection, CutSection, Scene, SurfaceSection};
+use super::schema::{BlockSection, RegionSection, Scene, SurfaceSection};
 use crate::math::{Vector, vector_from_slice};
 use crate::rigid::Shape;
 use std::path::Path;
@@ -409,6 +409,8 @@ pub struct BlockRegion<const D: usize> {
     pub max: Vector<D>,
     /// The top surface (the box's top where there is none).
     pub surface: Option<Surface>,
+    /// The part of the box filled (all of it where there is none).
+    pub shape: Option<Shape<D>>,
     /// The material's rest density, kg/m^3.
     pub density: f64,
 }
@@ -421,6 +423,7 @@ impl<const D: usize> BlockRegion<D> {
             min: vector_from_slice(&block.min).expect("validated"),
             max: vector_from_slice(&block.max).expect("validated"),
             surface: block_surface(i, block, D).expect("validated"),
+            shape: block_region_shape(i, block).expect("validated"),
             density,
         }
     }
@@ -435,9 +438,11 @@ impl<const D: usize> BlockRegion<D> {
         }
     }
 
-    /// Whether a lattice cell centred at `x`, inside the box, is below the surface.
-    pub fn below_surface(&self, x: &Vector<D>) -> bool {
-        self.surface.is_none() || x[1] < self.top(x)
+    /// Whether a lattice cell centred at `x`, inside the box, is the block's: below the surface
+    /// and inside the region.
+    pub fn holds(&self, x: &Vector<D>) -> bool {
+        (self.surface.is_none() || x[1] < self.top(x))
+            && self.shape.as_ref().is_none_or(|s| s.contains(x))
     }
 
     /// Whether the column through `x` crosses the box.
@@ -451,23 +456,38 @@ impl<const D: usize> BlockRegion<D> {
 /// The mass per unit area of the ground above `x` (kg/m^2), and the same divided among the
 /// regions as `-density * g_down * thickness` summed (the vertical stress, Pa, under the
 /// downward gravity `g_down`): every region whose box the column crosses contributes its
-/// material between `x` and its top, less what the cuts (`cut`: the column's intervals inside
-/// them) and earlier regions took (a lattice cell belongs to the first block that covers it).
+/// material between `x` and its top (inside its shape, where `inside[k]` gives the column's
+/// intervals within region `k`'s), less what the cuts (`cut`: the column's intervals inside them)
+/// and earlier regions took (a lattice cell belongs to the first block that covers it).
 pub fn overburden<const D: usize>(
     regions: &[BlockRegion<D>],
     x: &Vector<D>,
     g_down: f64,
     cut: &[[f64; 2]],
+    inside: &[Vec<[f64; 2]>],
 ) -> (f64, f64) {
     let mut mass = 0.0;
     let mut vertical = 0.0;
     let mut taken: Vec<[f64; 2]> = cut.to_vec();
-    for region in regions.iter().filter(|r| r.spans_column(x)) {
+    for (k, region) in regions
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.spans_column(x))
+    {
         let (bottom, top) = (region.min[1], region.top(x));
         if top <= bottom {
             continue;
         }
-        let mut pieces = vec![[bottom.max(x[1]), top]];
+        // The column's part of the region: its box between bottom and top, within its shape.
+        let held: Vec<[f64; 2]> = match region.shape {
+            None => vec![[bottom, top]],
+            Some(_) => inside[k]
+                .iter()
+                .map(|i| [i[0].max(bottom), i[1].min(top)])
+                .filter(|p| p[1] > p[0])
+                .collect(),
+        };
+        let mut pieces: Vec<[f64; 2]> = held.iter().map(|p| [p[0].max(x[1]), p[1]]).collect();
         for t in &taken {
             pieces = pieces.into_iter().flat_map(|p| subtract(p, *t)).collect();
         }
@@ -476,7 +496,7 @@ pub fn overburden<const D: usize>(
             mass += region.density * thickness;
             vertical += -region.density * g_down * thickness;
         }
-        taken.push([bottom, top]);
+        taken.extend(held);
     }
     (mass, vertical)
 }
@@ -536,6 +556,18 @@ fn subtract(p: [f64; 2], t: [f64; 2]) -> Vec<[f64; 2]> {
 }
 
 /// The region of `cuts[i]`, of a body's shapes and keys (errors named `cuts[i].KEY`).
-pub fn cut_shape<const D: usize>(i: usize, cut: &CutSection) -> Result<Shape<D>, SceneError> {
+pub fn cut_shape<const D: usize>(i: usize, cut: &RegionSection) -> Result<Shape<D>, SceneError> {
     shape_of(&format!("cuts[{i}]"), cut.geometry())
+}
+
+/// The region of `blocks[i]`, if it has one (errors named `blocks[i].region.KEY`).
+pub fn block_region_shape<const D: usize>(
+    i: usize,
+    block: &BlockSection,
+) -> Result<Option<Shape<D>>, SceneError> {
+    block
+        .region
+        .as_ref()
+        .map(|r| shape_of(&format!("blocks[{i}].region"), r.geometry()))
+        .transpose()
 }
