@@ -70,6 +70,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("rft_plate", include_str!("../../../scenes/rft_plate.toml")),
     ("slope", include_str!("../../../scenes/slope.toml")),
     (
+        "slope_stability",
+        include_str!("../../../scenes/slope_stability.toml"),
+    ),
+    (
         "rft_plate_3d",
         include_str!("../../../scenes/rft_plate_3d.toml"),
     ),
