@@ -176,17 +176,6 @@ pub fn surge_front<const D: usize>(
         .map_or(f64::NAN, |i| x[i][0] + 0.5 * spacing)
 }
 
-/// `sum m |v|^2 / 2` over the material particles.
-pub fn kinetic_energy<const D: usize>(p: &Particles<D>) -> f64 {
-    ordered_sum(p.len(), |i| {
-        if p.kind[i].is_material() {
-            0.5 * p.mass[i] * p.state.v[i].norm_squared()
-        } else {
-            0.0
-        }
-    })
-}
-
 /// `sum m (-g . x)` over the material particles (zero at the origin).
 pub fn potential_energy<const D: usize>(p: &Particles<D>, gravity: &Vector<D>) -> f64 {
     ordered_sum(p.len(), |i| {
@@ -370,10 +359,10 @@ impl<const D: usize> Probe<D> {
                 .map_or(f64::NAN, |i| field_value(p, i, *field)),
             Probe::Sensor(face) => face.reading(p, grid, kernel, &geo.gravity),
             Probe::Global(q) => match q {
-                GlobalQuantity::KineticEnergy => kinetic_energy(p),
+                GlobalQuantity::KineticEnergy => p.kinetic_energy(),
                 GlobalQuantity::PotentialEnergy => potential_energy(p, &geo.gravity),
                 GlobalQuantity::MechanicalEnergy => {
-                    kinetic_energy(p) + potential_energy(p, &geo.gravity)
+                    p.kinetic_energy() + potential_energy(p, &geo.gravity)
                 }
                 GlobalQuantity::MaxHeight => profile().height.iter().copied().fold(0.0, f64::max),
                 GlobalQuantity::MaxSpeed => crate::integrators::time_step::max_speed(p),

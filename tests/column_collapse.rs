@@ -6,7 +6,7 @@
 mod common;
 
 use common::{run, scene};
-use tisphi::probes::{kinetic_energy, potential_energy, surface_profile};
+use tisphi::probes::{potential_energy, surface_profile};
 
 /// The run-out is where the deposit thins below a tenth of the column's height (0.1 m), a
 /// thickness that does not change with the spacing (the scenes' `runout` probe).
@@ -18,13 +18,13 @@ fn coarse_column_collapse_runs_out_and_stops_like_the_experiments() {
     let s = scene("column_collapse.toml", &["simulation.spacing=0.005"]);
     let start = tisphi::scenes::build::<2>(&s).simulation;
     let g = start.physics.gravity;
-    let e0 = kinetic_energy(&start.particles) + potential_energy(&start.particles, &g);
+    let e0 = start.particles.kinetic_energy() + potential_energy(&start.particles, &g);
     let sim = run::<2>(&s);
     let p = &sim.particles;
     let profile = surface_profile(p, 0.0, 0.5, dx, 0.0, 1.0);
     let runout = profile.runout(RUNOUT_THICKNESS);
     let wall_height = profile.height_at(0.5 * dx);
-    let ke = kinetic_energy(p);
+    let ke = p.kinetic_energy();
     let pe = potential_energy(p, &g);
     let released = e0 - pe;
     let dissipated = (e0 - (ke + pe)) / e0;
@@ -78,11 +78,11 @@ fn the_three_integrators_follow_the_published_energy_of_the_early_collapse() {
         );
         let start = tisphi::scenes::build::<2>(&s).simulation;
         let g = start.physics.gravity;
-        let e0 = kinetic_energy(&start.particles) + potential_energy(&start.particles, &g);
+        let e0 = start.particles.kinetic_energy() + potential_energy(&start.particles, &g);
         let sim = run::<2>(&s);
         let front =
             surface_profile(&sim.particles, 0.0, 0.5, 0.005, 0.0, 1.0).runout(RUNOUT_THICKNESS);
-        let ke = kinetic_energy(&sim.particles);
+        let ke = sim.particles.kinetic_energy();
         let dissipated = e0 - (ke + potential_energy(&sim.particles, &g));
         let reference = SPHINXSYS_ENERGY_AT_0 - SPHINXSYS_ENERGY_AT_0_15;
         println!(

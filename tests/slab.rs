@@ -10,7 +10,7 @@ use tisphi::boundaries::WallExtrapolation;
 use tisphi::boundaries::extrapolation::WallSetting;
 use tisphi::math::{Tensor, Vector};
 use tisphi::particles::Kind;
-use tisphi::probes::{kinetic_energy, potential_energy, surface_profile};
+use tisphi::probes::{potential_energy, surface_profile};
 use tisphi::scenes::build;
 
 /// The slab two particles deep at dx = 0.01 m (its bundled depth, 8 mm, is under one spacing).
@@ -22,7 +22,7 @@ fn deposit<const D: usize>(s: &tisphi::scenes::Scene) -> (f64, f64, f64) {
     let dx = s.simulation.spacing;
     let start = build::<D>(s).simulation;
     let g = start.physics.gravity;
-    let e0 = kinetic_energy(&start.particles) + potential_energy(&start.particles, &g);
+    let e0 = start.particles.kinetic_energy() + potential_energy(&start.particles, &g);
     let sim = run::<D>(s);
     let p = &sim.particles;
     let depth = if D == 3 {
@@ -31,7 +31,7 @@ fn deposit<const D: usize>(s: &tisphi::scenes::Scene) -> (f64, f64, f64) {
         1.0
     };
     let profile = surface_profile(p, 0.0, 0.5, dx, 0.0, depth);
-    let dissipated = (e0 - kinetic_energy(p) - potential_energy(p, &g)) / e0;
+    let dissipated = (e0 - p.kinetic_energy() - potential_energy(p, &g)) / e0;
     (
         profile.runout(0.01),
         profile.height_at(0.5 * dx),

@@ -203,6 +203,17 @@ impl<const D: usize> Particles<D> {
         self.kind[i].is_material() && !self.asleep[i]
     }
 
+    /// `sum m |v|^2 / 2` over the material particles, summed in a fixed order.
+    pub fn kinetic_energy(&self) -> f64 {
+        crate::parallel::ordered_sum(self.len(), |i| {
+            if self.kind[i].is_material() {
+                0.5 * self.mass[i] * self.state.v[i].norm_squared()
+            } else {
+                0.0
+            }
+        })
+    }
+
     /// Number of particles of a kind.
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()

@@ -104,15 +104,6 @@ impl Surface {
             }
         }
     }
-
-    /// The kind of surface, as a scene names it.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Surface::Plane { .. } => "plane",
-            Surface::Profile { .. } => "profile",
-            Surface::Grid { .. } => "height_map",
-        }
-    }
 }
 
 /// `a + t (b - a)`: exactly `a` where `b == a`.

@@ -87,14 +87,6 @@ fn material_height<const D: usize>(p: &Particles<D>) -> f64 {
     (high - low).max(0.0)
 }
 
-/// `sum m |v|^2 / 2` over the material.
-fn kinetic_energy<const D: usize>(p: &Particles<D>) -> f64 {
-    (0..p.len())
-        .filter(|&i| p.kind[i].is_material())
-        .map(|i| 0.5 * p.mass[i] * p.state.v[i].norm_squared())
-        .sum()
-}
-
 impl<const D: usize> Simulation<D> {
     /// Settles the simulation as [`SettlingSettings`] asks and restarts it from the settled state
     /// at t = 0 (see the module's text). A step that fails is an error; a settling that has not
@@ -128,7 +120,7 @@ impl<const D: usize> Simulation<D> {
                 break Err(e);
             }
             if self.time >= earliest {
-                residual = kinetic_energy(&self.particles) / reference;
+                residual = self.particles.kinetic_energy() / reference;
                 if residual < settings.kinetic_fraction || self.time >= settings.max_time {
                     break Ok(());
                 }
