@@ -529,6 +529,15 @@ free = ["y"]
     )
 }
 
+/// `f` on a rayon pool of one thread.
+fn on_one_thread<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool of one thread")
+        .install(f)
+}
+
 /// Mean horizontal over vertical force of the sand on the block while it slides (0.25-0.45 s).
 fn sliding_force_ratio(surface: &str) -> f64 {
     let scene = parse_scene(&sliding_block(surface), &[]).unwrap();
@@ -551,11 +560,23 @@ fn a_block_slides_on_sand_with_the_coulomb_friction_of_its_surface() {
     // Sliding, the sand's traction on the block is the Coulomb limit of its surface: F_x / F_y =
     // tan(delta) (measured: 0.010 at 0 deg, 0.157 at 10 deg against 0.176, 0.366 at 20 deg
     // against 0.364), and a rough block drags more of the sand's own strength.
+    // The four runs side by side, one thread each (a run's numbers do not depend on its thread
+    // count): on two cores sooner than one after another on both.
     let tan = |delta: f64| delta.to_radians().tan();
-    let frictionless = sliding_force_ratio("friction_angle = 0.0");
-    let ten = sliding_force_ratio("friction_angle = 10.0");
-    let twenty = sliding_force_ratio("friction_angle = 20.0");
-    let rough = sliding_force_ratio("");
+    let surfaces = [
+        "friction_angle = 0.0",
+        "friction_angle = 10.0",
+        "friction_angle = 20.0",
+        "",
+    ];
+    let ratios: Vec<f64> = std::thread::scope(|scope| {
+        let runs: Vec<_> = surfaces
+            .iter()
+            .map(|surface| scope.spawn(|| on_one_thread(|| sliding_force_ratio(surface))))
+            .collect();
+        runs.into_iter().map(|run| run.join().unwrap()).collect()
+    });
+    let [frictionless, ten, twenty, rough]: [f64; 4] = ratios.try_into().unwrap();
     eprintln!(
         "F_x / F_y sliding: {frictionless:.4} at 0 deg, {ten:.4} at 10 deg, {twenty:.4} at 20 deg, {rough:.4} rough"
     );

@@ -19,7 +19,7 @@ fn python_package_tests_pass() {
     };
     let tests = concat!(env!("CARGO_MANIFEST_DIR"), "/../tisphi-python/tests");
     let out = std::process::Command::new(&python)
-        .args(["-m", "pytest", tests, "-q"])
+        .args(["-m", "pytest", tests, "-q", "--durations=12"])
         .env("TISPHI_BIN", env!("CARGO_BIN_EXE_tisphi"))
         .output()
         .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));

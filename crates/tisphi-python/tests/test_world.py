@@ -42,27 +42,33 @@ def _one_thread_worker(examples):
     sys.path.insert(0, examples)
 
 
-def _towed_run(job):
-    rig, slip, drive = job
-    wheel = importlib.import_module("mujoco_wheel")
-    history, _ = wheel.climb(rig, drive) if slip is None else wheel.run(rig, slip, drive=drive)
-    return history
+def _call(job):
+    module, function, args = job
+    return getattr(importlib.import_module(module), function)(*args)
 
 
-def towed_runs(jobs):
-    """The histories of the wheel rig's towed runs `jobs` ((rig, slip, drive) each; a slip of
-    None a self-propelled climb of `drive` seconds), in worker processes of one thread each, the longest first: on
-    two cores two one-thread runs side by side finish sooner than the same runs one after
-    another on both threads, and a run's numbers do not depend on its thread count."""
-    seconds = [rig.drive_time(slip) if drive is None else drive for rig, slip, drive in jobs]
+def in_workers(jobs, seconds):
+    """`module.function(*args)` of each of `jobs` ((module, function, args), modules of
+    examples/), in worker processes of one thread each, the longest first by `seconds`: on two
+    cores two one-thread runs side by side finish sooner than the same runs one after another on
+    both threads, and a run's numbers do not depend on its thread count."""
     order = sorted(range(len(jobs)), key=lambda i: -seconds[i])
     workers = max(1, min(len(jobs), os.cpu_count() or 1))
     with concurrent.futures.ProcessPoolExecutor(
         workers, mp_context=multiprocessing.get_context("spawn"),
         initializer=_one_thread_worker, initargs=(str(ROOT / "examples"),),
     ) as pool:
-        done = dict(zip(order, pool.map(_towed_run, [jobs[i] for i in order])))
+        done = dict(zip(order, pool.map(_call, [jobs[i] for i in order])))
     return [done[i] for i in range(len(jobs))]
+
+
+def towed_runs(jobs):
+    """The histories of the wheel rig's towed runs `jobs` ((rig, slip, drive) each; a slip of
+    None a self-propelled climb of `drive` seconds), in worker processes (`in_workers`)."""
+    calls = [("mujoco_wheel", "climb", (rig, drive)) if slip is None
+             else ("mujoco_wheel", "run", (rig, slip, drive)) for rig, slip, drive in jobs]
+    seconds = [rig.drive_time(slip) if drive is None else drive for rig, slip, drive in jobs]
+    return [history for history, _ in in_workers(calls, seconds)]
 
 
 def tisphi_binary():
@@ -211,8 +217,8 @@ def test_mujoco_drop_matches_the_two_way_coupled_scene():
     within 5%."""
     mujoco_drop = mujoco_example("mujoco_drop")
 
-    cosim = mujoco_drop.landing(mujoco_drop.cosimulate(0.004, 0.25, 2e-4))
-    native = mujoco_drop.landing(mujoco_drop.native(0.004, 0.25, 2e-4))
+    runs = [("mujoco_drop", f, (0.004, 0.25, 2e-4)) for f in ("cosimulate", "native")]
+    cosim, native = (mujoco_drop.landing(r) for r in in_workers(runs, [1, 1]))
     for name, a, b in [("sinkage", cosim[0], native[0]), ("time to rest", cosim[1], native[1])]:
         assert abs(a / b - 1) < 0.05, f"{name}: {a} (MuJoCo) vs {b} (tisphi)"
     assert cosim[0] > 0.005, "the cylinder sinks into the sand"
@@ -225,8 +231,8 @@ def test_mujoco_wheel_rig_pull_and_sinkage_grow_with_slip():
     sand carries the set load (1.5 wheel weights; a counterweight brings it to 0.5)."""
     mujoco_wheel = mujoco_example("mujoco_wheel")
 
-    heavy, light = mujoco_wheel.Rig(2, 0.005), mujoco_wheel.Rig(2, 0.005, load=0.5)
-    wheel = tisphi.World.from_toml(mujoco_wheel.scene_text(heavy), {"simulation.spacing": 0.005})
+    heavy, light = mujoco_wheel.Rig(2, 0.006), mujoco_wheel.Rig(2, 0.006, load=0.5)
+    wheel = tisphi.World.from_toml(mujoco_wheel.scene_text(heavy), {"simulation.spacing": 0.006})
     weight = wheel.body("wheel")["mass"] * mujoco_wheel.GRAVITY
     runs = [(heavy, 0.0), (heavy, 0.5), (light, 0.5)]
     histories = towed_runs([(rig, slip, 0.3) for rig, slip in runs])
@@ -254,7 +260,7 @@ def test_mujoco_wheel_rig_pull_levels_off_where_the_rim_slips():
     mujoco_wheel = mujoco_example("mujoco_wheel")
 
     delta = 2.0 / 3.0 * dict(mujoco_wheel.sand_overrides("dense"))["materials.sand.friction_angle"]
-    rig = mujoco_wheel.Rig(2, 0.006, load=1.0, smooth=True, sand="dense", rim_friction=delta)
+    rig = mujoco_wheel.Rig(2, 0.008, load=1.0, smooth=True, sand="dense", rim_friction=delta)
     slips = (0.0, 0.2, 0.4, 0.6)
     histories = towed_runs([(rig, slip, None) for slip in slips])
     rows = {slip: mujoco_wheel.summary(rig, history, slip) for slip, history in zip(slips, histories)}
@@ -265,9 +271,9 @@ def test_mujoco_wheel_rig_pull_levels_off_where_the_rim_slips():
     assert pull[0.4] > pull[0.2], pull
     # Levelled off: over the last 0.2 of slip the pull no longer rises (under a fifth of its
     # first rise), where a rough rim keeps rising (+0.05 W over 0.4-0.6 at dx = 0.004 m). How
-    # far it then falls, as the sinkage grows, is within this coarse run's scatter: two runs
-    # that differ only by rounding in the coupling's force average gave -0.21 and -0.49 of
-    # the first rise.
+    # far it then falls, as the sinkage grows, is within this coarse run's scatter: at
+    # dx = 0.006 m two runs that differ only by rounding in the coupling's force average gave
+    # -0.21 and -0.49 of the first rise, at this test's 0.008 m -0.66 (rise 0.15 W).
     assert last < 0.2 * rise, f"no plateau: {pull}"
     sinkage = [rows[s]["sinkage"] for s in sorted(rows)]
     assert all(b > a for a, b in zip(sinkage, sinkage[1:])), sinkage
