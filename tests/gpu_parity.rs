@@ -784,7 +784,7 @@ fn unsupported_scenes_are_refused_by_name() {
     assert!(message.contains("shepard"), "{message}");
 }
 
-/// As on the CPU (tests/geostatic_and_walls.rs), a grain thrown out through the open top is
+/// As on the CPU (tests/library/geostatic_and_walls.rs), a grain thrown out through the open top is
 /// removed at the end of its step, counted, and left out of what comes back; the others go on.
 #[test]
 #[cfg_attr(
@@ -1347,7 +1347,7 @@ fn a_device_run_samples_at_the_cpu_steps() {
 }
 
 /// A run on the device with `[sleep] check` (its reference without sleeping on the CPU) writes
-/// the comparison to `run.json`, as on the CPU (tests/sleep.rs); the device's sleeping follows the
+/// the comparison to `run.json`, as on the CPU (tests/library/sleep.rs); the device's sleeping follows the
 /// run into the awake-share history.
 #[test]
 #[cfg_attr(

@@ -1,6 +1,6 @@
 //! Whether this machine can run the tests that need what Cargo does not install: the cfg
-//! `tisphi_python` (the Python package's pytest suite, `tests/python.rs`) where `TISPHI_PYTHON`
-//! names a Python, and `tisphi_xvfb` (the live view, `tests/view.rs`) where `Xvfb` is on the
+//! `tisphi_python` (the Python package's pytest suite, `tests/cli/python.rs`) where `TISPHI_PYTHON`
+//! names a Python, and `tisphi_xvfb` (the live view, `tests/cli/view.rs`) where `Xvfb` is on the
 //! `PATH`. Without them `cargo test` reports those tests as ignored, with the reason.
 //! `TISPHI_REQUIRE_PYTHON=1` and `TISPHI_REQUIRE_XVFB=1` (set by `.ci/run`) set them, so that
 //! the tests run and fail if they cannot.

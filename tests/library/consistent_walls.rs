@@ -6,7 +6,7 @@
 //! with the material's positions jittered. Adami's body-force extrapolation (the default) does
 //! not, except for the field of equilibrium at rest.
 
-mod common;
+use crate::common;
 
 use common::linear_stress;
 

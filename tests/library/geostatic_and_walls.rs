@@ -1,7 +1,7 @@
 //! The geostatic initial state and the wall stress extrapolation against the analytic
 //! profile `sigma_yy = -rho g (H - y)`, which continues below the floor into the wall layers.
 
-mod common;
+use crate::common;
 
 use common::{scene, soil};
 use tisphi::boundaries::WallExtrapolation;

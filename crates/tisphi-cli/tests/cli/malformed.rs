@@ -4,10 +4,10 @@
 use std::path::Path;
 use std::process::Command;
 
-const PLATE: &str = include_str!("../../../scenes/plate_drag.toml");
-const CYLINDER: &str = include_str!("../../../scenes/cylinder_drop.toml");
-const WATER: &str = include_str!("../../../scenes/dambreak_ko.toml");
-const FOOT: &str = include_str!("../../../scenes/mesh_foot.toml");
+const PLATE: &str = include_str!("../../../../scenes/plate_drag.toml");
+const CYLINDER: &str = include_str!("../../../../scenes/cylinder_drop.toml");
+const WATER: &str = include_str!("../../../../scenes/dambreak_ko.toml");
+const FOOT: &str = include_str!("../../../../scenes/mesh_foot.toml");
 
 /// `base` with `from` replaced by `to` (which must occur).
 fn edit(base: &str, from: &str, to: &str) -> String {

@@ -3,7 +3,7 @@
 //! (Nguyen, Bui & Fukagawa 2015), run-out near 0.32-0.34 m (Lube et al. 2005 scaling and the
 //! friction-angle slope), SPHinXsys' 31% of the energy dissipated.
 
-mod common;
+use crate::common;
 
 use common::{run, scene};
 use tisphi::probes::{potential_energy, surface_profile};

@@ -1,7 +1,7 @@
 //! A run stopped and resumed from its checkpoint ends in exactly the state of an uninterrupted
 //! run, and keeps the frames and probe rows written before the stop.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

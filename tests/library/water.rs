@@ -2,7 +2,7 @@
 //! `p = rho g d` (in the water and on pressure sensors in its walls), the dam-break surge front
 //! against Koshizuka & Oka (1996), and the adaptive time step against the fixed one.
 
-mod common;
+use crate::common;
 
 use common::scene;
 use tisphi::boundaries::WallExtrapolation;

@@ -2,7 +2,7 @@
 //! only its own particle's outputs, and the sums over particles (the energy probes) add fixed
 //! blocks in a fixed order.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! `sigma_yy = -rho g (H - y)` (tiSPHi paper, section 3.1), and earth pressure cells in the
 //! walls of the 3D box reading that stress.
 
-mod common;
+use crate::common;
 
 use common::{run, scene, soil};
 use tisphi::math::Vector;

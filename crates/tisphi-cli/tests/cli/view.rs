@@ -4,7 +4,7 @@
 //! on the PATH at build time (the cfg `tisphi_xvfb` of `build.rs`), unless TISPHI_REQUIRE_XVFB=1
 //! (as in .ci/run), under which it runs and fails without Xvfb.
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 

@@ -7,8 +7,8 @@ use tisphi::particles::Kind;
 use tisphi::scenes::parse_scene;
 use tisphi::simulation::sleep::awake_share;
 
-const WHEEL: &str = include_str!("../scenes/wheel.toml");
-const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
+const WHEEL: &str = include_str!("../../scenes/wheel.toml");
+const PLATE_DRAG: &str = include_str!("../../scenes/plate_drag.toml");
 
 /// The mean over the last tenth of a series.
 fn last_tenth(v: &[f64]) -> f64 {
@@ -149,7 +149,7 @@ fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
 /// on and bodies to compare.
 #[test]
 fn bad_sleep_settings_name_the_key() {
-    const HYDROSTATIC: &str = include_str!("../scenes/hydrostatic.toml");
+    const HYDROSTATIC: &str = include_str!("../../scenes/hydrostatic.toml");
     let on = "sleep.enabled=true";
     for (scene, sets, expected) in [
         (WHEEL, vec!["sleep.speed=0"], "sleep.speed"),

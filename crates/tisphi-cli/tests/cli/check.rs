@@ -77,7 +77,7 @@ fn new_writes_a_copy_with_its_mesh_and_keeps_existing_files() {
     let copy = dir.join("my_foot.toml");
     assert_eq!(
         std::fs::read_to_string(&copy).unwrap(),
-        include_str!("../../../scenes/mesh_foot.toml")
+        include_str!("../../../../scenes/mesh_foot.toml")
     );
     stdout(&tisphi(&[
         "check",

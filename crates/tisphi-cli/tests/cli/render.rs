@@ -1,7 +1,7 @@
 //! End to end: a short column collapse is run, rendered (a frame, every frame, a GIF) and
 //! plotted; the PNGs decode, have the expected size, are not blank, and the colour bar is there.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -5,7 +5,7 @@
 //! Where the neighbours span no area (a filament one particle thick) the fit is the Shepard
 //! average.
 
-mod common;
+use crate::common;
 
 use common::{linear_stress, scene, soil};
 use rand::{RngExt, SeedableRng};

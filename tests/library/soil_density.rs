@@ -8,7 +8,7 @@
 //! particle's density is `rho_0 exp(p/K)`, which for cohesionless sand (no tension) lies in
 //! `[rho_0, rho_0 exp(p_max/K)]`: within a few per cent of the rest density at these pressures.
 
-mod common;
+use crate::common;
 
 use tisphi::materials::Material;
 use tisphi::materials::invariants::mean_pressure;

@@ -4,7 +4,7 @@ use std::process::Command;
 use tisphi::boundaries::{Side, WallCondition};
 use tisphi::scenes::{load_scene, parse_scene};
 
-const HYDROSTATIC: &str = include_str!("../../../scenes/hydrostatic.toml");
+const HYDROSTATIC: &str = include_str!("../../../../scenes/hydrostatic.toml");
 
 fn error_of(text: &str, overrides: &[&str]) -> String {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -41,7 +41,7 @@ fn bundled_scenes_are_valid() {
     }
 }
 
-const PLATE_DRAG: &str = include_str!("../../../scenes/plate_drag.toml");
+const PLATE_DRAG: &str = include_str!("../../../../scenes/plate_drag.toml");
 
 #[test]
 fn malformed_bodies_are_named() {
@@ -94,7 +94,7 @@ fn an_open_mesh_is_rejected_with_a_clear_message() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\n",
     )
     .unwrap();
-    let scene = include_str!("../../../scenes/mesh_foot.toml")
+    let scene = include_str!("../../../../scenes/mesh_foot.toml")
         .replace("meshes/foot.obj", "open.obj")
         .replace("scale = 1.0\n", "");
     let path = dir.join("scene.toml");
@@ -315,7 +315,7 @@ fn sand_thrown_out_through_the_open_top_is_removed_and_the_run_goes_on() {
 
 #[test]
 fn bad_water_parameters_are_named() {
-    let water = include_str!("../../../scenes/dambreak.toml");
+    let water = include_str!("../../../../scenes/dambreak.toml");
     let e = error_of(water, &["materials.water.sound_speed=0"]);
     assert!(
         e.starts_with("key `materials.water.sound_speed`: must be positive"),
@@ -365,10 +365,10 @@ fn malformed_soil_density_runout_and_sensor_settings_are_named() {
         e.starts_with("key `stabilisation.soil_density.method`: unknown variant `elastic`"),
         "{e}"
     );
-    let column = include_str!("../../../scenes/column_collapse.toml");
+    let column = include_str!("../../../../scenes/column_collapse.toml");
     let e = error_of(column, &["probes.2.thickness=-0.01"]);
     assert_eq!(e, "key `probes[2].thickness`: must be positive (got -0.01)");
-    let sensors = include_str!("../../../scenes/dambreak_lobovsky.toml");
+    let sensors = include_str!("../../../../scenes/dambreak_lobovsky.toml");
     let e = error_of(sensors, &["probes.0.normal=[0.0, 0.0]"]);
     assert_eq!(
         e,
@@ -386,7 +386,7 @@ fn malformed_soil_density_runout_and_sensor_settings_are_named() {
 #[test]
 fn an_unknown_precision_is_named() {
     let e = error_of(
-        include_str!("../../../scenes/column_collapse.toml"),
+        include_str!("../../../../scenes/column_collapse.toml"),
         &["simulation.precision=f16"],
     );
     assert!(

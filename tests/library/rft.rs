@@ -4,7 +4,7 @@
 //! (`validation/data/rft_li2013_coefficients.csv`) times the scale that the grid of
 //! `validation/rft.py` fits at dx = 0.002 m (docs/VALIDATION.md, "Intrusion in any direction").
 
-mod common;
+use crate::common;
 
 use common::scene;
 use tisphi::scenes::build;
@@ -17,7 +17,7 @@ const WINDOW: (f64, f64) = (0.11, 0.17);
 /// RFT's generic `(alpha_x, alpha_z)` at attack angle `beta` and intrusion angle `gamma`
 /// (degrees), from the Fourier coefficients of Li et al. (2013).
 fn li2013(beta: f64, gamma: f64) -> (f64, f64) {
-    let table = include_str!("../validation/data/rft_li2013_coefficients.csv");
+    let table = include_str!("../../validation/data/rft_li2013_coefficients.csv");
     let mut lines = table.lines();
     let names: Vec<&str> = lines.next().unwrap().split(',').collect();
     let row: Vec<&str> = lines

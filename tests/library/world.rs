@@ -8,7 +8,7 @@ use tisphi::rigid::Schedule;
 use tisphi::scenes::{build, parse_scene};
 use tisphi::{World, WorldError, WorldOf};
 
-const PLATE_DRAG: &str = include_str!("../scenes/plate_drag.toml");
+const PLATE_DRAG: &str = include_str!("../../scenes/plate_drag.toml");
 
 /// The plate drag at a coarse spacing with `extra` overrides.
 fn plate_drag(extra: &[&str]) -> tisphi::scenes::Scene {
@@ -199,7 +199,7 @@ fn mean_force_is_the_impulse_over_the_interval() {
 /// world is usable afterwards.
 #[test]
 fn bad_calls_are_named_errors() {
-    let text = include_str!("../scenes/wheel.toml");
+    let text = include_str!("../../scenes/wheel.toml");
     let mut world = World::from_toml(text, &["simulation.spacing=0.004".into()]).unwrap();
     let names = world.body_names();
     assert_eq!(names, ["wheel"]);

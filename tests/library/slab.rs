@@ -3,7 +3,7 @@
 //! column (`column_collapse.toml`) at a coarse spacing, and the wall values of the free-slip faces
 //! and of their edges with the no-slip floor against their definition.
 
-mod common;
+use crate::common;
 
 use common::{extrapolated_walls, run, scene};
 use tisphi::boundaries::WallExtrapolation;

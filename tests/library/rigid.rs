@@ -1,7 +1,7 @@
 //! Rigid bodies coupled with soil: momentum exchange, prescribed motion, rigidity, and the
 //! drag of a plate against depth.
 
-mod common;
+use crate::common;
 
 use tisphi::particles::Kind;
 use tisphi::scenes::{build, parse_scene};
