@@ -558,8 +558,8 @@ fn sliding_force_ratio(surface: &str) -> f64 {
 #[test]
 fn a_block_slides_on_sand_with_the_coulomb_friction_of_its_surface() {
     // Sliding, the sand's traction on the block is the Coulomb limit of its surface: F_x / F_y =
-    // tan(delta) (measured: 0.010 at 0 deg, 0.157 at 10 deg against 0.176, 0.366 at 20 deg
-    // against 0.364), and a rough block drags more of the sand's own strength.
+    // tan(delta) (measured 2026-12-21: 0.009 at 0 deg, 0.156 at 10 deg against 0.176, 0.367 at
+    // 20 deg against 0.364), and a rough block drags more of the sand's own strength.
     // The four runs side by side, one thread each (a run's numbers do not depend on its thread
     // count): on two cores sooner than one after another on both.
     let tan = |delta: f64| delta.to_radians().tan();
