@@ -631,6 +631,17 @@ fn whole_sleeping_wheel_steps_averaged_f64() {
     sleeping_wheel_steps(&["sleep.average=0.002", "sleep.wake_speed=0.003"]);
 }
 
+/// The same with a zone about the wheel kept awake (`body_zone`) and a rest speed of 3 mm/s:
+/// the zones agree too.
+#[test]
+#[cfg_attr(
+    not(tisphi_gpu),
+    ignore = "no GPU adapter expected: no Vulkan driver, or TISPHI_GPU_TESTS=0 (see build.rs)"
+)]
+fn whole_sleeping_wheel_steps_body_zone_f64() {
+    sleeping_wheel_steps(&["sleep.body_zone=1", "sleep.speed=0.003"]);
+}
+
 /// 800 steps of the coarse sleeping wheel on both backends, with `extra` overrides of `[sleep]`.
 fn sleeping_wheel_steps(extra: &[&str]) {
     let overrides: Vec<String> = [

@@ -18,13 +18,21 @@ use super::step::ComputePass;
 use crate::kernel::KernelKind;
 use crate::rigid::RigidBody;
 use crate::shader_types::ShaderStruct;
-use crate::simulation::sleep::{SleepSettings, shaders};
+use crate::simulation::sleep::{SleepSettings, Zone, shaders};
+
+/// Reals per body in the zones' buffer: the centre, padded to three, and the square of the
+/// radius.
+const ZONE_STRIDE: usize = 4;
 
 /// The sleep pass of a simulation on the device.
 pub struct DeviceSleep {
     speed: f64,
+    body_zone: f64,
     /// 1 for each body whose particles may move at `speed` or faster in the coming step.
     body_moves: wgpu::Buffer,
+    /// Each body's zone ([`Zone`]): its centre (three reals) and the square of its radius, 0
+    /// for a body that does not move or where the scene keeps no zone.
+    zones: wgpu::Buffer,
     moving: ComputePass,
     /// The growths, alternating between the two sets (the first reads the moving set).
     grow: [ComputePass; 2],
@@ -55,6 +63,11 @@ impl DeviceSleep {
             },
         );
         let body_moves = gpu.storage("body moves", &u32_bytes(&vec![0; bodies.max(1)]));
+        let zones = gpu.storage(
+            "body zones",
+            &gpu.precision
+                .encode(&vec![0.0; ZONE_STRIDE * bodies.max(1)]),
+        );
         let sets = [
             gpu.zeroed("level", 4 * n as u64),
             gpu.zeroed("grown", 4 * n as u64),
@@ -82,6 +95,7 @@ impl DeviceSleep {
                 &sets[0],
                 clock,
                 &particles.average_v,
+                &zones,
             ],
             n,
         );
@@ -119,7 +133,9 @@ impl DeviceSleep {
         );
         DeviceSleep {
             speed: settings.speed,
+            body_zone: settings.body_zone,
             body_moves,
+            zones,
             moving,
             grow,
             margin,
@@ -127,8 +143,8 @@ impl DeviceSleep {
         }
     }
 
-    /// Sets the bodies' flags for the step that starts at time `t` (written before the next
-    /// submission, which holds that step's sleep pass).
+    /// Sets the bodies' flags and zones for the step that starts at time `t` (written before
+    /// the next submission, which holds that step's sleep pass).
     pub fn set_bodies<const D: usize>(&self, gpu: &Gpu, bodies: &[RigidBody<D>], t: f64) {
         if bodies.is_empty() {
             return;
@@ -139,6 +155,17 @@ impl DeviceSleep {
             .collect();
         gpu.queue
             .write_buffer(&self.body_moves, 0, &u32_bytes(&flags));
+        if self.body_zone > 0.0 {
+            let mut zones = vec![0.0; ZONE_STRIDE * bodies.len()];
+            for (k, body) in bodies.iter().enumerate().filter(|(k, _)| flags[*k] == 1) {
+                let Zone { centre, radius2 } = Zone::around(body, self.body_zone);
+                let zone = &mut zones[k * ZONE_STRIDE..(k + 1) * ZONE_STRIDE];
+                zone[..D].copy_from_slice(centre.as_slice());
+                zone[3] = radius2;
+            }
+            gpu.queue
+                .write_buffer(&self.zones, 0, &gpu.precision.encode(&zones));
+        }
     }
 
     /// Records the sweeps (the grid must hold the current positions).

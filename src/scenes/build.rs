@@ -380,6 +380,7 @@ fn physics_of<const D: usize>(
             margin: scene.sleep.margin,
             wake_speed: scene.sleep.wake_speed.unwrap_or(scene.sleep.speed),
             average: scene.sleep.average,
+            body_zone: scene.sleep.body_zone,
         }),
     }
 }

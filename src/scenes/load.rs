@@ -328,6 +328,12 @@ fn validate_sleep(scene: &Scene) -> Result<(), SceneError> {
             format!("must be finite and not negative (got {})", sleep.average),
         ));
     }
+    if !(sleep.body_zone >= 0.0 && sleep.body_zone.is_finite()) {
+        return Err(SceneError::new(
+            "sleep.body_zone",
+            format!("must be finite and not negative (got {})", sleep.body_zone),
+        ));
+    }
     if let Some(wake) = sleep.wake_speed
         && !(wake >= sleep.speed && wake.is_finite())
     {

@@ -498,6 +498,11 @@ pub struct SleepSection {
     /// ringing lets soil that only rings sleep, while soil that creeps stays awake.
     #[serde(default)]
     pub average: f64,
+    /// A zone about each moving body, in body radii beyond it (the radius of the ball about its
+    /// centre of mass that holds it), in which material stays awake whatever its speed
+    /// (default 0: none): the slowly creeping ground a body loads.
+    #[serde(default)]
+    pub body_zone: f64,
     /// `[start, end]`, s: run this window twice from the state at `start`, with and without
     /// sleeping, print how far the bodies' forces and positions differ, and go on with sleeping.
     #[serde(default)]
@@ -513,6 +518,7 @@ impl Default for SleepSection {
             margin: default_sleep_margin(),
             wake_speed: None,
             average: 0.0,
+            body_zone: 0.0,
             check: None,
         }
     }

@@ -145,6 +145,66 @@ fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
     );
 }
 
+/// With `body_zone = 2`, the soil within three times the wheel's radius of its centre stays awake
+/// however slowly it moves, while the rest of the bed, below a speed of 0.1 m/s that the wheel's
+/// rim exceeds, falls asleep beyond the wake margin; without the zone, some of that ball sleeps.
+#[test]
+fn the_soil_in_a_moving_bodys_zone_stays_awake() {
+    let zone_run = |zone: f64| {
+        let overrides: Vec<String> = [
+            "simulation.spacing=0.008",
+            "domain.max=[1.0, 0.2]",
+            "blocks.0.max=[1.0, 0.08]",
+            "sleep.enabled=true",
+            "sleep.speed=0.1",
+            "sleep.settle_time=0.005",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([format!("sleep.body_zone={zone}")])
+        .collect();
+        let scene = parse_scene(WHEEL, &overrides).unwrap();
+        let mut world = WorldOf::<2>::from_scene(&scene).unwrap();
+        world.advance(0.05).unwrap();
+        let centre = world.body(0).unwrap().position;
+        let p = &world.simulation().particles;
+        let distance = |i: usize| {
+            let x = &p.state.x[i];
+            ((x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2)).sqrt()
+        };
+        let radius = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Rigid)
+            .map(distance)
+            .fold(0.0, f64::max);
+        let support = 2.0 * world.simulation().physics.kernel.smoothing_length();
+        let soil: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Soil).collect();
+        let inside = soil.iter().filter(|&&i| distance(i) < 3.0 * radius);
+        let asleep_inside = inside.clone().filter(|&&i| p.asleep[i]).count();
+        let far = soil
+            .iter()
+            .filter(|&&i| distance(i) > 3.0 * radius + 3.0 * support);
+        let awake_far = far.clone().filter(|&&i| !p.asleep[i]).count();
+        (asleep_inside, inside.count(), awake_far, far.count())
+    };
+    let (asleep_inside, inside, awake_far, far) = zone_run(2.0);
+    eprintln!("zone: {asleep_inside} of {inside} inside asleep, {awake_far} of {far} far awake");
+    assert!(inside > 100 && far > 100, "{inside} inside, {far} far");
+    assert_eq!(
+        asleep_inside, 0,
+        "{asleep_inside} of {inside} in the zone sleep"
+    );
+    assert!(
+        awake_far * 20 < far,
+        "{awake_far} of {far} beyond the zone and its margin are awake"
+    );
+    let (asleep_inside, inside, _, _) = zone_run(0.0);
+    eprintln!("no zone: {asleep_inside} of {inside} inside asleep");
+    assert!(
+        asleep_inside * 4 > inside,
+        "without a zone only {asleep_inside} of {inside} sleep there: the test would not see it"
+    );
+}
+
 /// Bad `[sleep]` settings are refused with the key that is wrong; a check window needs sleeping
 /// on and bodies to compare.
 #[test]
@@ -157,6 +217,7 @@ fn bad_sleep_settings_name_the_key() {
         (WHEEL, vec!["sleep.margin=0"], "sleep.margin"),
         (WHEEL, vec!["sleep.wake_speed=0.0001"], "sleep.wake_speed"),
         (WHEEL, vec!["sleep.average=-0.01"], "sleep.average"),
+        (WHEEL, vec!["sleep.body_zone=-1"], "sleep.body_zone"),
         (WHEEL, vec![on, "sleep.check=[0.2, 0.1]"], "sleep.check"),
         (WHEEL, vec![on, "sleep.check=[0.0, 9.0]"], "sleep.check"),
         (

@@ -8,10 +8,11 @@
 //! 1. each particle gets a level of motion: 2 (*waking*) for an awake material particle at
 //!    `|v| >= wake_speed` and for a particle of a body whose particles may move at `speed` or
 //!    faster in the coming step (its current or its commanded velocities,
-//!    [`RigidBody::speed_bound`]); 1 (*moving*) for another awake material particle whose
-//!    velocity is at least `speed`, that velocity averaged over the time `average` where one is
-//!    set (an exponential moving average, [`Particles::average_v`], updated here with the last
-//!    step); 0 for the rest (walls do not move);
+//!    [`RigidBody::speed_bound`]), and for material inside the zone of such a body where the
+//!    scene keeps one ([`SleepSettings::body_zone`], [`Zone`]); 1 (*moving*) for another awake
+//!    material particle whose velocity is at least `speed`, that velocity averaged over the time
+//!    `average` where one is set (an exponential moving average, [`Particles::average_v`],
+//!    updated here with the last step); 0 for the rest (walls do not move);
 //! 2. the levels are spread `margin` times by one kernel support (each particle takes the
 //!    highest level of its neighbours closer than the support radius; the list's skin does not
 //!    count, so that the device, which searches its cells at the support, spreads the same way):
@@ -48,6 +49,7 @@ pub mod shaders {
     pub const SETTLE: &str = include_str!("shaders/settle.wgsl");
 }
 
+use crate::math::Vector;
 use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use crate::rigid::RigidBody;
@@ -69,6 +71,10 @@ pub struct SleepSettings {
     /// Time over which a particle's velocity is averaged before it is compared with `speed`,
     /// s; 0 compares the velocity itself.
     pub average: f64,
+    /// The zone around each moving body in which material is kept awake whatever its speed, in
+    /// body radii beyond the body (the radius the sphere about its centre of mass that holds
+    /// its particles); 0 keeps no zone.
+    pub body_zone: f64,
 }
 
 impl SleepSettings {
@@ -80,6 +86,7 @@ impl SleepSettings {
         margin: 2,
         wake_speed: 3e-4,
         average: 0.0,
+        body_zone: 0.0,
     };
 }
 
@@ -117,9 +124,20 @@ pub fn update_sleep<const D: usize>(
         .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
     buffers.level.resize(n, STILL);
     buffers.grown.resize(n, STILL);
+    let zones: Vec<Zone<D>> = if settings.body_zone > 0.0 {
+        bodies
+            .iter()
+            .zip(&buffers.body_moves)
+            .filter(|(_, moves)| **moves)
+            .map(|(body, _)| Zone::around(body, settings.body_zone))
+            .collect()
+    } else {
+        Vec::new()
+    };
     motion_levels(
         particles,
         &buffers.body_moves,
+        &zones,
         settings,
         dt,
         &mut buffers.level,
@@ -169,11 +187,41 @@ pub fn update_sleep<const D: usize>(
         });
 }
 
+/// The ball about a moving body's centre of mass in which material is kept awake
+/// ([`SleepSettings::body_zone`]).
+pub struct Zone<const D: usize> {
+    /// The body's centre of mass, m.
+    pub centre: Vector<D>,
+    /// The square of the ball's radius, m^2.
+    pub radius2: f64,
+}
+
+impl<const D: usize> Zone<D> {
+    /// The ball of `1 + zone` times the radius of `body` (the farthest of its particles from
+    /// its centre of mass).
+    pub fn around(body: &RigidBody<D>, zone: f64) -> Self {
+        let radius = body
+            .rest_offsets()
+            .iter()
+            .fold(0.0f64, |r, offset| r.max(offset.norm()));
+        Zone {
+            centre: body.state.position,
+            radius2: (radius * (1.0 + zone)).powi(2),
+        }
+    }
+
+    fn contains(&self, x: &Vector<D>) -> bool {
+        (x - self.centre).norm_squared() < self.radius2
+    }
+}
+
 /// Step 1 of the sleep pass: each particle's level of motion into `level`, the averaged
-/// velocities updated with the last step `dt`; `body_moves` says which bodies move.
+/// velocities updated with the last step `dt`; `body_moves` says which bodies move, and
+/// material in one of the `zones` about them is waking whatever its speed.
 fn motion_levels<const D: usize>(
     particles: &mut Particles<D>,
     body_moves: &[bool],
+    zones: &[Zone<D>],
     settings: &SleepSettings,
     dt: f64,
     level: &mut [u8],
@@ -182,11 +230,12 @@ fn motion_levels<const D: usize>(
     let wake2 = settings.wake_speed * settings.wake_speed;
     // The weight of the last step in the moving average of the velocity.
     let weight = dt / (settings.average + dt);
-    let (kinds, asleep, body, velocity) = (
+    let (kinds, asleep, body, velocity, position) = (
         &particles.kind,
         &particles.asleep,
         &particles.body,
         &particles.state.v,
+        &particles.state.x,
     );
     (level.par_iter_mut(), particles.average_v.par_iter_mut())
         .into_par_iter()
@@ -194,6 +243,9 @@ fn motion_levels<const D: usize>(
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (level, average_v))| {
             *level = match kinds[i] {
+                Kind::Soil | Kind::Water if zones.iter().any(|z| z.contains(&position[i])) => {
+                    WAKING
+                }
                 Kind::Soil | Kind::Water if !asleep[i] => {
                     let v = velocity[i];
                     let v2 = v.norm_squared();
@@ -280,6 +332,7 @@ mod tests {
             margin: 1,
             wake_speed,
             average,
+            body_zone: 0.0,
         }
     }
 
