@@ -82,8 +82,8 @@ fn steps_allocate_nothing_after_warm_up() {
                 );
             }
         }
-        // Sleeping material (most of the bed asleep after a few steps at these thresholds): the
-        // sleep pass keeps its work arrays too.
+        // Sleeping material (most of the bed asleep after a few steps at these thresholds, the
+        // ball about the moving plate kept awake): the sleep pass keeps its work arrays too.
         for integrator in ["leap_frog", "verlet"] {
             let overrides = vec![
                 "simulation.spacing=0.004".to_string(),
@@ -92,6 +92,7 @@ fn steps_allocate_nothing_after_warm_up() {
                 "sleep.enabled=true".to_string(),
                 "sleep.speed=0.01".to_string(),
                 "sleep.settle_time=1e-5".to_string(),
+                "sleep.body_zone=1".to_string(),
             ];
             let scene = parse_scene(include_str!("../scenes/plate_drag.toml"), &overrides).unwrap();
             let allocations = count_step_allocations::<2>(&scene);

@@ -20,8 +20,8 @@ use crate::rigid::RigidBody;
 use crate::shader_types::ShaderStruct;
 use crate::simulation::sleep::{SleepSettings, Zone, shaders};
 
-/// Reals per body in the zones' buffer: the centre, padded to three, and the square of the
-/// radius.
+/// Reals per body in the zones' buffer ([`Zone::words`]): the centre, padded to three, and the
+/// square of the radius.
 const ZONE_STRIDE: usize = 4;
 
 /// The sleep pass of a simulation on the device.
@@ -158,10 +158,8 @@ impl DeviceSleep {
         if self.body_zone > 0.0 {
             let mut zones = vec![0.0; ZONE_STRIDE * bodies.len()];
             for (k, body) in bodies.iter().enumerate().filter(|(k, _)| flags[*k] == 1) {
-                let Zone { centre, radius2 } = Zone::around(body, self.body_zone);
-                let zone = &mut zones[k * ZONE_STRIDE..(k + 1) * ZONE_STRIDE];
-                zone[..D].copy_from_slice(centre.as_slice());
-                zone[3] = radius2;
+                zones[k * ZONE_STRIDE..(k + 1) * ZONE_STRIDE]
+                    .copy_from_slice(&Zone::around(body, self.body_zone).words());
             }
             gpu.queue
                 .write_buffer(&self.zones, 0, &gpu.precision.encode(&zones));

@@ -72,7 +72,7 @@ pub struct SleepSettings {
     /// s; 0 compares the velocity itself.
     pub average: f64,
     /// The zone around each moving body in which material is kept awake whatever its speed, in
-    /// body radii beyond the body (the radius the sphere about its centre of mass that holds
+    /// body radii beyond the body (the radius of the sphere about its centre of mass that holds
     /// its particles); 0 keeps no zone.
     pub body_zone: f64,
 }
@@ -101,6 +101,7 @@ const WAKING: u8 = 2;
 #[derive(Debug, Default)]
 pub struct SleepBuffers {
     body_moves: Vec<bool>,
+    zones: Vec<Zone>,
     level: Vec<u8>,
     grown: Vec<u8>,
 }
@@ -124,20 +125,20 @@ pub fn update_sleep<const D: usize>(
         .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
     buffers.level.resize(n, STILL);
     buffers.grown.resize(n, STILL);
-    let zones: Vec<Zone<D>> = if settings.body_zone > 0.0 {
-        bodies
-            .iter()
-            .zip(&buffers.body_moves)
-            .filter(|(_, moves)| **moves)
-            .map(|(body, _)| Zone::around(body, settings.body_zone))
-            .collect()
-    } else {
-        Vec::new()
-    };
+    buffers.zones.clear();
+    if settings.body_zone > 0.0 {
+        buffers.zones.extend(
+            bodies
+                .iter()
+                .zip(&buffers.body_moves)
+                .filter(|(_, moves)| **moves)
+                .map(|(body, _)| Zone::around(body, settings.body_zone)),
+        );
+    }
     motion_levels(
         particles,
         &buffers.body_moves,
-        &zones,
+        &buffers.zones,
         settings,
         dt,
         &mut buffers.level,
@@ -189,29 +190,40 @@ pub fn update_sleep<const D: usize>(
 
 /// The ball about a moving body's centre of mass in which material is kept awake
 /// ([`SleepSettings::body_zone`]).
-pub struct Zone<const D: usize> {
-    /// The body's centre of mass, m.
-    pub centre: Vector<D>,
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Zone {
+    /// The body's centre of mass, m (the coordinates past the dimension 0).
+    pub centre: [f64; 3],
     /// The square of the ball's radius, m^2.
     pub radius2: f64,
 }
 
-impl<const D: usize> Zone<D> {
+impl Zone {
     /// The ball of `1 + zone` times the radius of `body` (the farthest of its particles from
     /// its centre of mass).
-    pub fn around(body: &RigidBody<D>, zone: f64) -> Self {
+    pub fn around<const D: usize>(body: &RigidBody<D>, zone: f64) -> Self {
         let radius = body
             .rest_offsets()
             .iter()
             .fold(0.0f64, |r, offset| r.max(offset.norm()));
+        let mut centre = [0.0; 3];
+        centre[..D].copy_from_slice(body.state.position.as_slice());
         Zone {
-            centre: body.state.position,
+            centre,
             radius2: (radius * (1.0 + zone)).powi(2),
         }
     }
 
-    fn contains(&self, x: &Vector<D>) -> bool {
-        (x - self.centre).norm_squared() < self.radius2
+    /// Whether `x` lies inside.
+    pub fn contains<const D: usize>(&self, x: &Vector<D>) -> bool {
+        let r2: f64 = (0..D).map(|a| (x[a] - self.centre[a]).powi(2)).sum();
+        r2 < self.radius2
+    }
+
+    /// The centre and the squared radius, as the device reads them.
+    pub fn words(&self) -> [f64; 4] {
+        let [x, y, z] = self.centre;
+        [x, y, z, self.radius2]
     }
 }
 
@@ -221,7 +233,7 @@ impl<const D: usize> Zone<D> {
 fn motion_levels<const D: usize>(
     particles: &mut Particles<D>,
     body_moves: &[bool],
-    zones: &[Zone<D>],
+    zones: &[Zone],
     settings: &SleepSettings,
     dt: f64,
     level: &mut [u8],
