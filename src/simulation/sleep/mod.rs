@@ -127,6 +127,7 @@ pub fn update_sleep<const D: usize>(
     buffers.grown.resize(n, STILL);
     buffers.zones.clear();
     if settings.body_zone > 0.0 {
+        buffers.zones.reserve(bodies.len());
         buffers.zones.extend(
             bodies
                 .iter()
