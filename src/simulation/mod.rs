@@ -198,7 +198,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Replaces the particles, the clock, the step signals and the integrator's memory by those of
-    /// a snapshot.
+    /// a snapshot; where this simulation does not sleep, the snapshot's sleeping material wakes.
     pub fn restore(&mut self, snapshot: Snapshot<D>) {
         let Snapshot {
             time,
@@ -214,6 +214,11 @@ impl<const D: usize> Simulation<D> {
         self.buffers =
             IntegratorBuffers::new(particles.len(), &particles.state, self.physics.integrator);
         self.particles = particles;
+        if self.physics.sleep.is_none() {
+            // A sleeping run continued without sleeping: no pass would wake what slept.
+            self.particles.asleep.fill(false);
+            self.particles.quiet_for.fill(0.0);
+        }
         if let Some(memory) = verlet {
             self.set_verlet_memory(memory);
         }

@@ -145,6 +145,33 @@ fn a_particle_next_to_a_body_that_starts_moving_wakes_within_one_step() {
     );
 }
 
+/// A sleeping run continued without `[sleep]` (a checkpoint resumed with sleeping turned off)
+/// integrates every particle again: the snapshot's sleeping material wakes.
+#[test]
+fn a_sleeping_snapshot_restored_without_sleep_wakes() {
+    let sleeping = [
+        "simulation.spacing=0.008".to_string(),
+        "sleep.enabled=true".into(),
+        "sleep.speed=0.01".into(),
+        "sleep.settle_time=0.002".into(),
+    ];
+    let scene = parse_scene(PLATE_DRAG, &sleeping).unwrap();
+    let mut world = WorldOf::<2>::from_scene(&scene).unwrap();
+    world.advance(0.02).unwrap();
+    let snapshot = world.simulation().snapshot();
+    assert!(
+        awake_share(&snapshot.particles) < 0.9,
+        "too little slept to test: {}",
+        awake_share(&snapshot.particles)
+    );
+    let awake = parse_scene(PLATE_DRAG, &sleeping[..1]).unwrap();
+    let mut world = WorldOf::<2>::from_scene(&awake).unwrap();
+    world.simulation_mut().restore(snapshot);
+    assert_eq!(awake_share(&world.simulation().particles), 1.0);
+    let p = &world.simulation().particles;
+    assert!(p.quiet_for.iter().all(|&q| q == 0.0));
+}
+
 /// With `body_zone = 2`, the soil within three times the wheel's radius of its centre stays awake
 /// however slowly it moves, while the rest of the bed, below a speed of 0.1 m/s that the wheel's
 /// rim exceeds, falls asleep beyond the wake margin; without the zone, some of that ball sleeps.
