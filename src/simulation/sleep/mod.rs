@@ -54,6 +54,7 @@ use crate::neighbour::NeighbourList;
 use crate::particles::{Kind, Particles};
 use crate::rigid::RigidBody;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// When material sleeps and wakes (`[sleep]` of a scene).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,7 +104,7 @@ pub struct SleepBuffers {
     body_moves: Vec<bool>,
     zones: Vec<Zone>,
     level: Vec<u8>,
-    grown: Vec<u8>,
+    spread: Vec<AtomicU8>,
 }
 
 /// The sleep pass: which material particles sleep in the step that starts at time `t`, from the
@@ -124,7 +125,6 @@ pub fn update_sleep<const D: usize>(
         .body_moves
         .extend(bodies.iter().map(|b| b.speed_bound(t) >= settings.speed));
     buffers.level.resize(n, STILL);
-    buffers.grown.resize(n, STILL);
     buffers.zones.clear();
     if settings.body_zone > 0.0 {
         buffers.zones.reserve(bodies.len());
@@ -144,29 +144,14 @@ pub fn update_sleep<const D: usize>(
         dt,
         &mut buffers.level,
     );
-    let support2 = support * support;
-    let x = &particles.state.x;
     for _ in 0..settings.margin {
-        let level = &buffers.level;
-        buffers
-            .grown
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-            .for_each(|(i, grown)| {
-                let mut highest = level[i];
-                for &j in neighbours.row(i) {
-                    let j = j as usize;
-                    if highest == WAKING {
-                        break;
-                    }
-                    if level[j] > highest && (x[i] - x[j]).norm_squared() < support2 {
-                        highest = level[j];
-                    }
-                }
-                *grown = highest;
-            });
-        std::mem::swap(&mut buffers.level, &mut buffers.grown);
+        spread_levels(
+            &mut buffers.level,
+            &mut buffers.spread,
+            &particles.state.x,
+            neighbours,
+            support,
+        );
     }
     let level = &buffers.level;
     let kinds = &particles.kind;
@@ -226,6 +211,47 @@ impl Zone {
         let [x, y, z] = self.centre;
         [x, y, z, self.radius2]
     }
+}
+
+/// Step 2 of the sleep pass, once: each particle's level becomes the highest of its own and
+/// those of the particles closer than `support` to it. The neighbour relation is symmetric (a
+/// boundary particle lists its material neighbours, which list it), so the levels are pushed
+/// from the particles above [`STILL`] into their rows rather than pulled by every particle from
+/// its own: the same levels, at a cost that follows the motion and not the size of the bed.
+fn spread_levels<const D: usize>(
+    level: &mut [u8],
+    spread: &mut Vec<AtomicU8>,
+    x: &[Vector<D>],
+    neighbours: &NeighbourList<D>,
+    support: f64,
+) {
+    let support2 = support * support;
+    spread.resize_with(level.len(), || AtomicU8::new(STILL));
+    spread
+        .par_iter_mut()
+        .zip(level.par_iter())
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(s, &l)| *s.get_mut() = l);
+    let pushed: &[AtomicU8] = spread;
+    level
+        .par_iter()
+        .enumerate()
+        .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
+        .filter(|(_, l)| **l > STILL)
+        .for_each(|(i, &l)| {
+            for &j in neighbours.row(i) {
+                let j = j as usize;
+                if pushed[j].load(Ordering::Relaxed) < l && (x[i] - x[j]).norm_squared() < support2
+                {
+                    pushed[j].fetch_max(l, Ordering::Relaxed);
+                }
+            }
+        });
+    level
+        .par_iter_mut()
+        .zip(spread.par_iter_mut())
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(l, s)| *l = *s.get_mut());
 }
 
 /// Step 1 of the sleep pass: each particle's level of motion into `level`, the averaged
