@@ -60,6 +60,25 @@ pub struct WallValues<const D: usize> {
     pub rho: f64,
 }
 
+/// The boundary particles' values of the last extrapolation, kept between evaluations. A wall
+/// particle (one that does not move) whose material neighbours all slept at that extrapolation
+/// and still sleep has the same inputs as then ([`crate::simulation::sleep`]: a sleeping
+/// particle's fields do not change), so it keeps its values instead of computing them again:
+/// the same bits, at a cost that follows the material that is awake.
+#[derive(Clone, Debug, Default)]
+pub struct WallBuffer<const D: usize> {
+    values: Vec<WallValues<D>>,
+    /// Whether the entry's values came from material that all slept.
+    settled: Vec<bool>,
+}
+
+impl<const D: usize> WallBuffer<D> {
+    /// Forgets which values may be kept (the boundary particles were renumbered).
+    pub fn invalidate(&mut self) {
+        self.settled.fill(false);
+    }
+}
+
 /// What the extrapolation needs to know about the walls and the body force.
 #[derive(Clone, Copy, Debug)]
 pub struct WallSetting<const D: usize> {
@@ -247,7 +266,10 @@ pub fn wall_values<const D: usize>(
 /// particles, `motion(i)` the motion of a moving one) into `buffer` and writes them into the
 /// particle state; their masses follow the extrapolated density. `gradients` are the
 /// material's stress gradients beside the boundaries for [`WallExtrapolation::Linear`]
-/// (empty for the body-force extrapolation).
+/// (empty for the body-force extrapolation). A wall particle among sleeping material keeps the
+/// values of the last call ([`WallBuffer`]); with the linear extrapolation, whose gradients
+/// reach the neighbours' neighbours, every particle is computed.
+#[allow(clippy::too_many_arguments)]
 pub fn extrapolate_walls<const D: usize>(
     particles: &mut Particles<D>,
     walls: &[u32],
@@ -255,41 +277,52 @@ pub fn extrapolate_walls<const D: usize>(
     kernel: &Kernel,
     setting: &WallSetting<D>,
     gradients: &StressGradients<D>,
-    buffer: &mut Vec<WallValues<D>>,
+    buffer: &mut WallBuffer<D>,
     motion: impl Fn(&Particles<D>, usize) -> Option<BoundaryMotion<D>> + Sync,
 ) {
-    buffer.resize(
-        walls.len(),
-        WallValues {
-            v: Vector::<D>::zeros(),
-            sigma: Tensor::zeros(),
-            rho: setting.rest_density,
-        },
-    );
+    let rest = WallValues {
+        v: Vector::<D>::zeros(),
+        sigma: Tensor::zeros(),
+        rho: setting.rest_density,
+    };
+    if buffer.values.len() != walls.len() {
+        buffer.values.resize(walls.len(), rest);
+        buffer.settled.clear();
+        buffer.settled.resize(walls.len(), false);
+    }
+    let may_keep = setting.extrapolation != WallExtrapolation::Linear;
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
     {
         let p = &*particles;
         buffer
+            .values
             .par_iter_mut()
+            .zip(buffer.settled.par_iter_mut())
             .zip(walls.par_iter())
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-            .for_each(|(out, &w)| {
+            .for_each(|((out, settled), &w)| {
                 let w = w as usize;
                 let m = motion(p, w);
+                let among_sleepers = may_keep
+                    && m.is_none()
+                    && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+                if *settled && among_sleepers {
+                    return;
+                }
+                *settled = among_sleepers;
                 *out = if neighbours.has_neighbours(w) {
                     wall_values(w, p, neighbours, kernel, setting, gradients, m)
                 } else {
                     WallValues {
                         v: m.map_or(Vector::<D>::zeros(), |m| m.velocity),
-                        sigma: Tensor::zeros(),
-                        rho: setting.rest_density,
+                        ..rest
                     }
                 };
             });
     }
     let s = &mut particles.state;
-    for (b, &w) in buffer.iter().zip(walls) {
+    for (b, &w) in buffer.values.iter().zip(walls) {
         let w = w as usize;
         s.v[w] = b.v;
         s.sigma[w] = b.sigma;

@@ -19,7 +19,7 @@ pub use passes::{BackendKind, Buffer, Execution, Pass, STEP, StepBackend, refusa
 pub use snapshot::Snapshot;
 
 use crate::boundaries::collision::WallBox;
-use crate::boundaries::extrapolation::WallValues;
+use crate::boundaries::extrapolation::WallBuffer;
 use crate::boundaries::stress_gradient::StressGradients;
 use crate::boundaries::{FaceConditions, WallExtrapolation};
 use crate::dynamics::equations::ArtificialViscosity;
@@ -105,7 +105,7 @@ pub struct Simulation<const D: usize> {
     grid: CellGrid<D>,
     neighbours: NeighbourList<D>,
     buffers: IntegratorBuffers<D>,
-    wall_buffer: Vec<WallValues<D>>,
+    wall_buffer: WallBuffer<D>,
     /// The material's stress gradients beside the boundaries, for the linear extrapolation.
     stress_gradients: StressGradients<D>,
     /// Indices of the wall and rigid-body particles.
@@ -164,7 +164,7 @@ impl<const D: usize> Simulation<D> {
             grid,
             neighbours,
             buffers,
-            wall_buffer: Vec::new(),
+            wall_buffer: WallBuffer::default(),
             stress_gradients: StressGradients::default(),
             boundary_indices: Vec::new(),
             pair_inputs: PairInputs::default(),
@@ -279,8 +279,11 @@ impl<const D: usize> Simulation<D> {
         self.index_boundaries();
     }
 
-    /// Finds the boundary particles and each body's particles at their current indices.
+    /// After the particles were renumbered or replaced: finds the boundary particles and each
+    /// body's particles at their current indices, and forgets the walls' values kept beside
+    /// sleeping material (they are kept by index).
     fn index_boundaries(&mut self) {
+        self.wall_buffer.invalidate();
         let p = &self.particles;
         self.boundary_indices.clear();
         self.boundary_indices

@@ -15,7 +15,7 @@ use super::{Physics, Simulation, StepError, check_finite, left_domain};
 use crate::boundaries::WallExtrapolation;
 use crate::boundaries::collision::enforce_walls;
 use crate::boundaries::extrapolation::{
-    BoundaryMotion, WallSetting, WallValues, extrapolate_walls,
+    BoundaryMotion, WallBuffer, WallSetting, extrapolate_walls,
 };
 use crate::boundaries::stress_gradient::StressGradients;
 use crate::dynamics::{PairInputs, RatesContext, Terms};
@@ -571,7 +571,7 @@ struct RightHandSide<'a, const D: usize> {
     physics: &'a Physics<D>,
     grid: &'a mut CellGrid<D>,
     neighbours: &'a mut NeighbourList<D>,
-    wall_buffer: &'a mut Vec<WallValues<D>>,
+    wall_buffer: &'a mut WallBuffer<D>,
     stress_gradients: &'a mut StressGradients<D>,
     boundary_indices: &'a [u32],
     bodies: &'a [RigidBody<D>],

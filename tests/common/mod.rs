@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use tisphi::boundaries::WallExtrapolation;
-use tisphi::boundaries::extrapolation::{WallSetting, extrapolate_walls};
+use tisphi::boundaries::extrapolation::{WallBuffer, WallSetting, extrapolate_walls};
 use tisphi::boundaries::stress_gradient::StressGradients;
 use tisphi::gpu::{Gpu, Precision};
 use tisphi::math::{Tensor, Vector};
@@ -52,7 +52,7 @@ pub fn extrapolated_walls<const D: usize>(
     if setting.extrapolation == WallExtrapolation::Linear {
         gradients.compute(&sim.particles, &neighbours, &sim.physics.kernel, &walls);
     }
-    let mut buffer = Vec::new();
+    let mut buffer = WallBuffer::default();
     extrapolate_walls(
         &mut sim.particles,
         &walls,

@@ -12,7 +12,9 @@ use common::linear_stress;
 
 use rand::{RngExt, SeedableRng};
 use tisphi::boundaries::WallExtrapolation;
-use tisphi::boundaries::extrapolation::{BoundaryMotion, WallSetting, extrapolate_walls};
+use tisphi::boundaries::extrapolation::{
+    BoundaryMotion, WallBuffer, WallSetting, extrapolate_walls,
+};
 use tisphi::boundaries::stress_gradient::StressGradients;
 use tisphi::materials::invariants::mean_pressure;
 use tisphi::math::{Tensor, Vector};
@@ -89,7 +91,7 @@ fn boundary_error<const D: usize>(
         .collect();
     let mut gradients = StressGradients::default();
     gradients.compute(&sim.particles, &neighbours, &sim.physics.kernel, &boundary);
-    let mut buffer = Vec::new();
+    let mut buffer = WallBuffer::default();
     extrapolate_walls(
         &mut sim.particles,
         &boundary,
