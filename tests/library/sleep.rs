@@ -2,9 +2,13 @@
 //! sinkage with sleeping as without while much of its bed sleeps; a body that starts moving wakes
 //! the soil beside it within one step; the scene's check window compares both ways.
 
+use crate::common::scene;
 use tisphi::WorldOf;
+use tisphi::boundaries::WallExtrapolation;
+use tisphi::boundaries::extrapolation::{WallBuffer, WallSetting, extrapolate_walls};
+use tisphi::boundaries::stress_gradient::StressGradients;
 use tisphi::particles::Kind;
-use tisphi::scenes::parse_scene;
+use tisphi::scenes::{build, parse_scene};
 use tisphi::simulation::sleep::awake_share;
 
 const WHEEL: &str = include_str!("../../scenes/wheel.toml");
@@ -170,6 +174,106 @@ fn a_sleeping_snapshot_restored_without_sleep_wakes() {
     assert_eq!(awake_share(&world.simulation().particles), 1.0);
     let p = &world.simulation().particles;
     assert!(p.quiet_for.iter().all(|&q| q == 0.0));
+}
+
+/// The walls' values kept beside sleeping material are the values computed afresh: a geostatic
+/// box whose left half sleeps, extrapolated once, then again after the awake soil's stress and
+/// velocity changed, equals the same extrapolation into a new buffer bit for bit, with the walls
+/// beside the awake half changed and those beside the sleeping half kept.
+#[test]
+fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
+    let s = scene(
+        "hydrostatic.toml",
+        &[
+            "simulation.spacing=0.005",
+            "blocks.0.initial_stress=geostatic",
+        ],
+    );
+    let mut sim = build::<2>(&s).simulation;
+    sim.refresh_neighbours().unwrap();
+    let setting = WallSetting {
+        conditions: s.walls.conditions(),
+        gravity: sim.physics.gravity,
+        rest_density: 2000.0,
+        water: None,
+        extrapolation: WallExtrapolation::BodyForce,
+    };
+    let neighbours = sim.neighbours().clone();
+    let kernel = sim.physics.kernel.clone();
+    let p = &mut sim.particles;
+    let middle = 0.5 * p.state.x.iter().map(|x| x[0]).fold(0.0, f64::max);
+    for i in 0..p.len() {
+        p.asleep[i] = p.kind[i] == Kind::Soil && p.state.x[i][0] < middle;
+    }
+    let walls: Vec<u32> = (0..p.len() as u32)
+        .filter(|&i| p.kind[i as usize] == Kind::Wall)
+        .collect();
+    let gradients = StressGradients::default();
+    let mut extrapolate = |p: &mut _, buffer: &mut WallBuffer<2>| {
+        extrapolate_walls(
+            p,
+            &walls,
+            &neighbours,
+            &kernel,
+            &setting,
+            &gradients,
+            buffer,
+            |_, _| None,
+        );
+    };
+    let mut kept = WallBuffer::default();
+    extrapolate(p, &mut kept);
+    let first: Vec<_> = walls
+        .iter()
+        .map(|&w| (p.state.sigma[w as usize], p.state.v[w as usize]))
+        .collect();
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Soil && !p.asleep[i] {
+            p.state.sigma[i] *= 1.1;
+            p.state.v[i][1] -= 0.01;
+        }
+    }
+    extrapolate(p, &mut kept);
+    let again: Vec<_> = walls
+        .iter()
+        .map(|&w| {
+            (
+                p.state.sigma[w as usize],
+                p.state.v[w as usize],
+                p.state.rho[w as usize],
+            )
+        })
+        .collect();
+    extrapolate(p, &mut WallBuffer::default());
+    let fresh: Vec<_> = walls
+        .iter()
+        .map(|&w| {
+            (
+                p.state.sigma[w as usize],
+                p.state.v[w as usize],
+                p.state.rho[w as usize],
+            )
+        })
+        .collect();
+    assert!(
+        again == fresh,
+        "kept wall values differ from those computed afresh"
+    );
+    let changed = first.iter().zip(&again).filter(|(a, b)| a.0 != b.0).count();
+    let quiet = walls
+        .iter()
+        .filter(|&&w| {
+            neighbours
+                .row(w as usize)
+                .iter()
+                .all(|&j| p.asleep[j as usize])
+                && neighbours.has_neighbours(w as usize)
+        })
+        .count();
+    assert!(
+        changed > 10 && quiet > 10,
+        "{changed} walls changed, {quiet} beside sleeping soil only"
+    );
 }
 
 /// With `body_zone = 2`, the soil within three times the wheel's radius of its centre stays awake

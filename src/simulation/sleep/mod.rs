@@ -178,7 +178,7 @@ pub fn update_sleep<const D: usize>(
 /// ([`SleepSettings::body_zone`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Zone {
-    /// The body's centre of mass, m (the coordinates past the dimension 0).
+    /// The body's centre of mass, m (0 beyond the scene's dimensions).
     pub centre: [f64; 3],
     /// The square of the ball's radius, m^2.
     pub radius2: f64,
@@ -373,6 +373,73 @@ mod tests {
             average,
             body_zone: 0.0,
         }
+    }
+
+    /// The pushed spread equals the pull it replaces, each particle taking the highest level of
+    /// itself and of every particle closer than the support that it may list (any pair with
+    /// material in it: boundary particles list only material), found by testing every pair: a
+    /// jittered block of soil above a floor of wall particles, levels set in a pattern. A radius
+    /// 5% too long or short changes some levels.
+    #[test]
+    fn the_pushed_spread_equals_the_pull_over_every_pair() {
+        let mut particles = Particles::<2>::default();
+        for k in 0..24 {
+            for l in 0..12 {
+                let kind = if l < 2 { Kind::Wall } else { Kind::Soil };
+                let jitter = |seed: usize| ((seed * 7919) % 1009) as f64 / 1009.0 - 0.5;
+                let x = Vector::<2>::new(
+                    (k as f64 + 0.4 * jitter(k * 12 + l)) * DX,
+                    (l as f64 + 0.4 * jitter(k * 12 + l + 500)) * DX,
+                );
+                particles.push(
+                    kind,
+                    0,
+                    x,
+                    Vector::zeros(),
+                    2000.0,
+                    DX * DX,
+                    Tensor::zeros(),
+                    Vector::zeros(),
+                );
+            }
+        }
+        let n = particles.len();
+        let mut grid = CellGrid::<2>::new(
+            Vector::<2>::new(-0.05, -0.05),
+            Vector::<2>::new(0.3, 0.17),
+            SUPPORT,
+        );
+        let mut list = NeighbourList::<2>::new(SUPPORT, 0.1 * SUPPORT);
+        list.update(&mut grid, &particles.state.x, &particles.kind)
+            .unwrap();
+        let start: Vec<u8> = (0..n)
+            .map(|i| match i % 23 {
+                0 => WAKING,
+                5 | 17 => MOVING,
+                _ => STILL,
+            })
+            .collect();
+        let (x, kind) = (&particles.state.x, &particles.kind);
+        let pulled: Vec<u8> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&j| {
+                        j == i
+                            || ((kind[i].is_material() || kind[j].is_material())
+                                && (x[i] - x[j]).norm() < SUPPORT)
+                    })
+                    .map(|j| start[j])
+                    .max()
+                    .unwrap()
+            })
+            .collect();
+        let mut pushed = start.clone();
+        spread_levels(&mut pushed, &mut Vec::new(), x, &list, SUPPORT);
+        assert!(
+            pulled.iter().filter(|&&l| l > STILL).count()
+                > 3 * start.iter().filter(|&&l| l > STILL).count()
+        );
+        assert_eq!(pushed, pulled);
     }
 
     /// With a wake speed above the rest speed, an awake particle moving between the two keeps
