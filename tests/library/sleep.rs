@@ -1,6 +1,7 @@
 //! Soil that sleeps (`[sleep]`, `simulation/sleep/`): a coarse wheel reads the same forces and
 //! sinkage with sleeping as without while much of its bed sleeps; a body that starts moving wakes
-//! the soil beside it within one step; the scene's check window compares both ways.
+//! the soil beside it within one step; the scene's check window compares both ways; what is kept
+//! for sleeping material (the walls' values beside it) equals what a fresh computation gives.
 
 use crate::common::scene;
 use tisphi::WorldOf;
