@@ -8,7 +8,7 @@ use tisphi::WorldOf;
 use tisphi::boundaries::WallExtrapolation;
 use tisphi::boundaries::extrapolation::{WallBuffer, WallSetting, extrapolate_walls};
 use tisphi::boundaries::stress_gradient::StressGradients;
-use tisphi::particles::Kind;
+use tisphi::particles::{Kind, Particles};
 use tisphi::scenes::{build, parse_scene};
 use tisphi::simulation::sleep::awake_share;
 
@@ -222,12 +222,18 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
             |_, _| None,
         );
     };
+    let values = |p: &Particles<2>| -> Vec<_> {
+        walls
+            .iter()
+            .map(|&w| {
+                let w = w as usize;
+                (p.state.sigma[w], p.state.v[w], p.state.rho[w])
+            })
+            .collect()
+    };
     let mut kept = WallBuffer::default();
     extrapolate(p, &mut kept);
-    let first: Vec<_> = walls
-        .iter()
-        .map(|&w| (p.state.sigma[w as usize], p.state.v[w as usize]))
-        .collect();
+    let first = values(p);
     for i in 0..p.len() {
         if p.kind[i] == Kind::Soil && !p.asleep[i] {
             p.state.sigma[i] *= 1.1;
@@ -235,27 +241,9 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
         }
     }
     extrapolate(p, &mut kept);
-    let again: Vec<_> = walls
-        .iter()
-        .map(|&w| {
-            (
-                p.state.sigma[w as usize],
-                p.state.v[w as usize],
-                p.state.rho[w as usize],
-            )
-        })
-        .collect();
+    let again = values(p);
     extrapolate(p, &mut WallBuffer::default());
-    let fresh: Vec<_> = walls
-        .iter()
-        .map(|&w| {
-            (
-                p.state.sigma[w as usize],
-                p.state.v[w as usize],
-                p.state.rho[w as usize],
-            )
-        })
-        .collect();
+    let fresh = values(p);
     assert!(
         again == fresh,
         "kept wall values differ from those computed afresh"
