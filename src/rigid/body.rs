@@ -205,6 +205,11 @@ impl<const D: usize> RigidBody<D> {
         &self.rest
     }
 
+    /// Distance of the body's farthest particle from its centre of mass, m.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
     /// Rigid velocity of the body at point `x`.
     #[inline(always)]
     pub fn velocity_at(&self, x: &Vector<D>) -> Vector<D> {

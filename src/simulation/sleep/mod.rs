@@ -188,15 +188,11 @@ impl Zone {
     /// The ball of `1 + zone` times the radius of `body` (the farthest of its particles from
     /// its centre of mass).
     pub fn around<const D: usize>(body: &RigidBody<D>, zone: f64) -> Self {
-        let radius = body
-            .rest_offsets()
-            .iter()
-            .fold(0.0f64, |r, offset| r.max(offset.norm()));
         let mut centre = [0.0; 3];
         centre[..D].copy_from_slice(body.state.position.as_slice());
         Zone {
             centre,
-            radius2: (radius * (1.0 + zone)).powi(2),
+            radius2: (body.reach() * (1.0 + zone)).powi(2),
         }
     }
 
