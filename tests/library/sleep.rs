@@ -210,7 +210,7 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
         .filter(|&i| p.kind[i as usize] == Kind::Wall)
         .collect();
     let gradients = StressGradients::default();
-    let mut extrapolate = |p: &mut _, buffer: &mut WallBuffer<2>| {
+    let extrapolate = |p: &mut _, buffer: &mut WallBuffer<2>| {
         extrapolate_walls(
             p,
             &walls,
