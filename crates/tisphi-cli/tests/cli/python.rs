@@ -20,8 +20,9 @@ fn python_package_tests_pass() {
         );
     };
     let tests = concat!(env!("CARGO_MANIFEST_DIR"), "/../tisphi-python/tests");
-    let mut args = vec!["-m".to_string(), "pytest".into(), tests.into(), "-q".into()];
-    args.push("--durations=12".into());
+    let mut args: Vec<String> = ["-m", "pytest", tests, "-q", "--durations=12"]
+        .map(String::from)
+        .into();
     args.extend(workers(&python));
     let out = std::process::Command::new(&python)
         .args(&args)
@@ -46,7 +47,12 @@ fn workers(python: &str) -> Vec<String> {
         .is_ok_and(|o| o.status.success());
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(4));
     if has_xdist && cores > 1 {
-        vec!["-n".into(), cores.to_string(), "--dist".into(), "worksteal".into()]
+        vec![
+            "-n".into(),
+            cores.to_string(),
+            "--dist".into(),
+            "worksteal".into(),
+        ]
     } else {
         Vec::new()
     }
