@@ -95,7 +95,6 @@ impl DeviceSleep {
                 &sets[0],
                 clock,
                 &particles.average_v,
-                &zones,
             ],
             n,
         );
@@ -128,6 +127,8 @@ impl DeviceSleep {
                 &sets[(margin % 2) as usize],
                 &particles.asleep,
                 &particles.quiet_for,
+                &particles.state,
+                &zones,
             ],
             n,
         );

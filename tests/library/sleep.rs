@@ -267,7 +267,9 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
 
 /// With `body_zone = 2`, the soil within three times the wheel's radius of its centre stays awake
 /// however slowly it moves, while the rest of the bed, below a speed of 0.1 m/s that the wheel's
-/// rim exceeds, falls asleep beyond the wake margin; without the zone, some of that ball sleeps.
+/// rim exceeds, falls asleep; without the zone, some of that ball sleeps. The zone wakes nothing
+/// around it: the soil in the margin's width beyond it, far from the rim, sleeps (a zone that
+/// woke its margin, as the zone's first version did, leaves all of it awake).
 #[test]
 fn the_soil_in_a_moving_bodys_zone_stays_awake() {
     let zone_run = |zone: f64| {
@@ -304,11 +306,34 @@ fn the_soil_in_a_moving_bodys_zone_stays_awake() {
             .iter()
             .filter(|&&i| distance(i) > 3.0 * radius + 3.0 * support);
         let awake_far = far.clone().filter(|&&i| !p.asleep[i]).count();
-        (asleep_inside, inside.count(), awake_far, far.count())
+        let shell: Vec<usize> = soil
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let d = distance(i) - 3.0 * radius;
+                d > 0.5 * support && d < 2.0 * support
+            })
+            .collect();
+        let asleep_shell = shell.iter().filter(|&&i| p.asleep[i]).count();
+        (
+            (asleep_inside, inside.count()),
+            (awake_far, far.count()),
+            (asleep_shell, shell.len()),
+        )
     };
-    let (asleep_inside, inside, awake_far, far) = zone_run(2.0);
-    eprintln!("zone: {asleep_inside} of {inside} inside asleep, {awake_far} of {far} far awake");
-    assert!(inside > 100 && far > 100, "{inside} inside, {far} far");
+    let ((asleep_inside, inside), (awake_far, far), (asleep_shell, shell)) = zone_run(2.0);
+    eprintln!(
+        "zone: {asleep_inside} of {inside} inside asleep, {awake_far} of {far} far awake, \
+         {asleep_shell} of {shell} in the margin's width beyond the zone asleep"
+    );
+    assert!(
+        inside > 100 && far > 100 && shell > 50,
+        "{inside} inside, {far} far, {shell} beyond"
+    );
+    assert!(
+        asleep_shell * 2 > shell,
+        "{asleep_shell} of {shell} just beyond the zone sleep: the zone wakes its margin"
+    );
     assert_eq!(
         asleep_inside, 0,
         "{asleep_inside} of {inside} in the zone sleep"
@@ -317,7 +342,7 @@ fn the_soil_in_a_moving_bodys_zone_stays_awake() {
         awake_far * 20 < far,
         "{awake_far} of {far} beyond the zone and its margin are awake"
     );
-    let (asleep_inside, inside, _, _) = zone_run(0.0);
+    let ((asleep_inside, inside), _, _) = zone_run(0.0);
     eprintln!("no zone: {asleep_inside} of {inside} inside asleep");
     assert!(
         asleep_inside * 4 > inside,

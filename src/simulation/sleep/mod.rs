@@ -8,18 +8,20 @@
 //! 1. each particle gets a level of motion: 2 (*waking*) for an awake material particle at
 //!    `|v| >= wake_speed` and for a particle of a body whose particles may move at `speed` or
 //!    faster in the coming step (its current or its commanded velocities,
-//!    [`RigidBody::speed_bound`]), and for material inside the zone of such a body where the
-//!    scene keeps one ([`SleepSettings::body_zone`], [`Zone`]); 1 (*moving*) for another awake
-//!    material particle whose velocity is at least `speed`, that velocity averaged over the time
-//!    `average` where one is set (an exponential moving average, [`Particles::average_v`],
-//!    updated here with the last step); 0 for the rest (walls do not move);
+//!    [`RigidBody::speed_bound`]); 1 (*moving*) for another awake material particle whose
+//!    velocity is at least `speed`, that velocity averaged over the time `average` where one is
+//!    set (an exponential moving average, [`Particles::average_v`], updated here with the last
+//!    step); 0 for the rest (walls do not move);
 //! 2. the levels are spread `margin` times by one kernel support (each particle takes the
 //!    highest level of its neighbours closer than the support radius; the list's skin does not
 //!    count, so that the device, which searches its cells at the support, spreads the same way):
 //!    the level of what lies within the margin;
-//! 3. an awake material particle at level 1 or more, and a sleeping one at level 2, is awake and
-//!    its settling time restarts from zero; any other adds the last step to its settling time
-//!    and sleeps once that reaches `settle_time`.
+//! 3. an awake material particle at level 1 or more, a sleeping one at level 2, and any material
+//!    inside the zone of a moving body where the scene keeps one ([`SleepSettings::body_zone`],
+//!    [`Zone`]) is awake and its settling time restarts from zero; any other adds the last step
+//!    to its settling time and sleeps once that reaches `settle_time`. The zone is kept awake,
+//!    but it wakes nothing around it: only what moves spreads its level by the margin, so the
+//!    zone costs its own volume and not a margin of two supports around it as well.
 //!
 //! With `wake_speed = speed` (the default) level 1 does not occur and a particle is awake
 //! exactly when something that moves lies within the margin. A higher `wake_speed` is
@@ -139,7 +141,6 @@ pub fn update_sleep<const D: usize>(
     motion_levels(
         particles,
         &buffers.body_moves,
-        &buffers.zones,
         settings,
         dt,
         &mut buffers.level,
@@ -153,8 +154,8 @@ pub fn update_sleep<const D: usize>(
             support,
         );
     }
-    let level = &buffers.level;
-    let kinds = &particles.kind;
+    let (level, zones) = (&buffers.level, &buffers.zones);
+    let (kinds, x) = (&particles.kind, &particles.state.x);
     (
         particles.asleep.par_iter_mut(),
         particles.quiet_for.par_iter_mut(),
@@ -164,7 +165,10 @@ pub fn update_sleep<const D: usize>(
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (asleep, quiet_for))| {
             let wakes = if *asleep { WAKING } else { MOVING };
-            if !kinds[i].is_material() || level[i] >= wakes {
+            if !kinds[i].is_material()
+                || level[i] >= wakes
+                || zones.iter().any(|z| z.contains(&x[i]))
+            {
                 *quiet_for = 0.0;
                 *asleep = false;
             } else {
@@ -251,12 +255,10 @@ fn spread_levels<const D: usize>(
 }
 
 /// Step 1 of the sleep pass: each particle's level of motion into `level`, the averaged
-/// velocities updated with the last step `dt`; `body_moves` says which bodies move, and
-/// material in one of the `zones` about them is waking whatever its speed.
+/// velocities updated with the last step `dt`; `body_moves` says which bodies move.
 fn motion_levels<const D: usize>(
     particles: &mut Particles<D>,
     body_moves: &[bool],
-    zones: &[Zone],
     settings: &SleepSettings,
     dt: f64,
     level: &mut [u8],
@@ -265,12 +267,11 @@ fn motion_levels<const D: usize>(
     let wake2 = settings.wake_speed * settings.wake_speed;
     // The weight of the last step in the moving average of the velocity.
     let weight = dt / (settings.average + dt);
-    let (kinds, asleep, body, velocity, position) = (
+    let (kinds, asleep, body, velocity) = (
         &particles.kind,
         &particles.asleep,
         &particles.body,
         &particles.state.v,
-        &particles.state.x,
     );
     (level.par_iter_mut(), particles.average_v.par_iter_mut())
         .into_par_iter()
@@ -278,9 +279,6 @@ fn motion_levels<const D: usize>(
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(i, (level, average_v))| {
             *level = match kinds[i] {
-                Kind::Soil | Kind::Water if zones.iter().any(|z| z.contains(&position[i])) => {
-                    WAKING
-                }
                 Kind::Soil | Kind::Water if !asleep[i] => {
                     let v = velocity[i];
                     let v2 = v.norm_squared();

@@ -3,9 +3,7 @@
 // for a particle of a body whose flag the host set (its speed bound, `RigidBody::speed_bound`,
 // at least `speed`), 1 (moving) for an awake material particle whose velocity (averaged over
 // `average` when that is set, the moving average updated here) is at least `speed`, 0 for the
-// rest: walls and removed particles do not move. Material inside a moving body's zone (centre and
-// squared radius per body in `zones`, the radius 0 where there is none) is waking whatever its
-// speed.
+// rest: walls and removed particles do not move.
 
 const SOIL: u32 = 0u;
 const WATER: u32 = 1u;
@@ -20,24 +18,6 @@ const RIGID: u32 = 3u;
 @group(0) @binding(6) var<storage, read_write> level: array<u32>;
 @group(0) @binding(7) var<storage, read> clock: Clock;
 @group(0) @binding(8) var<storage, read_write> average_v: array<real>;
-@group(0) @binding(9) var<storage, read> zones: array<real>;
-
-const ZONE_STRIDE: u32 = 4u;
-
-// Whether material particle `i` lies inside a moving body's zone.
-fn in_a_zone(i: u32) -> bool {
-    for (var b = 0u; b < arrayLength(&zones) / ZONE_STRIDE; b++) {
-        var r2: real = 0.0;
-        for (var a = 0u; a < DIM; a++) {
-            let d = state[i * STATE_STRIDE + X + a] - zones[b * ZONE_STRIDE + a];
-            r2 += d * d;
-        }
-        if (r2 < zones[b * ZONE_STRIDE + 3u]) {
-            return true;
-        }
-    }
-    return false;
-}
 
 @compute @workgroup_size(64)
 fn moving(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
@@ -48,9 +28,7 @@ fn moving(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: v
     }
     let k = kind_material[i] & 0xffu;
     var moves = 0u;
-    if ((k == SOIL || k == WATER) && in_a_zone(i)) {
-        moves = 2u;
-    } else if ((k == SOIL || k == WATER) && asleep[i] == 0u) {
+    if ((k == SOIL || k == WATER) && asleep[i] == 0u) {
         var v2: real = 0.0;
         var rest2: real = 0.0;
         let weight = clock.last_dt / (params.average + clock.last_dt);
