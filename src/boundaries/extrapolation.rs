@@ -65,17 +65,34 @@ pub struct WallValues<const D: usize> {
 /// and still sleep has the same inputs as then ([`crate::simulation::sleep`]: a sleeping
 /// particle's fields do not change), so it keeps its values instead of computing them again:
 /// the same bits, at a cost that follows the material that is awake.
+///
+/// Which walls lie among sleeping material is found by reading each wall's row of the
+/// neighbour list, and kept for the evaluations that follow on the same list until
+/// [`WallBuffer::forget_sleepers`] (the sleep flags changed): the evaluations of one step read
+/// the rows once.
 #[derive(Clone, Debug, Default)]
 pub struct WallBuffer<const D: usize> {
     values: Vec<WallValues<D>>,
     /// Whether the entry's values came from material that all slept.
     settled: Vec<bool>,
+    /// Whether every listed material neighbour of the wall sleeps.
+    among_sleepers: Vec<bool>,
+    /// The build of the neighbour list `among_sleepers` was read from, while the sleep flags
+    /// are those it was read with.
+    sleepers_read_on: Option<u64>,
 }
 
 impl<const D: usize> WallBuffer<D> {
     /// Forgets which values may be kept (the boundary particles were renumbered).
     pub fn invalidate(&mut self) {
         self.settled.fill(false);
+        self.forget_sleepers();
+    }
+
+    /// Forgets which walls lie among sleeping material: to be called whenever a sleep flag
+    /// may have changed (the sleep pass, a restored state).
+    pub fn forget_sleepers(&mut self) {
+        self.sleepers_read_on = None;
     }
 }
 
@@ -289,8 +306,13 @@ pub fn extrapolate_walls<const D: usize>(
         buffer.values.resize(walls.len(), rest);
         buffer.settled.clear();
         buffer.settled.resize(walls.len(), false);
+        buffer.among_sleepers.clear();
+        buffer.among_sleepers.resize(walls.len(), false);
+        buffer.sleepers_read_on = None;
     }
     let may_keep = setting.extrapolation != WallExtrapolation::Linear;
+    let read_rows = buffer.sleepers_read_on != Some(neighbours.builds());
+    buffer.sleepers_read_on = Some(neighbours.builds());
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
     {
@@ -299,14 +321,18 @@ pub fn extrapolate_walls<const D: usize>(
             .values
             .par_iter_mut()
             .zip(buffer.settled.par_iter_mut())
+            .zip(buffer.among_sleepers.par_iter_mut())
             .zip(walls.par_iter())
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-            .for_each(|((out, settled), &w)| {
+            .for_each(|(((out, settled), sleepers), &w)| {
                 let w = w as usize;
                 let m = motion(p, w);
-                let among_sleepers = may_keep
-                    && m.is_none()
-                    && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+                if read_rows {
+                    *sleepers = may_keep
+                        && m.is_none()
+                        && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+                }
+                let among_sleepers = *sleepers;
                 if *settled && among_sleepers {
                     return;
                 }

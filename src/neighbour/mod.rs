@@ -23,6 +23,22 @@ use rayon::prelude::*;
 
 pub use prefix_sum::exclusive_prefix_sum;
 
+/// When the particles are sorted by cell, so that neighbours lie near each other in memory.
+/// Sorting renumbers the particles, so the neighbour list is built again after it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReorderPolicy {
+    /// Every `reorder_every` steps, whether or not the list is out of date: most of those
+    /// sorts force a build of the list that the particles' motion did not need.
+    #[default]
+    Every,
+    /// At the start of a step that finds the list out of date, and only then, so a sort costs
+    /// no build of its own; a list that runs out of date within a step (at a later force
+    /// evaluation) is built without sorting, and the sort waits for the next build at a step's
+    /// start.
+    WithList,
+}
+
 /// A particle fell outside the region covered by the grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutsideGrid {

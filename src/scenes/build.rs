@@ -373,6 +373,7 @@ fn physics_of<const D: usize>(
         cfl: sim.cfl,
         time_step: sim.time_step,
         reorder_every: sim.reorder_every,
+        reorder: sim.reorder,
         neighbour_skin: sim.neighbour_skin * kernel.smoothing_length(),
         sleep: scene.sleep.enabled.then_some(SleepSettings {
             speed: scene.sleep.speed,

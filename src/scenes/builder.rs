@@ -67,6 +67,7 @@ impl Scene {
             gravity: None,
             max_steps: None,
             reorder_every: default_reorder_every(),
+            reorder: Default::default(),
             neighbour_skin: default_neighbour_skin(),
             start_from: None,
             precision: default_precision(),

@@ -8,6 +8,7 @@ use crate::kernel::KernelKind;
 use crate::materials::soil::DruckerPragerParameters;
 use crate::materials::soil::SoilDensity;
 use crate::materials::water::WaterParameters;
+use crate::neighbour::ReorderPolicy;
 use crate::stabilisation::StressFilter;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -85,9 +86,13 @@ pub struct SimulationSection {
     /// Stop after this many steps even if `end_time` is not reached.
     #[serde(default)]
     pub max_steps: Option<u64>,
-    /// Sort particles by cell every this many steps.
+    /// Sort particles by cell every this many steps (with `reorder = "every"`).
     #[serde(default = "default_reorder_every")]
     pub reorder_every: u64,
+    /// When particles are sorted by cell: `every` `reorder_every` steps (default), or
+    /// `with_list`, when the neighbour list is out of date at a step's start.
+    #[serde(default)]
+    pub reorder: ReorderPolicy,
     /// Skin of the neighbour list as a fraction of `h`: the list is built with the support plus
     /// the skin and kept until a particle has moved half the skin (0 rebuilds every evaluation).
     #[serde(default = "default_neighbour_skin")]

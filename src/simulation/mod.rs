@@ -32,7 +32,7 @@ use crate::kernel::Kernel;
 use crate::materials::Material;
 use crate::materials::soil::SoilDensity;
 use crate::math::{Tensor, Vector};
-use crate::neighbour::{CellGrid, NeighbourList};
+use crate::neighbour::{CellGrid, NeighbourList, ReorderPolicy};
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::rigid::RigidBody;
 use crate::stabilisation::Regularisation;
@@ -73,8 +73,10 @@ pub struct Physics<const D: usize> {
     pub cfl: f64,
     /// Adaptive or fixed time step.
     pub time_step: TimeStepKind,
-    /// Reorder particles by cell every this many steps.
+    /// Reorder particles by cell every this many steps (with [`ReorderPolicy::Every`]).
     pub reorder_every: u64,
+    /// When the particles are reordered by cell.
+    pub reorder: ReorderPolicy,
     /// Skin of the neighbour list, m: the list is rebuilt once some particle has moved half of
     /// it.
     pub neighbour_skin: f64,

@@ -24,7 +24,7 @@ use crate::materials::soil::{
     SoilDensity, densities_from_stress, shepard_density, stress_regularisation,
 };
 use crate::math::{Tensor, Vector};
-use crate::neighbour::{CellGrid, NeighbourList};
+use crate::neighbour::{CellGrid, NeighbourList, ReorderPolicy};
 use crate::particles::{Kind, Particles, Rates};
 use crate::rigid::RigidBody;
 use rayon::prelude::*;
@@ -51,7 +51,8 @@ pub enum Buffer {
 /// One pass of the time step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pass {
-    /// Every `reorder_every` steps, sort the particles by cell so neighbours are near in memory.
+    /// Sort the particles by cell so neighbours are near in memory: every `reorder_every`
+    /// steps, or when the neighbour list is out of date ([`crate::neighbour::ReorderPolicy`]).
     Reorder,
     /// Every `regularisation.every` steps, filter the soil stress (Nguyen et al. 2017; the
     /// linear fit by default) and, if the soil density follows the stress, set it again.
@@ -329,7 +330,11 @@ impl<const D: usize> StepBackend for Simulation<D> {
 impl<const D: usize> Simulation<D> {
     /// [`Pass::Reorder`].
     pub(super) fn reorder(&mut self) -> Result<(), StepError> {
-        if !self.steps.is_multiple_of(self.physics.reorder_every.max(1)) {
+        let due = match self.physics.reorder {
+            ReorderPolicy::Every => self.steps.is_multiple_of(self.physics.reorder_every.max(1)),
+            ReorderPolicy::WithList => !self.neighbours.holds_for(&self.particles.state.x),
+        };
+        if !due {
             return Ok(());
         }
         self.rebuild_grid()?;
@@ -389,6 +394,9 @@ impl<const D: usize> Simulation<D> {
 
     /// [`Pass::Sleep`].
     pub(super) fn sleep(&mut self) -> Result<(), StepError> {
+        // The walls among sleepers are read again in each step, whatever set the sleep flags
+        // between steps.
+        self.wall_buffer.forget_sleepers();
         let Some(settings) = self.physics.sleep else {
             return Ok(());
         };
@@ -440,6 +448,7 @@ impl<const D: usize> Simulation<D> {
     /// (neighbour list brought up to date, wall values extrapolated into the wall particles, every
     /// material's equations): the CPU reference of the device passes.
     pub fn rates_now(&mut self) -> Result<Rates<D>, StepError> {
+        self.wall_buffer.forget_sleepers();
         let mut rates = Rates::zeros(self.particles.len());
         let (mut rhs, particles, _) = self.right_hand_side();
         rhs.evaluate(particles, &mut rates, Terms::All)?;
@@ -653,6 +662,79 @@ impl<const D: usize> RightHandSide<'_, D> {
 mod tests {
     use super::*;
     use crate::particles::State;
+    use crate::scenes::{build, parse_scene};
+
+    /// The coarse column collapse for `steps` steps, sorting by `reorder`: the positions by
+    /// particle identity at the end, the list builds, and how many steps found the list out of
+    /// date at their start, each of which is checked to have left the particles in the cell
+    /// order of the positions the step started from.
+    fn column_sorted(reorder: &str, steps: usize) -> (Vec<Vector<2>>, u64, usize) {
+        let overrides = [
+            "simulation.spacing=0.01".to_string(),
+            format!("simulation.reorder={reorder}"),
+        ];
+        let text = include_str!("../../scenes/column_collapse.toml");
+        let mut sim = build::<2>(&parse_scene(text, &overrides).unwrap()).simulation;
+        let mut out_of_date = 0;
+        for _ in 0..steps {
+            let due = !sim.neighbours.holds_for(&sim.particles.state.x);
+            let mut start = vec![Vector::<2>::zeros(); sim.particles.len()];
+            for (x, &id) in sim.particles.state.x.iter().zip(&sim.particles.id) {
+                start[id as usize] = *x;
+            }
+            sim.step().unwrap();
+            if due && sim.physics.reorder == ReorderPolicy::WithList {
+                out_of_date += 1;
+                let in_new_order: Vec<_> = sim
+                    .particles
+                    .id
+                    .iter()
+                    .map(|&id| start[id as usize])
+                    .collect();
+                let mut grid = sim.grid.clone();
+                grid.build(&in_new_order).unwrap();
+                let sorted = grid
+                    .sorted_indices()
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &i)| i as usize == k);
+                assert!(
+                    sorted,
+                    "step {}: the list was out of date, the particles not sorted",
+                    sim.steps
+                );
+            }
+        }
+        let mut x = vec![Vector::<2>::zeros(); sim.particles.len()];
+        for (xi, &id) in sim.particles.state.x.iter().zip(&sim.particles.id) {
+            x[id as usize] = *xi;
+        }
+        (x, sim.neighbours.builds(), out_of_date)
+    }
+
+    /// `reorder = "with_list"` sorts the particles at every step that finds the neighbour list
+    /// out of date, and costs no build of its own, where a sort every 20 steps forces most of
+    /// the builds; the two runs differ only in the order of their sums.
+    #[test]
+    fn sorting_with_the_list_costs_no_build_of_its_own() {
+        let steps = 800;
+        let (x_every, builds_every, _) = column_sorted("every", steps);
+        let (x_with, builds_with, sorts) = column_sorted("with_list", steps);
+        let moved = x_every
+            .iter()
+            .zip(&x_with)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        println!(
+            "{steps} steps: {builds_every} builds sorting every 20 steps, {builds_with} sorting with the list ({sorts} sorts); positions within {moved:.2e} m"
+        );
+        assert!(sorts > 0 && sorts as u64 <= builds_with);
+        assert!(
+            builds_with * 2 < builds_every,
+            "{builds_with} against {builds_every}"
+        );
+        assert!(moved < 1e-6, "positions apart by {moved} m");
+    }
 
     /// The declared buffers name only declared fields, and every integrated field is written by
     /// some pass.

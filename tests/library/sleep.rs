@@ -180,7 +180,8 @@ fn a_sleeping_snapshot_restored_without_sleep_wakes() {
 /// The walls' values kept beside sleeping material are the values computed afresh: a geostatic
 /// box whose left half sleeps, extrapolated once, then again after the awake soil's stress and
 /// velocity changed, equals the same extrapolation into a new buffer bit for bit, with the walls
-/// beside the awake half changed and those beside the sleeping half kept.
+/// beside the awake half changed and those beside the sleeping half kept; and once the sleeping
+/// half wakes, the buffer told so computes those walls again.
 #[test]
 fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
     let s = scene(
@@ -262,6 +263,28 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
     assert!(
         changed > 10 && quiet > 10,
         "{changed} walls changed, {quiet} beside sleeping soil only"
+    );
+    // The sleeping half wakes and its stress changes: once the buffer forgets which walls lay
+    // among sleepers (as the sleep pass makes it at every step), every wall beside it computes
+    // its values again.
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Soil && p.asleep[i] {
+            p.asleep[i] = false;
+            p.state.sigma[i] *= 1.1;
+        }
+    }
+    kept.forget_sleepers();
+    extrapolate(p, &mut kept);
+    let woken = values(p);
+    extrapolate(p, &mut WallBuffer::default());
+    assert!(
+        woken == values(p),
+        "walls beside soil that woke kept their values"
+    );
+    let recomputed = again.iter().zip(&woken).filter(|(a, b)| a.0 != b.0).count();
+    assert!(
+        recomputed >= quiet,
+        "{recomputed} walls computed again of {quiet}"
     );
 }
 
