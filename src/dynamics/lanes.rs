@@ -34,6 +34,16 @@ pub const LANES: usize = if cfg!(target_feature = "avx512f") {
 /// dx = 0.005 m, this repository's 2-core AVX-512 VM, 2026-12-16).
 pub const SOLID_LANES_3D: usize = 1;
 
+/// Whether the solid's pair loop in 2D takes clusters of particles side by side, one particle
+/// per lane over the union of their rows ([`cluster_solid_rates`](super::solid::cluster_solid_rates)):
+/// where the build targets AVX-512. The union costs about 2.3 times the pairs of the rows, but
+/// each neighbour reaches the eight lanes by broadcast instead of gathers: the 2D column's rates
+/// take about two thirds of the time of four neighbours side by side (`tisphi bench`, this
+/// repository's 2-core AVX-512 VM, 2026-12-24). In 3D the union of the rows of eight particles
+/// is about four times the pairs of their rows, and the loop took twice as long as one neighbour
+/// at a time.
+pub const SOLID_CLUSTERS_2D: bool = cfg!(target_feature = "avx512f");
+
 /// The neighbour indices of one chunk of a row (at most `L` long), the missing lanes filled with
 /// `own`, the particle itself.
 #[inline(always)]
@@ -138,6 +148,12 @@ impl<const D: usize, const L: usize> LaneVectors<D, L> {
         }
     }
 
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Vector<D> {
+        Vector::<D>::from_fn(|a, _| self.component[a][l])
+    }
+
     /// The sum over the lanes.
     #[inline(always)]
     pub fn sum(&self) -> Vector<D> {
@@ -169,6 +185,12 @@ impl<const D: usize, const L: usize> LaneMatrices<D, L> {
                 self.entry[a][b][l] += m[(a, b)];
             }
         }
+    }
+
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Matrix<D> {
+        Matrix::<D>::from_fn(|a, b| self.entry[a][b][l])
     }
 
     /// The sum over the lanes.
@@ -238,7 +260,7 @@ pub fn disordered_block(
         Vector::<2>::new(0.25, 0.2),
         0.5 * (kernel.support_radius() + skin),
     );
-    let mut list = NeighbourList::<2>::new(kernel.support_radius(), skin);
+    let mut list = NeighbourList::<2>::new(kernel.support_radius(), skin).with_clusters(true);
     list.update(&mut grid, &particles.state.x, &particles.kind)
         .unwrap();
     (particles, list)

@@ -13,7 +13,7 @@ use super::lanes::{
 };
 use super::{PairInputs, ParticleRates, RatesContext};
 use crate::math::{Matrix, Tensor, Vector, embed};
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 
 /// What a constitutive law gives for one particle.
@@ -89,12 +89,113 @@ pub fn solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>
     close_rates::<D, MOMENTUM, KINEMATICS>(i, material, particles, inputs, ctx, &sums)
 }
 
+/// Rates of the [`CLUSTER`] solid particles `first..first + CLUSTER`, all awake particles of
+/// constitutive law `material`, from one pass over the union of their rows
+/// ([`NeighbourList::cluster_row`]): each neighbour is read once for the whole cluster, and the
+/// cluster's particles take the lanes (one per particle, its sums in its own lane), so the
+/// neighbour's values reach the lanes by broadcast rather than by gathers. A neighbour in the
+/// union beyond a particle's support (in another particle's row, or in the skin) has a zero
+/// kernel for it and adds nothing; the cluster's own particles are in the union, and a particle
+/// paired with itself adds nothing (`r_ij = 0`, `v_ij = 0`). Each particle sums its neighbours
+/// in ascending order, so the rates equal [`solid_rates`]' to rounding.
+#[inline(always)]
+pub fn cluster_solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    first: usize,
+    union: &[u32],
+    material: &impl StressRateLaw,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+) -> [ParticleRates<D>; CLUSTER] {
+    let c = material.signal_speed();
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+        cluster_pair_sums::<D, MOMENTUM, KINEMATICS>(
+            first, union, c, particles, inputs, ctx, kernel,
+        )
+    });
+    std::array::from_fn(|l| {
+        close_rates::<D, MOMENTUM, KINEMATICS>(
+            first + l,
+            material,
+            particles,
+            inputs,
+            ctx,
+            &sums[l],
+        )
+    })
+}
+
 /// What one pass over the neighbours of a solid particle sums.
 struct PairSums<const D: usize> {
     grad_v: Matrix<D>,
     momentum: MomentumSums<D>,
     xsph_correction: Vector<D>,
     max_approach: f64,
+}
+
+/// Adds into lane `$l` of the partial sums `($grad_v, $mass_gradient, $neighbour_terms,
+/// $xsph_correction, $max_approach)` the pair of particle `($xi, $vi, $rho_i)` with neighbour
+/// `$p`, whose in-plane `sigma/rho^2` is `$scaled_stress` and which is soil where `$is_soil` is
+/// 1: the velocity gradient (eq. 4), XSPH among soil particles, the largest approach rate
+/// inside the support, and the momentum sums with Monaghan's `Pi_ij` (eq. 6). The constants
+/// `(h, r2max, av, xsph_epsilon, c)` are those of [`pair_constants`] and the signal speed.
+///
+/// A macro, not a function, so that both pair loops write the same terms in place: with the
+/// sums and constants as local variables the compiler keeps the lanes in SIMD registers, which
+/// it did not with them in structs (the 2D column's rates took twice as long, lane by lane).
+macro_rules! add_pair {
+    ($l:expr, ($xi:expr, $vi:expr, $rho_i:expr), $p:expr, $scaled_stress:expr, $is_soil:expr,
+     ($grad_v:ident, $mass_gradient:ident, $neighbour_terms:ident, $xsph_correction:ident,
+      $max_approach:ident),
+     ($h:ident, $r2max:ident, $av:ident, $xsph_epsilon:ident, $signal_speed:ident),
+     $kernel:expr) => {{
+        let l = $l;
+        let p = $p;
+        let LanePair {
+            r_ij,
+            r2,
+            inside,
+            w,
+            grad_w,
+            v_ij,
+            ..
+        } = lane_pair(($xi, $vi), p, $r2max, $kernel);
+        let inv_rho_ij = 2.0 / ($rho_i + p.rho);
+        if KINEMATICS {
+            $grad_v.add(l, &velocity_gradient(p.volume, &v_ij, &grad_w));
+            if $xsph_epsilon > 0.0 {
+                let correction = xsph($xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
+                $xsph_correction.add(l, &(correction * $is_soil));
+            }
+        }
+        if MOMENTUM {
+            let approach = approach_rate(&v_ij, &r_ij, $h, regularised_inverse_square(r2, $h));
+            let counted = if inside { approach.abs() } else { 0.0 };
+            $max_approach[l] = $max_approach[l].max(counted);
+            let pi_ij = $av.pi(approach, $signal_speed, inv_rho_ij);
+            let mg = grad_w * p.mass;
+            $mass_gradient.add(l, &mg);
+            $neighbour_terms.add(l, &(times($scaled_stress, &mg) - mg * pi_ij));
+        }
+    }};
+}
+
+/// The constants of the pair terms of one evaluation ([`add_pair`]): the smoothing length, the
+/// square of the support, the artificial viscosity (zero when off, so that `Pi_ij` is computed
+/// as zero rather than branched around) and the XSPH coefficient (zero when off).
+#[inline(always)]
+fn pair_constants<const D: usize>(
+    ctx: &RatesContext<'_, D>,
+) -> (f64, f64, ArtificialViscosity, f64) {
+    (
+        ctx.kernel.smoothing_length(),
+        ctx.kernel.support_radius().powi(2),
+        ctx.artificial_viscosity.unwrap_or(ArtificialViscosity {
+            alpha: 0.0,
+            beta: 0.0,
+        }),
+        ctx.xsph_epsilon.unwrap_or(0.0),
+    )
 }
 
 /// The pair sums of particle `i`, with the kernel's `(W, (dW/dr)/r)` given as `kernel` (zero
@@ -112,17 +213,9 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
     ctx: &RatesContext<'_, D>,
     kernel: impl Fn(f64) -> (f64, f64),
 ) -> PairSums<D> {
-    let h = ctx.kernel.smoothing_length();
-    let r2max = ctx.kernel.support_radius().powi(2);
+    let (h, r2max, av, xsph_epsilon) = pair_constants(ctx);
     let me = &inputs.packed[i];
     let (xi, vi, rho_i) = (me.x, me.v, me.rho);
-    // Without artificial viscosity Pi_ij is computed as zero rather than branched around.
-    let av = ctx.artificial_viscosity.unwrap_or(ArtificialViscosity {
-        alpha: 0.0,
-        beta: 0.0,
-    });
-    let xsph_epsilon = ctx.xsph_epsilon.unwrap_or(0.0);
-
     // Partial sums, one per lane.
     let mut grad_v = LaneMatrices::<D, L>::zero();
     let mut mass_gradient = LaneVectors::<D, L>::zero();
@@ -140,33 +233,22 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
         let scaled_stress = per_lane(&j, |j| in_plane(&stress[j]));
         let is_soil = kind_mask(&j, kinds, Kind::Soil);
         for l in 0..L {
-            let p = &pj[l];
-            let LanePair {
-                r_ij,
-                r2,
-                inside,
-                w,
-                grad_w,
-                v_ij,
-                ..
-            } = lane_pair((&xi, &vi), p, r2max, &kernel);
-            let inv_rho_ij = 2.0 / (rho_i + p.rho);
-            if KINEMATICS {
-                grad_v.add(l, &velocity_gradient(p.volume, &v_ij, &grad_w));
-                if xsph_epsilon > 0.0 {
-                    let correction = xsph(xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
-                    xsph_correction.add(l, &(correction * is_soil[l]));
-                }
-            }
-            if MOMENTUM {
-                let approach = approach_rate(&v_ij, &r_ij, h, regularised_inverse_square(r2, h));
-                let counted = if inside { approach.abs() } else { 0.0 };
-                max_approach[l] = max_approach[l].max(counted);
-                let pi_ij = av.pi(approach, signal_speed, inv_rho_ij);
-                let mg = grad_w * p.mass;
-                mass_gradient.add(l, &mg);
-                neighbour_terms.add(l, &(times(&scaled_stress[l], &mg) - mg * pi_ij));
-            }
+            add_pair!(
+                l,
+                (&xi, &vi, rho_i),
+                &pj[l],
+                &scaled_stress[l],
+                is_soil[l],
+                (
+                    grad_v,
+                    mass_gradient,
+                    neighbour_terms,
+                    xsph_correction,
+                    max_approach
+                ),
+                (h, r2max, av, xsph_epsilon, signal_speed),
+                &kernel
+            );
         }
     }
     PairSums {
@@ -178,6 +260,79 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
         xsph_correction: xsph_correction.sum(),
         max_approach: max_approach.into_iter().fold(0.0, f64::max),
     }
+}
+
+/// The pair sums of the cluster `first..first + CLUSTER` over `union`, the union of its rows,
+/// each particle in a lane of its own (see [`cluster_solid_rates`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    first: usize,
+    union: &[u32],
+    signal_speed: f64,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+    kernel: impl Fn(f64) -> (f64, f64),
+) -> [PairSums<D>; CLUSTER] {
+    const L: usize = CLUSTER;
+    let (h, r2max, av, xsph_epsilon) = pair_constants(ctx);
+    // The cluster's own values by lane, as the SIMD registers hold them.
+    let me = &inputs.packed[first..first + L];
+    let mut x = [[0.0; L]; D];
+    let mut v = [[0.0; L]; D];
+    let mut rho = [0.0; L];
+    for l in 0..L {
+        for a in 0..D {
+            x[a][l] = me[l].x[a];
+            v[a][l] = me[l].v[a];
+        }
+        rho[l] = me[l].rho;
+    }
+    // The sums, one particle per lane.
+    let mut grad_v = LaneMatrices::<D, L>::zero();
+    let mut mass_gradient = LaneVectors::<D, L>::zero();
+    let mut neighbour_terms = LaneVectors::<D, L>::zero();
+    let mut xsph_correction = LaneVectors::<D, L>::zero();
+    let mut max_approach = [0.0f64; L];
+    let packed = &inputs.packed[..];
+    let stress = &inputs.stress_over_rho2[..packed.len()];
+    let kinds = &particles.kind[..packed.len()];
+    for &j in union {
+        let j = j as usize;
+        let p = &packed[j];
+        let scaled_stress = in_plane::<D>(&stress[j]);
+        let is_soil = f64::from(u8::from(kinds[j] == Kind::Soil));
+        for l in 0..L {
+            let xi = Vector::<D>::from_fn(|a, _| x[a][l]);
+            let vi = Vector::<D>::from_fn(|a, _| v[a][l]);
+            add_pair!(
+                l,
+                (&xi, &vi, rho[l]),
+                p,
+                &scaled_stress,
+                is_soil,
+                (
+                    grad_v,
+                    mass_gradient,
+                    neighbour_terms,
+                    xsph_correction,
+                    max_approach
+                ),
+                (h, r2max, av, xsph_epsilon, signal_speed),
+                &kernel
+            );
+        }
+    }
+    std::array::from_fn(|l| PairSums {
+        grad_v: grad_v.lane(l),
+        momentum: MomentumSums {
+            mass_gradient: mass_gradient.lane(l),
+            neighbour_terms: neighbour_terms.lane(l),
+        },
+        xsph_correction: xsph_correction.lane(l),
+        max_approach: max_approach[l],
+    })
 }
 
 /// The leading `D x D` block of `t`, the part of a stress that acts in the flow.
@@ -256,11 +411,12 @@ mod tests {
         }
     }
 
-    /// The pair sums of every lane width against a brute-force sum over all pairs closer than
-    /// the support (no neighbour list), on a disordered, moving soil block beside a wall, with
-    /// a stress that varies in space.
+    /// The pair sums of every lane width, and of the clusters' loop over the union of their
+    /// rows, against a brute-force sum over all pairs closer than the support (no neighbour
+    /// list), on a disordered, moving soil block beside a wall, with a stress that varies in
+    /// space.
     #[test]
-    fn lane_widths_agree_with_a_sum_over_all_pairs() {
+    fn lane_widths_and_clusters_agree_with_a_sum_over_all_pairs() {
         let dx = 0.01;
         let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2);
         let (particles, list) = disordered_block(Kind::Soil, 2040.0, dx, dx, &kernel, |x, _| {
@@ -273,6 +429,7 @@ mod tests {
         inputs.update(&particles);
         let ctx = context(&kernel);
         let c = 61.5;
+        let c_speed = c;
         let sums = |i: usize, lanes: usize| {
             let (p, n, x) = (&particles, &inputs, &ctx);
             let k = |r| kernel.wendland_value_and_gradient_factor(r);
@@ -283,10 +440,23 @@ mod tests {
                 _ => pair_sums::<2, true, true, 8>(i, c, p, n, &list, x, k),
             }
         };
+        let cluster_sums = |i: usize| {
+            let c = i / CLUSTER;
+            let first = c * CLUSTER;
+            let union = list.cluster_row(c)?;
+            let soil = (first..first + CLUSTER).all(|j| particles.kind[j] == Kind::Soil);
+            let k = |r| kernel.wendland_value_and_gradient_factor(r);
+            soil.then(|| {
+                let (p, n, x) = (&particles, &inputs, &ctx);
+                let mut all = cluster_pair_sums::<2, true, true>(first, union, c_speed, p, n, x, k);
+                std::mem::replace(&mut all[i - first], sums(i, 1))
+            })
+        };
         let s = &particles.state;
         let av = ctx.artificial_viscosity.unwrap();
         let h = kernel.smoothing_length();
         let mut lengths = std::collections::BTreeSet::new();
+        let mut in_clusters = 0;
         for i in (0..particles.len()).filter(|&i| particles.kind[i] == Kind::Soil) {
             lengths.insert(list.row(i).len() % 8);
             let mut grad_v = Matrix::<2>::zeros();
@@ -317,8 +487,13 @@ mod tests {
                     &grad_w,
                 );
             }
-            for lanes in [1, 3, 4, 8] {
-                let got = sums(i, lanes);
+            let cluster = cluster_sums(i);
+            in_clusters += usize::from(cluster.is_some());
+            let widths = [1, 3, 4, 8].map(|lanes| sums(i, lanes));
+            for (lanes, got) in [1, 3, 4, 8, CLUSTER]
+                .into_iter()
+                .zip(widths.into_iter().chain(cluster))
+            {
                 let near = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale;
                 let scale = grad_v.norm().max(1.0);
                 assert!(
@@ -344,6 +519,10 @@ mod tests {
             assert!(max_approach > 0.0 && xsph_sum.norm() > 0.0 && grad_v.norm() > 0.0);
         }
         assert!(lengths.len() >= 4, "rows of too few lengths: {lengths:?}");
+        assert!(
+            in_clusters >= 100,
+            "{in_clusters} particles summed in clusters"
+        );
     }
 
     /// A neighbour in the list's skin, beyond the support, adds nothing, not even to the time

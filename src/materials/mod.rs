@@ -21,7 +21,7 @@ pub use water::{Water, WaterRow};
 
 use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::{Tensor, Vector};
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 use crate::shader_types::{ShaderStruct, loader};
 
@@ -88,6 +88,21 @@ pub trait MaterialModel {
         neighbours: &NeighbourList<D>,
         ctx: &RatesContext<'_, D>,
     ) -> ParticleRates<D>;
+
+    /// The rates of the [`CLUSTER`] particles `first..first + CLUSTER`, all awake particles
+    /// of this model, from one pass over `union`, the union of their rows
+    /// ([`NeighbourList::cluster_row`]), where the model has such a pair loop; `None` where it
+    /// has not, and each particle takes [`MaterialModel::rates`].
+    fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        _first: usize,
+        _union: &[u32],
+        _particles: &Particles<D>,
+        _inputs: &PairInputs<D>,
+        _ctx: &RatesContext<'_, D>,
+    ) -> Option<[ParticleRates<D>; CLUSTER]> {
+        None
+    }
 
     /// Projects an updated particle back onto its admissible set, adding to `eps_p` the plastic
     /// strain the projection implies; `density_from_stress` says whether a stress-carrying
@@ -261,6 +276,19 @@ impl Material {
         ctx: &RatesContext<'_, D>,
     ) -> ParticleRates<D> {
         each_model!(self, m => MaterialModel::rates::<D, MOMENTUM, KINEMATICS>(m, i, particles, inputs, neighbours, ctx))
+    }
+
+    /// [`MaterialModel::cluster_rates`].
+    #[inline(always)]
+    pub fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        first: usize,
+        union: &[u32],
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> Option<[ParticleRates<D>; CLUSTER]> {
+        each_model!(self, m => MaterialModel::cluster_rates::<D, MOMENTUM, KINEMATICS>(m, first, union, particles, inputs, ctx))
     }
 
     /// [`MaterialModel::constrain`].

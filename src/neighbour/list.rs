@@ -32,7 +32,23 @@ pub struct NeighbourList<const D: usize> {
     material_cells: Vec<bool>,
     valid: bool,
     builds: u64,
+    clustered: bool,
+    cluster_count: Vec<u32>,
+    cluster_neighbours: Vec<u32>,
 }
+
+/// Particles per cluster: the consecutive particles whose rows a pair loop may take together,
+/// one particle per lane (eight doubles fill an AVX-512 register). Sorted by cell, consecutive
+/// particles lie side by side, and their rows mostly overlap.
+pub const CLUSTER: usize = 8;
+
+/// The most work, in pairs evaluated, that a cluster row may cost against its particles' rows
+/// one by one: a pair loop over a cluster row evaluates `CLUSTER` pairs per neighbour of the
+/// union in one SIMD step, where the rows one by one take about four times as long per pair
+/// (their neighbours gathered into lanes). Clusters of particles sorted by cell cost about 2.3
+/// times the pairs of their rows in 2D; a cluster of particles far apart (not sorted, or split
+/// by a free surface) falls back to the rows.
+pub const CLUSTER_WORK: f64 = 3.0;
 
 impl<const D: usize> NeighbourList<D> {
     /// An empty list for interaction radius `radius` (the kernel support) and skin `skin` (m);
@@ -48,7 +64,18 @@ impl<const D: usize> NeighbourList<D> {
             material_cells: Vec::new(),
             valid: false,
             builds: 0,
+            clustered: false,
+            cluster_count: Vec::new(),
+            cluster_neighbours: Vec::new(),
         }
+    }
+
+    /// The list that also keeps, if `clustered`, the union of the rows of every cluster of
+    /// [`CLUSTER`] consecutive particles ([`NeighbourList::cluster_row`]), for pair loops that
+    /// take a cluster's particles side by side.
+    pub fn with_clusters(mut self, clustered: bool) -> Self {
+        self.clustered = clustered;
+        self
     }
 
     /// The radius the list is built with, support plus skin: the cell grid's cells should be
@@ -153,10 +180,59 @@ impl<const D: usize> NeighbourList<D> {
             // A row overflowed: widen every row with a margin and build again.
             self.stride = longest + longest / 4 + 1;
         }
+        self.build_clusters(n);
         self.x_built.clear();
         self.x_built.extend_from_slice(x);
         self.valid = true;
         self.builds += 1;
+    }
+
+    /// Builds the cluster rows, if the list keeps them: for each cluster, the union of its
+    /// particles' rows, ascending, and an empty row for a cluster whose union would make a
+    /// pair loop over it do more than [`CLUSTER_WORK`] times the work of the rows one by one.
+    fn build_clusters(&mut self, n: usize) {
+        if !self.clustered {
+            return;
+        }
+        let clusters = n / CLUSTER;
+        let cluster_stride = CLUSTER * self.stride;
+        self.cluster_count.resize(clusters, 0);
+        self.cluster_neighbours.resize(clusters * cluster_stride, 0);
+        let (count, neighbours, stride) = (&self.count, &self.neighbours, self.stride);
+        self.cluster_neighbours
+            .par_chunks_mut(cluster_stride)
+            .zip(self.cluster_count.par_iter_mut())
+            .enumerate()
+            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
+            .for_each(|(c, (slot, cluster_count))| {
+                let mut listed = 0;
+                for i in c * CLUSTER..(c + 1) * CLUSTER {
+                    let row = &neighbours[i * stride..i * stride + count[i] as usize];
+                    slot[listed..listed + row.len()].copy_from_slice(row);
+                    listed += row.len();
+                }
+                let union = &mut slot[..listed];
+                union.sort_unstable();
+                let mut kept = 0;
+                for k in 0..listed {
+                    if kept == 0 || union[k] != union[kept - 1] {
+                        union[kept] = union[k];
+                        kept += 1;
+                    }
+                }
+                let pays = (kept * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
+                *cluster_count = if pays { kept as u32 } else { 0 };
+            });
+    }
+
+    /// The union of the rows of cluster `c` (particles `c CLUSTER .. (c + 1) CLUSTER`),
+    /// ascending, where the list keeps cluster rows and the cluster's union pays
+    /// ([`NeighbourList::with_clusters`]); `None` otherwise.
+    #[inline(always)]
+    pub fn cluster_row(&self, c: usize) -> Option<&[u32]> {
+        let count = *self.cluster_count.get(c)? as usize;
+        let start = c * CLUSTER * self.stride;
+        (self.clustered && count > 0).then(|| &self.cluster_neighbours[start..start + count])
     }
 
     /// Calls `f(j, x_i - x_j, |x_i - x_j|^2)` for every listed neighbour `j != i` of particle `i`

@@ -16,7 +16,7 @@
 mod list;
 mod prefix_sum;
 
-pub use list::NeighbourList;
+pub use list::{CLUSTER, NeighbourList};
 
 use crate::math::Vector;
 use rayon::prelude::*;

@@ -204,3 +204,50 @@ fn neighbour_list_rows_widen_for_a_dense_cluster() {
     }
     assert!(oracle[0].len() > 399);
 }
+
+/// Every cluster row is the ascending union of its particles' rows, kept where it pays: for
+/// particles sorted by cell nearly every cluster, for the same particles in random order
+/// (clusters spread over the whole box) none.
+#[test]
+fn cluster_rows_are_the_unions_of_their_particles_rows() {
+    let n = 4000;
+    let radius = 0.03;
+    // About 55 neighbours per row, as a 2D scene has 29 (these are not on a lattice).
+    let random = random_points::<2>(n, 0.5, 17);
+    let kind = vec![Kind::Soil; n];
+    let mut grid = CellGrid::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), 0.018);
+    grid.build(&random).unwrap();
+    let sorted: Vec<_> = grid
+        .sorted_indices()
+        .iter()
+        .map(|&i| random[i as usize])
+        .collect();
+    for (x, ordered) in [(&random, false), (&sorted, true)] {
+        let mut list = NeighbourList::<2>::new(radius, 0.1 * radius).with_clusters(true);
+        list.update(&mut grid, x, &kind).unwrap();
+        let mut kept = 0;
+        for c in 0..n / CLUSTER {
+            let Some(union) = list.cluster_row(c) else {
+                continue;
+            };
+            kept += 1;
+            let mut expected: Vec<u32> = (c * CLUSTER..(c + 1) * CLUSTER)
+                .flat_map(|i| list.row(i).iter().copied())
+                .collect();
+            expected.sort_unstable();
+            expected.dedup();
+            assert_eq!(union, expected.as_slice(), "cluster {c}");
+        }
+        let clusters = n / CLUSTER;
+        if ordered {
+            assert!(
+                kept * 10 >= clusters * 9,
+                "{kept} of {clusters} sorted clusters kept"
+            );
+        } else {
+            assert_eq!(kept, 0, "clusters of random particles kept");
+        }
+        let off = list.clone().with_clusters(false);
+        assert!((0..clusters).all(|c| off.cluster_row(c).is_none()));
+    }
+}

@@ -4,11 +4,13 @@
 //! gravity. Test builds only; the device backend does not run it (no `device_row`).
 
 use super::MaterialModel;
-use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
+use crate::dynamics::solid::{
+    StressRate, StressRateLaw, cluster_solid_rates, jaumann_term, solid_rates,
+};
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::materials::invariants::equivalent_strain;
 use crate::math::Tensor;
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 
 /// Density and elastic moduli.
@@ -85,6 +87,21 @@ impl MaterialModel for LinearElastic {
         ctx: &RatesContext<'_, D>,
     ) -> ParticleRates<D> {
         solid_rates::<D, MOMENTUM, KINEMATICS>(i, self, particles, inputs, neighbours, ctx)
+    }
+
+    /// Compiled as a function of its own, like [`MaterialModel::rates`].
+    #[inline(never)]
+    fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        first: usize,
+        union: &[u32],
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> Option<[ParticleRates<D>; CLUSTER]> {
+        Some(cluster_solid_rates::<D, MOMENTUM, KINEMATICS>(
+            first, union, self, particles, inputs, ctx,
+        ))
     }
 
     /// Every stress is admissible.

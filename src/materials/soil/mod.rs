@@ -18,10 +18,12 @@ pub use regularisation::stress_regularisation;
 
 use super::invariants::{deviatoric, equivalent_strain, first_invariant};
 use super::{MATERIAL_STRIDE, MaterialModel, row_words};
-use crate::dynamics::solid::{StressRate, StressRateLaw, jaumann_term, solid_rates};
+use crate::dynamics::solid::{
+    StressRate, StressRateLaw, cluster_solid_rates, jaumann_term, solid_rates,
+};
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 use crate::shader_struct;
 use serde::{Deserialize, Serialize};
@@ -286,6 +288,21 @@ impl MaterialModel for DruckerPrager {
         ctx: &RatesContext<'_, D>,
     ) -> ParticleRates<D> {
         solid_rates::<D, MOMENTUM, KINEMATICS>(i, self, particles, inputs, neighbours, ctx)
+    }
+
+    /// Compiled as a function of its own, like [`MaterialModel::rates`].
+    #[inline(never)]
+    fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        first: usize,
+        union: &[u32],
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> Option<[ParticleRates<D>; CLUSTER]> {
+        Some(cluster_solid_rates::<D, MOMENTUM, KINEMATICS>(
+            first, union, self, particles, inputs, ctx,
+        ))
     }
 
     /// The return mapping, then (by default) the density of the returned stress.
