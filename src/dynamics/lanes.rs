@@ -13,7 +13,12 @@
 //! [`SOLID_LANES_3D`]); with only SSE2 or AVX2 the gathers of the neighbour data cost more than
 //! the arithmetic saves, and one lane (the plain loop) is fastest.
 //! [`LANES`] is chosen when compiling, from the processor the build targets
-//! (`.cargo/config.toml` builds for the machine's own). The widths add the same terms in a
+//! (`.cargo/config.toml` builds for the machine's own).
+//!
+//! In 2D with AVX-512 the loops take, where they can, the other way round: the lanes are eight
+//! consecutive particles (a cluster, [`CLUSTERS_2D`]), and each neighbour of any of them is
+//! read once and broadcast to all eight, its terms computed for each (zero where it lies
+//! beyond a particle's support). The widths add the same terms in a
 //! different order, so they agree to rounding, not bit for bit; one lane sums in the order of
 //! the neighbour list.
 
@@ -34,15 +39,16 @@ pub const LANES: usize = if cfg!(target_feature = "avx512f") {
 /// dx = 0.005 m, this repository's 2-core AVX-512 VM, 2026-12-16).
 pub const SOLID_LANES_3D: usize = 1;
 
-/// Whether the solid's pair loop in 2D takes clusters of particles side by side, one particle
-/// per lane over the union of their rows ([`cluster_solid_rates`](super::solid::cluster_solid_rates)):
-/// where the build targets AVX-512. The union costs about 2.3 times the pairs of the rows, but
-/// each neighbour reaches the eight lanes by broadcast instead of gathers: the 2D column's rates
-/// take about two thirds of the time of four neighbours side by side (`tisphi bench`, this
-/// repository's 2-core AVX-512 VM, 2026-12-24). In 3D the union of the rows of eight particles
-/// is about four times the pairs of their rows, and the loop took twice as long as one neighbour
-/// at a time.
-pub const SOLID_CLUSTERS_2D: bool = cfg!(target_feature = "avx512f");
+/// Whether the pair loops in 2D take clusters of particles side by side, one particle per lane
+/// over the union of their rows (the solid's
+/// [`cluster_solid_rates`](super::solid::cluster_solid_rates) and the water's
+/// `cluster_water_rates`): where the build targets AVX-512. The union costs about 2.3 times the
+/// pairs of the rows, but each neighbour reaches the eight lanes by broadcast instead of by
+/// gathers: the rates of the 2D column take 0.68-0.75 of the time of four neighbours side by
+/// side, those of the dam break 0.70-0.77 (in motion, one thread, this repository's 2-core
+/// AVX-512 VM, 2026-12-24). In 3D the union of the rows of eight particles is about four times
+/// the pairs of their rows, and the solid's loop took twice as long as one neighbour at a time.
+pub const CLUSTERS_2D: bool = cfg!(target_feature = "avx512f");
 
 /// The neighbour indices of one chunk of a row (at most `L` long), the missing lanes filled with
 /// `own`, the particle itself.

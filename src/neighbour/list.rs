@@ -11,6 +11,11 @@
 //! them used), so rows are built in parallel without a prefix sum and map directly onto a GPU
 //! buffer. The stride grows (once, rarely) when a row overflows. Boundary particles (walls,
 //! rigid bodies) list only material neighbours: that is all any pass asks of them.
+//!
+//! A list made [`NeighbourList::with_clusters`] also keeps, for each cluster of [`CLUSTER`]
+//! consecutive particles, the union of their rows (the cluster pair lists of Páll & Hess 2013,
+//! with one cluster of particles against single neighbours): a pair loop then reads each
+//! neighbour once for the whole cluster.
 
 use super::CellGrid;
 use crate::math::Vector;

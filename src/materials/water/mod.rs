@@ -18,7 +18,7 @@ use super::{BoundaryPair, MATERIAL_STRIDE, MaterialModel, row_words};
 use crate::dynamics::equations::{laminar_viscosity, pressure_momentum};
 use crate::dynamics::{BoundarySums, PairInputs, ParticleRates, RatesContext};
 use crate::math::Tensor;
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 use crate::shader_struct;
 use serde::{Deserialize, Serialize};
@@ -196,6 +196,21 @@ impl MaterialModel for Water {
         rates::water_rates::<D, MOMENTUM, KINEMATICS, { crate::dynamics::lanes::LANES }>(
             i, self, particles, inputs, neighbours, ctx,
         )
+    }
+
+    /// Compiled as a function of its own, like [`MaterialModel::rates`].
+    #[inline(never)]
+    fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+        &self,
+        first: usize,
+        union: &[u32],
+        particles: &Particles<D>,
+        inputs: &PairInputs<D>,
+        ctx: &RatesContext<'_, D>,
+    ) -> Option<[ParticleRates<D>; CLUSTER]> {
+        Some(rates::cluster_water_rates::<D, MOMENTUM, KINEMATICS>(
+            first, union, self, particles, inputs, ctx,
+        ))
     }
 
     /// The equation of state ([`Water::constrain`]).

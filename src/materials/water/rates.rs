@@ -13,7 +13,8 @@
 //!
 //! The neighbours are taken in lanes, every term computed for all of them without a branch, so
 //! that on a processor with AVX-512 the pair loop runs on SIMD registers (see
-//! [`lanes`](crate::dynamics::lanes)).
+//! [`lanes`](crate::dynamics::lanes)); in 2D, eight particles at a time over the union of their
+//! rows ([`cluster_water_rates`]).
 //!
 //! [`Water::stress`]: super::Water::stress
 //!
@@ -29,7 +30,7 @@ use crate::dynamics::lanes::{
 };
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
 use crate::math::Vector;
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 
 /// Rates of water particle `i` of material `water`, with the neighbours taken `L` at a time
@@ -44,22 +45,137 @@ pub fn water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool,
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
 ) -> ParticleRates<D> {
-    crate::with_kernel_function!(ctx.kernel, |kernel| {
-        water_rates_with::<D, MOMENTUM, KINEMATICS, L>(
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+        pair_sums::<D, MOMENTUM, KINEMATICS, L>(
             i, water, particles, inputs, neighbours, ctx, kernel,
         )
+    });
+    close_rates::<D, MOMENTUM, KINEMATICS>(i, water, inputs, ctx, &sums)
+}
+
+/// Rates of the [`CLUSTER`] water particles `first..first + CLUSTER` of material `water` from
+/// one pass over `union`, the union of their rows, each particle in a lane of its own and each
+/// neighbour read once for all of them (as the solid's
+/// [`cluster_solid_rates`](crate::dynamics::solid::cluster_solid_rates)); equal to
+/// [`water_rates`] to rounding.
+#[inline(always)]
+pub fn cluster_water_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    first: usize,
+    union: &[u32],
+    water: &Water,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+) -> [ParticleRates<D>; CLUSTER] {
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+        cluster_pair_sums::<D, MOMENTUM, KINEMATICS>(
+            first, union, water, particles, inputs, ctx, kernel,
+        )
+    });
+    std::array::from_fn(|l| {
+        close_rates::<D, MOMENTUM, KINEMATICS>(first + l, water, inputs, ctx, &sums[l])
     })
 }
 
-/// [`water_rates`] with the kernel's `(W, (dW/dr)/r)` given as `kernel`, zero beyond the support.
+/// What one pass over the neighbours of a water particle sums.
+struct PairSums<const D: usize> {
+    divergence: f64,
+    diffusion: f64,
+    max_approach: f64,
+    mass_gradient: Vector<D>,
+    neighbour_terms: Vector<D>,
+    viscous: Vector<D>,
+    xsph_correction: Vector<D>,
+}
+
+/// The constants of the pair terms of one evaluation ([`add_pair`]): the smoothing length, the
+/// square of the support, the speed of sound, the viscosity, the hydrostatic density difference
+/// per unit of `r_ij` (`rho^H_ij = (rho_0 g / c0^2) . r_ij`, zero without the correction), the
+/// artificial viscosity (zero when off, so that `Pi_ij` is computed as zero rather than
+/// branched around) and the XSPH coefficient (zero when off).
+#[inline(always)]
+fn pair_constants<const D: usize>(
+    water: &Water,
+    ctx: &RatesContext<'_, D>,
+) -> (f64, f64, f64, f64, Vector<D>, ArtificialViscosity, f64) {
+    let c0 = water.sound_speed;
+    let hydrostatic = match ctx.density_diffusion {
+        Some(d) if d.hydrostatic_correction => ctx.gravity * (water.density / (c0 * c0)),
+        _ => Vector::<D>::zeros(),
+    };
+    (
+        ctx.kernel.smoothing_length(),
+        ctx.kernel.support_radius().powi(2),
+        c0,
+        water.viscosity,
+        hydrostatic,
+        ctx.artificial_viscosity.unwrap_or(ArtificialViscosity {
+            alpha: 0.0,
+            beta: 0.0,
+        }),
+        ctx.xsph_epsilon.unwrap_or(0.0),
+    )
+}
+
+/// Adds into lane `$l` of the partial sums the pair of water particle `($xi, $vi, $rho_i,
+/// $inv_rho_i)` with neighbour `$p`, which is water where `$is_water` is 1: the continuity
+/// term, the density diffusion among water particles, XSPH among water particles, the largest
+/// approach rate inside the support, the pressure momentum with Monaghan's `Pi_ij`, and the
+/// laminar viscosity. A macro, not a function, for both pair loops, as the solid's
+/// (`dynamics/solid.rs`): with the sums and constants as local variables the compiler keeps the
+/// lanes in SIMD registers.
+macro_rules! add_pair {
+    ($l:expr, ($xi:expr, $vi:expr, $rho_i:expr, $inv_rho_i:expr), $p:expr, $is_water:expr,
+     ($divergence:ident, $diffusion:ident, $max_approach:ident, $mass_gradient:ident,
+      $neighbour_terms:ident, $viscous:ident, $xsph_correction:ident),
+     ($h:ident, $r2max:ident, $c0:ident, $nu:ident, $hydrostatic:ident, $av:ident,
+      $xsph_epsilon:ident),
+     $kernel:expr) => {{
+        let l = $l;
+        let p = $p;
+        let rho_i = $rho_i;
+        let LanePair {
+            r_ij,
+            r2,
+            inside,
+            w,
+            factor,
+            grad_w,
+            v_ij,
+        } = lane_pair(($xi, $vi), p, $r2max, $kernel);
+        if KINEMATICS {
+            $divergence[l] += p.volume * v_ij.dot(&grad_w);
+            $diffusion[l] += $is_water
+                * density_diffusion(p.volume, rho_i, p.rho, $hydrostatic.dot(&r_ij), factor);
+            if $xsph_epsilon > 0.0 {
+                let inv_rho_ij = 2.0 / (rho_i + p.rho);
+                let correction = xsph($xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
+                $xsph_correction.add(l, &(correction * $is_water));
+            }
+        }
+        if MOMENTUM {
+            let inv_r2 = regularised_inverse_square(r2, $h);
+            let approach = approach_rate(&v_ij, &r_ij, $h, inv_r2);
+            let counted = if inside { approach.abs() } else { 0.0 };
+            $max_approach[l] = $max_approach[l].max(counted);
+            let pi_ij = $av.pi(approach, $c0, 2.0 / (rho_i + p.rho));
+            let mg = grad_w * p.mass;
+            $mass_gradient.add(l, &mg);
+            $neighbour_terms.add(l, &pressure_momentum(p.pressure_over_rho2, pi_ij, &mg));
+            if $nu > 0.0 {
+                let term =
+                    laminar_viscosity(p.mass, $inv_rho_i, p.volume, &v_ij, factor, r2, inv_r2);
+                $viscous.add(l, &term);
+            }
+        }
+    }};
+}
+
+/// The pair sums of water particle `i`, with the kernel's `(W, (dW/dr)/r)` given as `kernel`
+/// (zero beyond the support), its neighbours `L` at a time.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn water_rates_with<
-    const D: usize,
-    const MOMENTUM: bool,
-    const KINEMATICS: bool,
-    const L: usize,
->(
+fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const L: usize>(
     i: usize,
     water: &Water,
     particles: &Particles<D>,
@@ -67,26 +183,11 @@ fn water_rates_with<
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
     kernel: impl Fn(f64) -> (f64, f64),
-) -> ParticleRates<D> {
-    let h = ctx.kernel.smoothing_length();
-    let r2max = ctx.kernel.support_radius().powi(2);
-    let c0 = water.sound_speed;
-    let nu = water.viscosity;
+) -> PairSums<D> {
+    let (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon) = pair_constants(water, ctx);
     let me = &inputs.packed[i];
     let (xi, vi, rho_i) = (me.x, me.v, me.rho);
     let inv_rho_i = 1.0 / rho_i;
-    // Hydrostatic density difference per unit of r_ij: rho^H_ij = (rho_0 g / c0^2) . r_ij.
-    let hydrostatic = match ctx.density_diffusion {
-        Some(d) if d.hydrostatic_correction => ctx.gravity * (water.density / (c0 * c0)),
-        _ => Vector::<D>::zeros(),
-    };
-    // Without artificial viscosity Pi_ij is computed as zero rather than branched around.
-    let av = ctx.artificial_viscosity.unwrap_or(ArtificialViscosity {
-        alpha: 0.0,
-        beta: 0.0,
-    });
-    let xsph_epsilon = ctx.xsph_epsilon.unwrap_or(0.0);
-
     // Partial sums, one per lane.
     let mut divergence = [0.0; L];
     let mut diffusion = [0.0; L];
@@ -105,56 +206,135 @@ fn water_rates_with<
         let pj = per_lane(&j, |j| packed[j]);
         let is_water = kind_mask(&j, kinds, Kind::Water);
         for l in 0..L {
-            let p = &pj[l];
-            let LanePair {
-                r_ij,
-                r2,
-                inside,
-                w,
-                factor,
-                grad_w,
-                v_ij,
-            } = lane_pair((&xi, &vi), p, r2max, &kernel);
-            if KINEMATICS {
-                divergence[l] += p.volume * v_ij.dot(&grad_w);
-                diffusion[l] += is_water[l]
-                    * density_diffusion(p.volume, rho_i, p.rho, hydrostatic.dot(&r_ij), factor);
-                if xsph_epsilon > 0.0 {
-                    let inv_rho_ij = 2.0 / (rho_i + p.rho);
-                    let correction = xsph(xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
-                    xsph_correction.add(l, &(correction * is_water[l]));
-                }
-            }
-            if MOMENTUM {
-                let inv_r2 = regularised_inverse_square(r2, h);
-                let approach = approach_rate(&v_ij, &r_ij, h, inv_r2);
-                let counted = if inside { approach.abs() } else { 0.0 };
-                max_approach[l] = max_approach[l].max(counted);
-                let pi_ij = av.pi(approach, c0, 2.0 / (rho_i + p.rho));
-                let mg = grad_w * p.mass;
-                mass_gradient.add(l, &mg);
-                neighbour_terms.add(l, &pressure_momentum(p.pressure_over_rho2, pi_ij, &mg));
-                if nu > 0.0 {
-                    let term =
-                        laminar_viscosity(p.mass, inv_rho_i, p.volume, &v_ij, factor, r2, inv_r2);
-                    viscous.add(l, &term);
-                }
-            }
+            add_pair!(
+                l,
+                (&xi, &vi, rho_i, inv_rho_i),
+                &pj[l],
+                is_water[l],
+                (
+                    divergence,
+                    diffusion,
+                    max_approach,
+                    mass_gradient,
+                    neighbour_terms,
+                    viscous,
+                    xsph_correction
+                ),
+                (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon),
+                &kernel
+            );
         }
     }
+    PairSums {
+        divergence: sum_lanes(&divergence),
+        diffusion: sum_lanes(&diffusion),
+        max_approach: max_approach.into_iter().fold(0.0, f64::max),
+        mass_gradient: mass_gradient.sum(),
+        neighbour_terms: neighbour_terms.sum(),
+        viscous: viscous.sum(),
+        xsph_correction: xsph_correction.sum(),
+    }
+}
 
+/// The pair sums of the cluster `first..first + CLUSTER` over `union`, the union of its rows,
+/// each particle in a lane of its own (see [`cluster_water_rates`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    first: usize,
+    union: &[u32],
+    water: &Water,
+    particles: &Particles<D>,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+    kernel: impl Fn(f64) -> (f64, f64),
+) -> [PairSums<D>; CLUSTER] {
+    const L: usize = CLUSTER;
+    let (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon) = pair_constants(water, ctx);
+    // The cluster's own values by lane, as the SIMD registers hold them.
+    let me = &inputs.packed[first..first + L];
+    let mut x = [[0.0; L]; D];
+    let mut v = [[0.0; L]; D];
+    let mut rho = [0.0; L];
+    for l in 0..L {
+        for a in 0..D {
+            x[a][l] = me[l].x[a];
+            v[a][l] = me[l].v[a];
+        }
+        rho[l] = me[l].rho;
+    }
+    let inv_rho = rho.map(|r| 1.0 / r);
+    // The sums, one particle per lane.
+    let mut divergence = [0.0; L];
+    let mut diffusion = [0.0; L];
+    let mut max_approach = [0.0f64; L];
+    let mut mass_gradient = LaneVectors::<D, L>::zero();
+    let mut neighbour_terms = LaneVectors::<D, L>::zero();
+    let mut viscous = LaneVectors::<D, L>::zero();
+    let mut xsph_correction = LaneVectors::<D, L>::zero();
+    let packed = &inputs.packed[..];
+    let kinds = &particles.kind[..packed.len()];
+    for &j in union {
+        let j = j as usize;
+        let p = &packed[j];
+        let is_water = f64::from(u8::from(kinds[j] == Kind::Water));
+        for l in 0..L {
+            let xi = Vector::<D>::from_fn(|a, _| x[a][l]);
+            let vi = Vector::<D>::from_fn(|a, _| v[a][l]);
+            add_pair!(
+                l,
+                (&xi, &vi, rho[l], inv_rho[l]),
+                p,
+                is_water,
+                (
+                    divergence,
+                    diffusion,
+                    max_approach,
+                    mass_gradient,
+                    neighbour_terms,
+                    viscous,
+                    xsph_correction
+                ),
+                (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon),
+                &kernel
+            );
+        }
+    }
+    std::array::from_fn(|l| PairSums {
+        divergence: divergence[l],
+        diffusion: diffusion[l],
+        max_approach: max_approach[l],
+        mass_gradient: mass_gradient.lane(l),
+        neighbour_terms: neighbour_terms.lane(l),
+        viscous: viscous.lane(l),
+        xsph_correction: xsph_correction.lane(l),
+    })
+}
+
+/// The rates of water particle `i` from its pair sums: the acceleration with the particle's own
+/// pressure and gravity, the continuity with the density diffusion, the position rate.
+#[inline(always)]
+fn close_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
+    i: usize,
+    water: &Water,
+    inputs: &PairInputs<D>,
+    ctx: &RatesContext<'_, D>,
+    sums: &PairSums<D>,
+) -> ParticleRates<D> {
+    let me = &inputs.packed[i];
     let mut out = ParticleRates::zero();
     if MOMENTUM {
-        out.approach = max_approach.into_iter().fold(0.0, f64::max);
-        out.v = neighbour_terms.sum() - mass_gradient.sum() * me.pressure_over_rho2
-            + viscous.sum() * nu
+        out.approach = sums.max_approach;
+        out.v = sums.neighbour_terms - sums.mass_gradient * me.pressure_over_rho2
+            + sums.viscous * water.viscosity
             + ctx.gravity;
     }
     if KINEMATICS {
-        out.x = vi + xsph_correction.sum();
-        out.rho = rho_i * sum_lanes(&divergence);
+        out.x = me.v + sums.xsph_correction;
+        out.rho = me.rho * sums.divergence;
         if let Some(d) = ctx.density_diffusion {
-            out.rho_diffusion = 2.0 * d.delta * h * c0 * sum_lanes(&diffusion);
+            let h = ctx.kernel.smoothing_length();
+            out.rho_diffusion = 2.0 * d.delta * h * water.sound_speed * sums.diffusion;
             out.rho += out.rho_diffusion;
         }
     }
@@ -170,10 +350,11 @@ mod tests {
     use crate::kernel::{Kernel, KernelKind};
     use crate::materials::water::WaterParameters;
 
-    /// Every lane width gives the rates of the plain loop (one lane) to rounding, on a
-    /// disordered, moving water block beside a wall, rows of all lengths included.
+    /// Every lane width, and the clusters' loop over the union of their rows, give the rates of
+    /// the plain loop (one lane) to rounding, on a disordered, moving water block beside a
+    /// wall, rows of all lengths included.
     #[test]
-    fn lane_widths_agree_with_the_plain_loop() {
+    fn lane_widths_and_clusters_agree_with_the_plain_loop() {
         let dx = 0.01;
         let kernel = Kernel::new(KernelKind::WendlandC2, 1.5 * dx, 2);
         let water = Water::new(&WaterParameters {
@@ -209,13 +390,27 @@ mod tests {
             4 => water_rates::<2, true, true, 4>(i, &water, &particles, &inputs, &list, &ctx),
             _ => water_rates::<2, true, true, 8>(i, &water, &particles, &inputs, &list, &ctx),
         };
+        let cluster = |i: usize| {
+            let (c, first) = (i / CLUSTER, i / CLUSTER * CLUSTER);
+            let union = list.cluster_row(c)?;
+            (first..first + CLUSTER)
+                .all(|j| particles.kind[j] == Kind::Water)
+                .then(|| {
+                    cluster_water_rates::<2, true, true>(
+                        first, union, &water, &particles, &inputs, &ctx,
+                    )[i - first]
+                })
+        };
         let mut lengths = std::collections::BTreeSet::new();
+        let mut in_clusters = 0;
         for i in (0..particles.len()).filter(|&i| particles.kind[i] == Kind::Water) {
             lengths.insert(list.row(i).len() % 8);
             let plain = rates(i, 1);
             assert!(plain.approach > 0.0 && plain.rho_diffusion != 0.0);
-            for lanes in [3, 4, 8] {
-                let r = rates(i, lanes);
+            let together = cluster(i);
+            in_clusters += usize::from(together.is_some());
+            let widths = [3, 4, 8].map(|lanes| (lanes, rates(i, lanes)));
+            for (lanes, r) in widths.into_iter().chain(together.map(|r| (CLUSTER, r))) {
                 let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale;
                 assert!(
                     close(r.rho, plain.rho, plain.rho.abs().max(1.0)),
@@ -232,5 +427,9 @@ mod tests {
             }
         }
         assert!(lengths.len() >= 4, "rows of too few lengths: {lengths:?}");
+        assert!(
+            in_clusters >= 100,
+            "{in_clusters} particles summed in clusters"
+        );
     }
 }
