@@ -36,10 +36,10 @@ pub fn material_rates<const D: usize>(
 }
 
 /// The neighbour pass, compiled once per combination of terms. It takes the particles a
-/// cluster of [`CLUSTER`] at a time: a cluster whose particles are all awake particles of one
-/// material, and whose union of rows the list keeps ([`NeighbourList::cluster_row`]), takes
-/// its model's pair loop over the union where the model has one
-/// ([`Material::cluster_rates`]); every other particle takes its own row.
+/// cluster of [`CLUSTER`] at a time: where the list keeps the union of a cluster's rows
+/// ([`NeighbourList::cluster_row`]) and at least half the cluster are awake particles of one
+/// material with a pair loop over such a union ([`Material::cluster_rates`]), those take its
+/// rates; every other particle takes its own row.
 fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     particles: &Particles<D>,
     materials: &[Material],
@@ -69,8 +69,8 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
                 );
                 for l in 0..dx.len() {
                     let r = match &together {
-                        Some(rates) => rates[l],
-                        None => particle_rates::<D, MOMENTUM, KINEMATICS>(
+                        Some((rates, taken)) if taken[l] => rates[l],
+                        _ => particle_rates::<D, MOMENTUM, KINEMATICS>(
                             first + l,
                             particles,
                             materials,
@@ -96,9 +96,12 @@ fn rates_pass<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         );
 }
 
-/// The rates of cluster `first..first + CLUSTER` from its model's pair loop over the union of
-/// its rows, if its particles are all awake particles of one material, the list keeps its
-/// union, and the model has such a loop.
+/// The rates of the particles of cluster `first..first + CLUSTER` from a model's pair loop over
+/// the union of the cluster's rows, and which of them it gives (`true` for each particle that
+/// takes them): the awake particles of the material of the cluster's first awake particle,
+/// where they are at least half the cluster, the list keeps its union, and the model has such
+/// a loop. The loop computes every lane; the others (walls, bodies, sleeping or other
+/// material) are left to their own rows.
 #[inline(always)]
 fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     first: usize,
@@ -107,16 +110,19 @@ fn cluster_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
     inputs: &PairInputs<D>,
     neighbours: &NeighbourList<D>,
     ctx: &RatesContext<'_, D>,
-) -> Option<[ParticleRates<D>; CLUSTER]> {
+) -> Option<([ParticleRates<D>; CLUSTER], [bool; CLUSTER])> {
     let union = neighbours.cluster_row(first / CLUSTER)?;
-    let material = particles.material[first];
-    let alike = (first..first + CLUSTER)
-        .all(|i| particles.integrated(i) && particles.material[i] == material);
-    if !alike {
+    let lead = (first..first + CLUSTER).find(|&i| particles.integrated(i))?;
+    let material = particles.material[lead];
+    let taken: [bool; CLUSTER] = std::array::from_fn(|l| {
+        particles.integrated(first + l) && particles.material[first + l] == material
+    });
+    if taken.iter().filter(|&&t| t).count() * 2 < CLUSTER {
         return None;
     }
-    materials[material as usize]
-        .cluster_rates::<D, MOMENTUM, KINEMATICS>(first, union, particles, inputs, ctx)
+    let rates = materials[material as usize]
+        .cluster_rates::<D, MOMENTUM, KINEMATICS>(first, union, particles, inputs, ctx)?;
+    Some((rates, taken))
 }
 
 /// The rates of particle `i` from its own row: a material particle's from its model, a rigid
@@ -139,5 +145,74 @@ fn particle_rates<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
         r
     } else {
         ParticleRates::zero()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Terms;
+    use crate::math::Vector;
+    use crate::scenes::{build, parse_scene};
+
+    /// The pass with the clusters' loops gives every particle the rates of the pass that takes
+    /// each particle's own row, to rounding: on the coarse column in motion, with walls in
+    /// some clusters and a third of the soil asleep.
+    #[test]
+    fn clusters_give_the_rates_of_the_rows() {
+        let text = include_str!("../../scenes/column_collapse.toml");
+        let overrides = ["simulation.spacing=0.005".to_string()];
+        let mut sim = build::<2>(&parse_scene(text, &overrides).unwrap()).simulation;
+        for _ in 0..300 {
+            sim.step().unwrap();
+        }
+        for i in (0..sim.particles.len()).step_by(3) {
+            sim.particles.asleep[i] = sim.particles.kind[i] == Kind::Soil;
+        }
+        let _ = sim.rates_now().unwrap();
+        let ctx = RatesContext {
+            kernel: &sim.physics.kernel,
+            gravity: sim.physics.gravity,
+            artificial_viscosity: sim.physics.artificial_viscosity,
+            damping: None,
+            xsph_epsilon: sim.physics.xsph,
+            density_diffusion: sim.physics.density_diffusion,
+        };
+        let rows = sim.neighbours.clone().with_clusters(false);
+        let n = sim.particles.len();
+        let evaluate = |list: &NeighbourList<2>| {
+            let mut rates = Rates::zeros(n);
+            let (p, m, inputs) = (&sim.particles, &sim.physics.materials, &sim.pair_inputs);
+            material_rates(p, m, inputs, list, &ctx, &mut rates, Terms::All);
+            rates
+        };
+        let (together, alone) = (evaluate(&sim.neighbours), evaluate(&rows));
+        let mixed = (0..n / CLUSTER)
+            .filter(|&c| {
+                let integrated = (c * CLUSTER..(c + 1) * CLUSTER)
+                    .filter(|&i| sim.particles.integrated(i))
+                    .count();
+                sim.neighbours.cluster_row(c).is_some() && integrated < CLUSTER
+            })
+            .count();
+        assert!(mixed > 50, "{mixed} clusters of mixed particles");
+        let near = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-11 * scale.max(1e-300);
+        for i in 0..n {
+            let (a, b) = (&together, &alone);
+            assert!(
+                (a.v[i] - b.v[i]).norm() <= 1e-11 * b.v[i].norm().max(10.0),
+                "{i}"
+            );
+            assert!(
+                (a.x[i] - b.x[i]).norm() <= 1e-11 * b.x[i].norm().max(1.0),
+                "{i}"
+            );
+            assert!(near(a.rho[i], b.rho[i], b.rho[i].abs().max(1.0)), "{i}");
+            assert!((a.sigma[i] - b.sigma[i]).norm() <= 1e-11 * b.sigma[i].norm().max(1e3));
+            assert!(near(a.approach[i], b.approach[i], b.approach[i]), "{i}");
+            if !sim.particles.integrated(i) && sim.particles.kind[i] != Kind::Rigid {
+                assert_eq!(a.v[i], Vector::<2>::zeros(), "{i}");
+            }
+        }
     }
 }
