@@ -38,6 +38,7 @@ pub struct NeighbourList<const D: usize> {
     valid: bool,
     builds: u64,
     clustered: bool,
+    cluster_stride: usize,
     cluster_count: Vec<u32>,
     cluster_neighbours: Vec<u32>,
 }
@@ -55,6 +56,11 @@ pub const CLUSTER: usize = 8;
 /// by a free surface) falls back to the rows.
 pub const CLUSTER_WORK: f64 = 3.0;
 
+/// The most listed neighbours the rows of one cluster may hold together for its union to be
+/// kept (the union is sorted in a buffer of this size on the stack): eight rows of 256, where
+/// a 2D row holds about 30 and a 3D row about 120.
+const CLUSTER_SCRATCH: usize = 2048;
+
 impl<const D: usize> NeighbourList<D> {
     /// An empty list for interaction radius `radius` (the kernel support) and skin `skin` (m);
     /// a skin of 0 rebuilds at every evaluation in which anything moved.
@@ -70,6 +76,7 @@ impl<const D: usize> NeighbourList<D> {
             valid: false,
             builds: 0,
             clustered: false,
+            cluster_stride: 0,
             cluster_count: Vec::new(),
             cluster_neighbours: Vec::new(),
         }
@@ -199,8 +206,11 @@ impl<const D: usize> NeighbourList<D> {
         if !self.clustered {
             return;
         }
+        // A kept union is at most CLUSTER_WORK / CLUSTER times the rows it joins, each at most
+        // `stride` long: a slot of CLUSTER_WORK strides holds it.
         let clusters = n / CLUSTER;
-        let cluster_stride = CLUSTER * self.stride;
+        let cluster_stride = (CLUSTER_WORK * self.stride as f64).ceil() as usize;
+        self.cluster_stride = cluster_stride;
         self.cluster_count.resize(clusters, 0);
         self.cluster_neighbours.resize(clusters * cluster_stride, 0);
         let (count, neighbours, stride) = (&self.count, &self.neighbours, self.stride);
@@ -210,23 +220,33 @@ impl<const D: usize> NeighbourList<D> {
             .enumerate()
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
             .for_each(|(c, (slot, cluster_count))| {
-                let mut listed = 0;
-                for i in c * CLUSTER..(c + 1) * CLUSTER {
-                    let row = &neighbours[i * stride..i * stride + count[i] as usize];
-                    slot[listed..listed + row.len()].copy_from_slice(row);
-                    listed += row.len();
+                let rows = (c * CLUSTER..(c + 1) * CLUSTER)
+                    .map(|i| &neighbours[i * stride..i * stride + count[i] as usize]);
+                *cluster_count = 0;
+                let listed: usize = rows.clone().map(<[u32]>::len).sum();
+                if listed > CLUSTER_SCRATCH {
+                    return;
                 }
-                let union = &mut slot[..listed];
-                union.sort_unstable();
+                let mut scratch = [0u32; CLUSTER_SCRATCH];
+                let mut end = 0;
+                for row in rows {
+                    scratch[end..end + row.len()].copy_from_slice(row);
+                    end += row.len();
+                }
+                let all = &mut scratch[..listed];
+                all.sort_unstable();
                 let mut kept = 0;
                 for k in 0..listed {
-                    if kept == 0 || union[k] != union[kept - 1] {
-                        union[kept] = union[k];
+                    if kept == 0 || all[k] != all[kept - 1] {
+                        all[kept] = all[k];
                         kept += 1;
                     }
                 }
                 let pays = (kept * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
-                *cluster_count = if pays { kept as u32 } else { 0 };
+                if pays && kept <= slot.len() {
+                    slot[..kept].copy_from_slice(&all[..kept]);
+                    *cluster_count = kept as u32;
+                }
             });
     }
 
@@ -236,7 +256,7 @@ impl<const D: usize> NeighbourList<D> {
     #[inline(always)]
     pub fn cluster_row(&self, c: usize) -> Option<&[u32]> {
         let count = *self.cluster_count.get(c)? as usize;
-        let start = c * CLUSTER * self.stride;
+        let start = c * self.cluster_stride;
         (self.clustered && count > 0).then(|| &self.cluster_neighbours[start..start + count])
     }
 
