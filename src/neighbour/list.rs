@@ -61,6 +61,10 @@ pub const CLUSTER_WORK: f64 = 3.0;
 /// a 2D row holds about 30 and a 3D row about 120.
 const CLUSTER_SCRATCH: usize = 2048;
 
+/// The widest range of indices whose union [`union_of`] finds with a bitset (4 KiB on the
+/// stack) rather than by sorting.
+const UNION_WINDOW: usize = 32768;
+
 impl<const D: usize> NeighbourList<D> {
     /// An empty list for interaction radius `radius` (the kernel support) and skin `skin` (m);
     /// a skin of 0 rebuilds at every evaluation in which anything moved.
@@ -228,20 +232,8 @@ impl<const D: usize> NeighbourList<D> {
                     return;
                 }
                 let mut scratch = [0u32; CLUSTER_SCRATCH];
-                let mut end = 0;
-                for row in rows {
-                    scratch[end..end + row.len()].copy_from_slice(row);
-                    end += row.len();
-                }
-                let all = &mut scratch[..listed];
-                all.sort_unstable();
-                let mut kept = 0;
-                for k in 0..listed {
-                    if kept == 0 || all[k] != all[kept - 1] {
-                        all[kept] = all[k];
-                        kept += 1;
-                    }
-                }
+                let kept = union_of(rows, &mut scratch[..listed]);
+                let all = &scratch[..kept];
                 let pays = (kept * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
                 if pays && kept <= slot.len() {
                     slot[..kept].copy_from_slice(&all[..kept]);
@@ -296,4 +288,52 @@ impl<const D: usize> NeighbourList<D> {
     pub fn has_neighbours(&self, i: usize) -> bool {
         self.count[i] > 0
     }
+}
+
+/// Writes the union of `rows` into `out` (as long as the rows together), ascending, and returns
+/// its length. Particles sorted by cell give a cluster's rows a narrow range of indices: where it
+/// spans at most [`UNION_WINDOW`] indices the union is read off a bitset of that range on the
+/// stack (one pass over the rows, one over the words), else the rows are sorted together.
+pub(super) fn union_of<'a>(
+    rows: impl Iterator<Item = &'a [u32]> + Clone,
+    out: &mut [u32],
+) -> usize {
+    let (lo, hi) = rows
+        .clone()
+        .flatten()
+        .fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j)));
+    if lo > hi {
+        return 0;
+    }
+    if ((hi - lo) as usize) < UNION_WINDOW {
+        let mut seen = [0u64; UNION_WINDOW / 64];
+        for &j in rows.flatten() {
+            let k = (j - lo) as usize;
+            seen[k / 64] |= 1 << (k % 64);
+        }
+        let mut kept = 0;
+        for (w, &word) in seen.iter().enumerate().take((hi - lo) as usize / 64 + 1) {
+            let mut bits = word;
+            while bits != 0 {
+                out[kept] = lo + (w * 64) as u32 + bits.trailing_zeros();
+                kept += 1;
+                bits &= bits - 1;
+            }
+        }
+        return kept;
+    }
+    let mut end = 0;
+    for row in rows {
+        out[end..end + row.len()].copy_from_slice(row);
+        end += row.len();
+    }
+    out[..end].sort_unstable();
+    let mut kept = 0;
+    for k in 0..end {
+        if kept == 0 || out[k] != out[kept - 1] {
+            out[kept] = out[k];
+            kept += 1;
+        }
+    }
+    kept
 }

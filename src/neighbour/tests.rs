@@ -1,3 +1,4 @@
+use super::list::union_of;
 use super::*;
 use crate::particles::Kind;
 use rand::{RngExt, SeedableRng};
@@ -250,4 +251,27 @@ fn cluster_rows_are_the_unions_of_their_particles_rows() {
         let off = list.clone().with_clusters(false);
         assert!((0..clusters).all(|c| off.cluster_row(c).is_none()));
     }
+}
+
+/// The union of rows, by bitset over a narrow range of indices and by sorting over a wide one,
+/// is the ascending set of their entries.
+#[test]
+fn union_of_rows_by_bitset_and_by_sorting() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(18);
+    for (base, spread) in [(1000u32, 900u32), (5, 200_000)] {
+        let rows: Vec<Vec<u32>> = (0..CLUSTER)
+            .map(|_| {
+                (0..40)
+                    .map(|_| base + rng.random_range(0..spread))
+                    .collect()
+            })
+            .collect();
+        let mut expected: Vec<u32> = rows.iter().flatten().copied().collect();
+        expected.sort_unstable();
+        expected.dedup();
+        let mut out = vec![0u32; CLUSTER * 40];
+        let kept = union_of(rows.iter().map(Vec::as_slice), &mut out);
+        assert_eq!(&out[..kept], expected.as_slice(), "spread {spread}");
+    }
+    assert_eq!(union_of(std::iter::empty(), &mut []), 0);
 }
