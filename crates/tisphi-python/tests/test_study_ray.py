@@ -1,7 +1,8 @@
 """tisphi.study on a two-node Ray cluster on this machine (ray_two_nodes.py), in a network
 namespace of its own whose only device is the loopback, so that no Ray process can listen on or
-reach another address. Skipped without ray, or without `unshare` and `ip`, unless
-TISPHI_REQUIRE_RAY=1 (set by .ci/run), under which it must run."""
+reach another address, and in a process namespace of its own, so that no Ray process outlives
+the test (a timed-out run left its cluster running before). Skipped without ray, or without
+`unshare` and `ip`, unless TISPHI_REQUIRE_RAY=1 (set by .ci/run), under which it must run."""
 import os
 import pathlib
 import shutil
@@ -33,7 +34,10 @@ def test_two_node_cluster_gives_the_local_results_and_survives_a_killed_worker(t
             pytest.fail(f"TISPHI_REQUIRE_RAY=1 but {why}")
         pytest.skip(why)
     script = f'ip link set lo up && exec "{sys.executable}" "{HERE / "ray_two_nodes.py"}" "{STUDY}" "{tmp_path}"'
-    run = subprocess.run(["unshare", "--map-root-user", "--net", "sh", "-c", script],
-                         capture_output=True, text=True, timeout=300)
+    # A process namespace of its own too, whose processes the kernel kills with it: `unshare`
+    # dies on the timeout, its child (the namespace's first process) with it, and so every Ray
+    # process the script started, which would otherwise outlive the test.
+    namespace = ["unshare", "--map-root-user", "--net", "--pid", "--mount-proc", "--kill-child"]
+    run = subprocess.run([*namespace, "sh", "-c", script], capture_output=True, text=True, timeout=300)
     tail = (run.stdout + run.stderr)[-6000:]
     assert run.returncode == 0 and run.stdout.strip().endswith("ok"), tail
