@@ -59,24 +59,6 @@ impl<const D: usize> LinearFit<D> {
         }
     }
 
-    /// The fit of sums taken elsewhere (side by side in lanes): the total weight, `sum w q`,
-    /// `sum w d`, `sum w d d^T` and, per component `k` of `q`, `sum w q_k d`.
-    pub fn from_sums(
-        weight: f64,
-        sum_q: Tensor,
-        sum_d: Vector<D>,
-        sum_dd: Matrix<D>,
-        sum_qd: [Vector<D>; 9],
-    ) -> Self {
-        LinearFit {
-            weight,
-            sum_q,
-            sum_d,
-            sum_dd,
-            sum_qd,
-        }
-    }
-
     /// Adds a neighbour of weight `w`, offset `d = x_j - x_i` and value `q`.
     #[inline(always)]
     pub fn add(&mut self, w: f64, d: Vector<D>, q: &Tensor) {

@@ -97,17 +97,6 @@ impl Kernel {
         }
     }
 
-    /// [`Kernel::value`] of the Wendland C2 kernel (whatever `kind` is), without a branch:
-    /// `1 - q/2` is clamped at zero, which gives zero beyond the support; the same bits as
-    /// [`Kernel::value`] everywhere.
-    #[inline(always)]
-    pub fn wendland_value(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        let t = (1.0 - 0.5 * q).max(0.0);
-        let t2 = t * t;
-        self.norm * t2 * t2 * (1.0 + 2.0 * q)
-    }
-
     /// `dW/dr`, non-positive everywhere.
     #[inline(always)]
     pub fn derivative(&self, r: f64) -> f64 {

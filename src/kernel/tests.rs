@@ -100,18 +100,3 @@ fn gradients_are_first_order_consistent_in_2d_and_3d() {
         check_gradient_consistency::<3>(kind);
     }
 }
-
-#[test]
-fn branch_free_wendland_value_has_the_bits_of_the_value() {
-    for dim in [2, 3] {
-        let k = Kernel::new(KernelKind::WendlandC2, 0.0123, dim);
-        for i in 0..400 {
-            let r = i as f64 * 1e-4;
-            assert_eq!(
-                k.wendland_value(r).to_bits(),
-                k.value(r).to_bits(),
-                "{dim}D r = {r}"
-            );
-        }
-    }
-}

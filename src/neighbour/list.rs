@@ -94,11 +94,6 @@ impl<const D: usize> NeighbourList<D> {
         self
     }
 
-    /// The interaction radius (the kernel support) the list is made for.
-    pub fn radius(&self) -> f64 {
-        self.radius
-    }
-
     /// The radius the list is built with, support plus skin: the cell grid's cells should be
     /// half of it.
     pub fn build_radius(&self) -> f64 {
