@@ -100,21 +100,41 @@ pub fn check_finite<const D: usize>(
             && s.rho[i].is_finite()
             && s.rho[i] > 0.0
     };
-    // Per particle: acceleration^2 and approach rate, of which the largest are kept.
+    // In blocks of particles: each block first sums `c * 0`, which is zero for every finite
+    // component `c` and NaN for any other, over its material particles' fields (a loop without
+    // a branch per field), and takes the largest acceleration^2 and approach rate; only a
+    // block whose sum is not zero, or with a density not above zero, is searched for its first
+    // bad particle.
+    let n = p.len();
+    let acceleration = |i: usize| rates.v.get(i).map_or(0.0, |a| a.norm_squared());
+    let approach = |i: usize| rates.approach.get(i).copied().unwrap_or(0.0);
     let none = (usize::MAX, [0.0; 2]);
-    let (bad, max) = (0..p.len())
+    let (bad, max) = (0..n.div_ceil(crate::parallel::STREAM_CHUNK))
         .into_par_iter()
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .map(|i| {
-            if !p.kind[i].is_material() {
-                none
-            } else if finite(i) {
-                let a2 = rates.v.get(i).map_or(0.0, |a| a.norm_squared());
-                let approach = rates.approach.get(i).copied().unwrap_or(0.0);
-                (usize::MAX, [a2, approach])
-            } else {
-                (i, [0.0; 2])
+        .map(|block| {
+            let start = block * crate::parallel::STREAM_CHUNK;
+            let range = start..(start + crate::parallel::STREAM_CHUNK).min(n);
+            let mut poison = 0.0;
+            let mut positive = true;
+            let mut max = [0.0f64; 2];
+            for i in range.clone() {
+                if !p.kind[i].is_material() {
+                    continue;
+                }
+                poison += s.x[i].iter().map(|c| c * 0.0).sum::<f64>()
+                    + s.v[i].iter().map(|c| c * 0.0).sum::<f64>()
+                    + s.sigma[i].iter().map(|c| c * 0.0).sum::<f64>()
+                    + s.rho[i] * 0.0;
+                positive &= s.rho[i] > 0.0;
+                max = [max[0].max(acceleration(i)), max[1].max(approach(i))];
             }
+            if poison == 0.0 && positive {
+                return (usize::MAX, max);
+            }
+            range
+                .filter(|&i| p.kind[i].is_material())
+                .find(|&i| !finite(i))
+                .map_or((usize::MAX, max), |i| (i, [0.0; 2]))
         })
         .reduce(
             || none,
@@ -197,5 +217,61 @@ mod tests {
                 sim.particles.state.x[i].iter().collect::<Vec<_>>()
             )
         );
+    }
+
+    /// Over several blocks of particles: the signals are the largest acceleration and approach
+    /// rate of the material particles, a wall's non-finite values are not an error, and of two
+    /// bad particles in different blocks the one of lower index is named.
+    #[test]
+    fn the_check_in_blocks_names_the_first_bad_material_particle() {
+        let scene = parse_scene(
+            include_str!("../../scenes/hydrostatic.toml"),
+            &["simulation.spacing=0.002".into()],
+        )
+        .unwrap();
+        let mut sim = build::<2>(&scene).simulation;
+        let n = sim.particles.len();
+        assert!(n > 2 * crate::parallel::STREAM_CHUNK, "{n} particles");
+        let mut rates = Rates::zeros(n);
+        for i in 0..n {
+            let t = i as f64;
+            rates.v[i] = crate::math::Vector::<2>::new((0.37 * t).sin(), (0.11 * t).cos()) * t;
+            rates.approach[i] = (0.53 * t).sin().abs() * t;
+        }
+        let p = &sim.particles;
+        let material = |i: &usize| p.kind[*i].is_material();
+        let largest = |f: &dyn Fn(usize) -> f64| (0..n).filter(material).map(f).fold(0.0, f64::max);
+        let signals = check_finite(p, &rates).unwrap();
+        assert_eq!(
+            signals.acceleration,
+            largest(&|i| rates.v[i].norm_squared()).sqrt()
+        );
+        assert_eq!(signals.approach, largest(&|i| rates.approach[i]));
+        let wall = (0..n).find(|&i| p.kind[i] == Kind::Wall).unwrap();
+        sim.particles.state.x[wall][0] = f64::NAN;
+        assert!(check_finite(&sim.particles, &rates).is_ok());
+        let soil: Vec<usize> = (0..n)
+            .filter(|&i| sim.particles.kind[i] == Kind::Soil)
+            .collect();
+        let (early, late) = (soil[soil.len() / 4], soil[3 * soil.len() / 4]);
+        assert_ne!(
+            early / crate::parallel::STREAM_CHUNK,
+            late / crate::parallel::STREAM_CHUNK
+        );
+        sim.particles.state.v[late][0] = f64::INFINITY;
+        sim.particles.state.rho[early] = 0.0;
+        match check_finite(&sim.particles, &rates) {
+            Err(StepError::NonPositiveDensity { id, .. }) => {
+                assert_eq!(id, sim.particles.id[early])
+            }
+            other => panic!("expected the density of particle {early}, got {other:?}"),
+        }
+        sim.particles.state.rho[early] = 1800.0;
+        match check_finite(&sim.particles, &rates) {
+            Err(StepError::NonFinite { id, field, .. }) => {
+                assert_eq!((id, field), (sim.particles.id[late], "velocity"))
+            }
+            other => panic!("expected the velocity of particle {late}, got {other:?}"),
+        }
     }
 }
