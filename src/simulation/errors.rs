@@ -177,14 +177,19 @@ mod tests {
     use super::*;
     use crate::scenes::{build, parse_scene};
 
-    #[test]
-    fn a_non_finite_field_is_reported_with_particle_and_field() {
+    /// The bundled soil box at spacing `dx`.
+    fn hydrostatic(dx: f64) -> crate::simulation::Simulation<2> {
         let scene = parse_scene(
             include_str!("../../scenes/hydrostatic.toml"),
-            &["simulation.spacing=0.01".into()],
+            &[format!("simulation.spacing={dx}")],
         )
         .unwrap();
-        let mut sim = build::<2>(&scene).simulation;
+        build::<2>(&scene).simulation
+    }
+
+    #[test]
+    fn a_non_finite_field_is_reported_with_particle_and_field() {
+        let mut sim = hydrostatic(0.01);
         sim.step().unwrap();
         let i = sim
             .particles
@@ -224,12 +229,7 @@ mod tests {
     /// bad particles in different blocks the one of lower index is named.
     #[test]
     fn the_check_in_blocks_names_the_first_bad_material_particle() {
-        let scene = parse_scene(
-            include_str!("../../scenes/hydrostatic.toml"),
-            &["simulation.spacing=0.002".into()],
-        )
-        .unwrap();
-        let mut sim = build::<2>(&scene).simulation;
+        let mut sim = hydrostatic(0.002);
         let n = sim.particles.len();
         assert!(n > 2 * crate::parallel::STREAM_CHUNK, "{n} particles");
         let mut rates = Rates::zeros(n);
