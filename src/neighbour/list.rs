@@ -233,10 +233,9 @@ impl<const D: usize> NeighbourList<D> {
                 }
                 let mut scratch = [0u32; CLUSTER_SCRATCH];
                 let kept = union_of(rows, &mut scratch[..listed]);
-                let all = &scratch[..kept];
                 let pays = (kept * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
                 if pays && kept <= slot.len() {
-                    slot[..kept].copy_from_slice(&all[..kept]);
+                    slot[..kept].copy_from_slice(&scratch[..kept]);
                     *cluster_count = kept as u32;
                 }
             });
