@@ -99,3 +99,86 @@ pub fn lattice_block<const D: usize>(
         idx
     })
 }
+
+/// A number the pair loops compute with: `f64`, or eight of them side by side in the lanes of
+/// a SIMD register ([`Lanes`]), each lane rounded as the `f64` operations would round it. The
+/// pair terms written for a `Real` give a cluster's eight particles the sums of their own rows.
+pub trait Real:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::AddAssign
+{
+    /// `x` in every lane.
+    fn splat(x: f64) -> Self;
+    /// The larger of the two (`other` where `self` is not a number).
+    fn max(self, other: Self) -> Self;
+    /// The smaller of the two (`other` where `self` is not a number).
+    fn min(self, other: Self) -> Self;
+    /// `|self|`.
+    fn abs(self) -> Self;
+    /// The square root.
+    fn sqrt(self) -> Self;
+    /// `then` where `a < b`, else `otherwise`, lane by lane.
+    fn if_less(a: Self, b: Self, then: Self, otherwise: Self) -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn if_less(a: Self, b: Self, then: Self, otherwise: Self) -> Self {
+        if a < b { then } else { otherwise }
+    }
+}
+
+/// Eight `f64` side by side: one 512-bit register where the build targets AVX-512.
+pub type Lanes = wide::f64x8;
+
+impl Real for Lanes {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Lanes::splat(x)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        self.fast_max(other)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        self.fast_min(other)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Lanes::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Lanes::sqrt(self)
+    }
+    #[inline(always)]
+    fn if_less(a: Self, b: Self, then: Self, otherwise: Self) -> Self {
+        a.simd_lt(b).select(then, otherwise)
+    }
+}

@@ -1,7 +1,7 @@
 //! The pair terms of the discrete equations, each the contribution of neighbour `j` to
 //! particle `i`. `grad_w` is `grad_i W_ij`, `r_ij = x_i - x_j`, `v_ij = v_i - v_j`.
 
-use crate::math::{Matrix, Tensor, Vector, block_mul};
+use crate::math::{Matrix, Real, Tensor, Vector, block_mul};
 
 /// Velocity gradient, paper eq. (4): `(grad v)_i += V_j (v_j - v_i) (x) grad_i W_ij`.
 #[inline(always)]
@@ -61,8 +61,8 @@ impl<const D: usize> MomentumSums<D> {
 /// `1 / (r_ij^2 + 0.01 h^2)`: the inverse square distance, kept finite for coincident
 /// particles, that the approach rate and the laminar viscosity share.
 #[inline(always)]
-pub fn regularised_inverse_square(r2: f64, h: f64) -> f64 {
-    1.0 / (r2 + 0.01 * h * h)
+pub fn regularised_inverse_square<T: Real>(r2: T, h: f64) -> T {
+    T::splat(1.0) / (r2 + T::splat(0.01 * h * h))
 }
 
 /// The pair's rate of approach `mu_ij = h v_ij . r_ij / (r_ij^2 + 0.01 h^2)` (m/s; negative
@@ -93,10 +93,10 @@ impl ArtificialViscosity {
     /// `Pi_ij` for the pair's approach rate `mu_ij`, sound speed `c` and `inv_rho_ij = 1/rho_ij`,
     /// the inverse mean density of the pair.
     #[inline(always)]
-    pub fn pi(&self, approach: f64, c: f64, inv_rho_ij: f64) -> f64 {
+    pub fn pi<T: Real>(&self, approach: T, c: f64, inv_rho_ij: T) -> T {
         // Written without a branch on the sign of `mu_ij`, which is unpredictable.
-        let mu = approach.min(0.0);
-        (-self.alpha * c * mu + self.beta * mu * mu) * inv_rho_ij
+        let mu = approach.min(T::splat(0.0));
+        (T::splat(-self.alpha * c) * mu + T::splat(self.beta) * mu * mu) * inv_rho_ij
     }
 }
 
@@ -139,8 +139,8 @@ pub fn pressure_momentum<const D: usize>(
 /// diffusion from flattening the density gradient of a fluid at rest; `hydrostatic` is that
 /// difference (0 without the correction). This is the sum term, without `2 delta h c_0`.
 #[inline(always)]
-pub fn density_diffusion(vol_j: f64, rho_i: f64, rho_j: f64, hydrostatic: f64, f_ij: f64) -> f64 {
-    vol_j * (rho_i - rho_j - hydrostatic) * f_ij
+pub fn density_diffusion<T: Real>(vol_j: f64, rho_i: T, rho_j: f64, hydrostatic: T, f_ij: T) -> T {
+    T::splat(vol_j) * (rho_i - T::splat(rho_j) - hydrostatic) * f_ij
 }
 
 /// Laminar viscosity of Morris et al. (1997), `nu lap(v)` as

@@ -15,15 +15,18 @@
 //! [`LANES`] is chosen when compiling, from the processor the build targets
 //! (`.cargo/config.toml` builds for the machine's own).
 //!
-//! In 2D with AVX-512 the loops take, where they can, the other way round: the lanes are eight
-//! consecutive particles (a cluster, [`CLUSTERS_2D`]), and each neighbour of any of them is
-//! read once and broadcast to all eight, its terms computed for each (zero where it lies
-//! beyond a particle's support). The widths add the same terms in a
-//! different order, so they agree to rounding, not bit for bit; one lane sums in the order of
-//! the neighbour list.
+//! With AVX-512 the loops take, where they can, the other way round: the lanes are eight
+//! consecutive particles (a cluster, [`CLUSTERS`]), held in the eight lanes of one [`Lanes`]
+//! register, and each neighbour of any of them is read once and broadcast to all eight, its
+//! terms computed for each (zero where it lies beyond a particle's support). Each lane is
+//! rounded as the scalar terms round, but a cluster's particle sums its neighbours in the
+//! ascending order of the cluster's union instead of in the order of its row (and in 2D
+//! instead of in four partial sums), so the widths agree to rounding, not bit for bit; one
+//! lane sums in the order of the neighbour list.
 
 use super::PairState;
-use crate::math::{Matrix, Vector};
+use crate::math::{Lanes, Matrix, Vector};
+use crate::neighbour::CLUSTER;
 use crate::particles::Kind;
 
 /// Lanes of the pair loops: four where the build targets AVX-512, else one.
@@ -39,16 +42,20 @@ pub const LANES: usize = if cfg!(target_feature = "avx512f") {
 /// dx = 0.005 m, this repository's 2-core AVX-512 VM, 2026-12-16).
 pub const SOLID_LANES_3D: usize = 1;
 
-/// Whether the pair loops in 2D take clusters of particles side by side, one particle per lane
-/// over the union of their rows (the solid's
+/// Whether the pair loops take clusters of particles side by side, one particle per lane over
+/// the union of their rows (the solid's
 /// [`cluster_solid_rates`](super::solid::cluster_solid_rates) and the water's
-/// `cluster_water_rates`): where the build targets AVX-512. The union costs about 2.3 times the
-/// pairs of the rows, but each neighbour reaches the eight lanes by broadcast instead of by
-/// gathers: the rates of the 2D column take 0.68-0.75 of the time of four neighbours side by
-/// side, those of the dam break 0.70-0.77 (in motion, one thread, this repository's 2-core
-/// AVX-512 VM, 2026-12-24). In 3D the union of the rows of eight particles is about four times
-/// the pairs of their rows, and the solid's loop took twice as long as one neighbour at a time.
-pub const CLUSTERS_2D: bool = cfg!(target_feature = "avx512f");
+/// `cluster_water_rates`): where the build targets AVX-512. The union costs about 2.2-2.3 times
+/// the pairs of the rows in 2D and in 3D, but each neighbour reaches the eight lanes by
+/// broadcast instead of by gathers: the rates of the 2D column take 0.68-0.75 of the time of
+/// four neighbours side by side, those of the dam break 0.70-0.77 (in motion, one thread, this
+/// repository's 2-core AVX-512 VM, 2026-12-24). In 3D the terms are written on [`Lanes`]
+/// (the compiler did not put the 3D loop of eight `f64` in registers by itself, and it took
+/// twice the time of one neighbour at a time; see BENCHMARKS.md, 2026-12-25).
+pub const CLUSTERS: bool = cfg!(target_feature = "avx512f");
+
+/// A cluster's particles fill the lanes of one [`Lanes`].
+const _: () = assert!(CLUSTER == 8);
 
 /// The neighbour indices of one chunk of a row (at most `L` long), the missing lanes filled with
 /// `own`, the particle itself.
@@ -122,6 +129,85 @@ pub fn lane_pair<const D: usize>(
         grad_w: r_ij * factor,
         v_ij: vi - p.v,
     }
+}
+
+/// The particles of a cluster in the lanes of [`Lanes`], one particle per lane: the values of
+/// their [`PairState`] that the cluster pair loops pair with each neighbour.
+#[derive(Clone, Copy, Debug)]
+pub struct ClusterLanes<const D: usize> {
+    /// Position, component by component.
+    pub x: [Lanes; D],
+    /// Velocity, component by component.
+    pub v: [Lanes; D],
+    /// Density.
+    pub rho: Lanes,
+}
+
+impl<const D: usize> ClusterLanes<D> {
+    /// The [`CLUSTER`] particles of `me` in lanes.
+    #[inline(always)]
+    pub fn of(me: &[PairState<D>]) -> Self {
+        let me = &me[..CLUSTER];
+        ClusterLanes {
+            x: std::array::from_fn(|a| Lanes::new(std::array::from_fn(|l| me[l].x[a]))),
+            v: std::array::from_fn(|a| Lanes::new(std::array::from_fn(|l| me[l].v[a]))),
+            rho: Lanes::new(std::array::from_fn(|l| me[l].rho)),
+        }
+    }
+}
+
+/// [`LanePair`] of one neighbour with each particle of a cluster, one particle per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct ClusterPair<const D: usize> {
+    /// `x_i - x_j`.
+    pub r_ij: [Lanes; D],
+    /// `|r_ij|^2`.
+    pub r2: Lanes,
+    /// `W_ij`.
+    pub w: Lanes,
+    /// `(dW/dr)/r`.
+    pub factor: Lanes,
+    /// `grad_i W_ij`.
+    pub grad_w: [Lanes; D],
+    /// `v_i - v_j`.
+    pub v_ij: [Lanes; D],
+}
+
+/// The [`ClusterPair`] of neighbour `p` with the particles of `me`, with the kernel's
+/// `(W, (dW/dr)/r)` given as `kernel`; each lane is rounded as [`lane_pair`] rounds it.
+#[inline(always)]
+pub fn cluster_pair<const D: usize>(
+    me: &ClusterLanes<D>,
+    p: &PairState<D>,
+    kernel: &impl Fn(Lanes) -> (Lanes, Lanes),
+) -> ClusterPair<D> {
+    let r_ij: [Lanes; D] = std::array::from_fn(|a| me.x[a] - Lanes::splat(p.x[a]));
+    let r2 = dot(&r_ij, &r_ij);
+    let (w, factor) = kernel(r2.sqrt());
+    ClusterPair {
+        r_ij,
+        r2,
+        w,
+        factor,
+        grad_w: std::array::from_fn(|a| r_ij[a] * factor),
+        v_ij: std::array::from_fn(|a| me.v[a] - Lanes::splat(p.v[a])),
+    }
+}
+
+/// `a . b` lane by lane, summed in the order of `nalgebra`'s dot product of `D`-vectors.
+#[inline(always)]
+pub fn dot<const D: usize>(a: &[Lanes; D], b: &[Lanes; D]) -> Lanes {
+    let mut s = a[0] * b[0];
+    for c in 1..D {
+        s += a[c] * b[c];
+    }
+    s
+}
+
+/// Lane `l` of a vector held component by component.
+#[inline(always)]
+pub fn lane_vector<const D: usize>(v: &[Lanes; D], l: usize) -> Vector<D> {
+    Vector::<D>::from_fn(|a, _| v[a].as_array()[l])
 }
 
 /// Sum of the lanes of a scalar partial sum.

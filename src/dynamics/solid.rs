@@ -8,11 +8,11 @@ use super::equations::{
     velocity_gradient, viscous_damping, xsph,
 };
 use super::lanes::{
-    LANES, LaneMatrices, LanePair, LaneVectors, SOLID_LANES_3D, kind_mask, lane_pair, lanes_of,
-    per_lane,
+    ClusterLanes, ClusterPair, LANES, LaneMatrices, LanePair, LaneVectors, SOLID_LANES_3D,
+    cluster_pair, dot, kind_mask, lane_pair, lane_vector, lanes_of, per_lane,
 };
 use super::{PairInputs, ParticleRates, RatesContext};
-use crate::math::{Matrix, Tensor, Vector, embed};
+use crate::math::{Lanes, Matrix, Real, Tensor, Vector, embed};
 use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 
@@ -108,7 +108,7 @@ pub fn cluster_solid_rates<const D: usize, const MOMENTUM: bool, const KINEMATIC
     ctx: &RatesContext<'_, D>,
 ) -> [ParticleRates<D>; CLUSTER] {
     let c = material.signal_speed();
-    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel: Lanes| {
         cluster_pair_sums::<D, MOMENTUM, KINEMATICS>(
             first, union, c, particles, inputs, ctx, kernel,
         )
@@ -140,9 +140,10 @@ struct PairSums<const D: usize> {
 /// inside the support, and the momentum sums with Monaghan's `Pi_ij` (eq. 6). The constants
 /// `(h, r2max, av, xsph_epsilon, c)` are those of [`pair_constants`] and the signal speed.
 ///
-/// A macro, not a function, so that both pair loops write the same terms in place: with the
-/// sums and constants as local variables the compiler keeps the lanes in SIMD registers, which
-/// it did not with them in structs (the 2D column's rates took twice as long, lane by lane).
+/// A macro, not a function: with the sums and constants as local variables the compiler keeps
+/// the lanes in SIMD registers, which it did not with them in structs (the 2D column's rates
+/// took twice as long, lane by lane). The clusters' loop ([`cluster_pair_sums`]) writes the
+/// same terms on [`Lanes`], operation for operation.
 macro_rules! add_pair {
     ($l:expr, ($xi:expr, $vi:expr, $rho_i:expr), $p:expr, $scaled_stress:expr, $is_soil:expr,
      ($grad_v:ident, $mass_gradient:ident, $neighbour_terms:ident, $xsph_correction:ident,
@@ -263,7 +264,8 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
 }
 
 /// The pair sums of the cluster `first..first + CLUSTER` over `union`, the union of its rows,
-/// each particle in a lane of its own (see [`cluster_solid_rates`]).
+/// each particle in a lane of [`Lanes`] (see [`cluster_solid_rates`]): the terms of
+/// [`add_pair`], each lane rounded as the scalar terms round.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
@@ -273,65 +275,75 @@ fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: boo
     particles: &Particles<D>,
     inputs: &PairInputs<D>,
     ctx: &RatesContext<'_, D>,
-    kernel: impl Fn(f64) -> (f64, f64),
+    kernel: impl Fn(Lanes) -> (Lanes, Lanes),
 ) -> [PairSums<D>; CLUSTER] {
-    const L: usize = CLUSTER;
     let (h, r2max, av, xsph_epsilon) = pair_constants(ctx);
-    // The cluster's own values by lane, as the SIMD registers hold them.
-    let me = &inputs.packed[first..first + L];
-    let mut x = [[0.0; L]; D];
-    let mut v = [[0.0; L]; D];
-    let mut rho = [0.0; L];
-    for l in 0..L {
-        for a in 0..D {
-            x[a][l] = me[l].x[a];
-            v[a][l] = me[l].v[a];
-        }
-        rho[l] = me[l].rho;
-    }
+    let me = ClusterLanes::of(&inputs.packed[first..]);
+    let zero = Lanes::ZERO;
     // The sums, one particle per lane.
-    let mut grad_v = LaneMatrices::<D, L>::zero();
-    let mut mass_gradient = LaneVectors::<D, L>::zero();
-    let mut neighbour_terms = LaneVectors::<D, L>::zero();
-    let mut xsph_correction = LaneVectors::<D, L>::zero();
-    let mut max_approach = [0.0f64; L];
+    let mut grad_v = [[zero; D]; D];
+    let mut mass_gradient = [zero; D];
+    let mut neighbour_terms = [zero; D];
+    let mut xsph_correction = [zero; D];
+    let mut max_approach = zero;
     let packed = &inputs.packed[..];
     let stress = &inputs.stress_over_rho2[..packed.len()];
     let kinds = &particles.kind[..packed.len()];
     for &j in union {
         let j = j as usize;
         let p = &packed[j];
-        let scaled_stress = in_plane::<D>(&stress[j]);
-        let is_soil = f64::from(u8::from(kinds[j] == Kind::Soil));
-        for l in 0..L {
-            let xi = Vector::<D>::from_fn(|a, _| x[a][l]);
-            let vi = Vector::<D>::from_fn(|a, _| v[a][l]);
-            add_pair!(
-                l,
-                (&xi, &vi, rho[l]),
-                p,
-                &scaled_stress,
-                is_soil,
-                (
-                    grad_v,
-                    mass_gradient,
-                    neighbour_terms,
-                    xsph_correction,
-                    max_approach
-                ),
-                (h, r2max, av, xsph_epsilon, signal_speed),
-                &kernel
-            );
+        let ClusterPair {
+            r_ij,
+            r2,
+            w,
+            grad_w,
+            v_ij,
+            ..
+        } = cluster_pair(&me, p, &kernel);
+        let inv_rho_ij = Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho));
+        if KINEMATICS {
+            // Eq. (4), as `velocity_gradient`.
+            let volume = Lanes::splat(p.volume);
+            for a in 0..D {
+                for b in 0..D {
+                    grad_v[a][b] += -(v_ij[a] * grad_w[b]) * volume;
+                }
+            }
+            if xsph_epsilon > 0.0 {
+                // As `xsph`, among soil particles.
+                let weight = Lanes::splat(xsph_epsilon * p.mass) * inv_rho_ij * w;
+                let is_soil = Lanes::splat(f64::from(u8::from(kinds[j] == Kind::Soil)));
+                for a in 0..D {
+                    xsph_correction[a] += -v_ij[a] * weight * is_soil;
+                }
+            }
+        }
+        if MOMENTUM {
+            let approach = Lanes::splat(h) * dot(&v_ij, &r_ij) * regularised_inverse_square(r2, h);
+            let counted = Lanes::if_less(r2, Lanes::splat(r2max), approach.abs(), zero);
+            max_approach = max_approach.max(counted);
+            let pi_ij = av.pi(approach, signal_speed, inv_rho_ij);
+            // Eq. (6), as `MomentumSums::add`.
+            let mg: [Lanes; D] = std::array::from_fn(|a| grad_w[a] * Lanes::splat(p.mass));
+            let scaled_stress = &stress[j];
+            for a in 0..D {
+                mass_gradient[a] += mg[a];
+                let mut stress_term = Lanes::splat(scaled_stress[(a, 0)]) * mg[0];
+                for b in 1..D {
+                    stress_term += Lanes::splat(scaled_stress[(a, b)]) * mg[b];
+                }
+                neighbour_terms[a] += stress_term - mg[a] * pi_ij;
+            }
         }
     }
     std::array::from_fn(|l| PairSums {
-        grad_v: grad_v.lane(l),
+        grad_v: Matrix::<D>::from_fn(|a, b| grad_v[a][b].as_array()[l]),
         momentum: MomentumSums {
-            mass_gradient: mass_gradient.lane(l),
-            neighbour_terms: neighbour_terms.lane(l),
+            mass_gradient: lane_vector(&mass_gradient, l),
+            neighbour_terms: lane_vector(&neighbour_terms, l),
         },
-        xsph_correction: xsph_correction.lane(l),
-        max_approach: max_approach[l],
+        xsph_correction: lane_vector(&xsph_correction, l),
+        max_approach: max_approach.as_array()[l],
     })
 }
 

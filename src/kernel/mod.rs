@@ -12,7 +12,7 @@ pub mod shaders {
     pub const LINEAR_FIT: &str = include_str!("shaders/linear_fit.wgsl");
 }
 
-use crate::math::Vector;
+use crate::math::{Real, Vector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -131,26 +131,41 @@ impl Kernel {
     /// [`Kernel::value_and_gradient_factor`] of the Wendland C2 kernel (whatever `kind` is),
     /// without a branch: `1 - q/2` is clamped at zero, which gives zero beyond the support.
     #[inline(always)]
-    pub fn wendland_value_and_gradient_factor(&self, r: f64) -> (f64, f64) {
-        let q = r * self.inv_h;
-        let t = (1.0 - 0.5 * q).max(0.0);
+    pub fn wendland_value_and_gradient_factor<T: Real>(&self, r: T) -> (T, T) {
+        let q = r * T::splat(self.inv_h);
+        let t = (T::splat(1.0) - T::splat(0.5) * q).max(T::splat(0.0));
         let t3 = t * t * t;
         (
-            self.norm * t3 * t * (1.0 + 2.0 * q),
-            -5.0 * self.norm * self.inv_h * self.inv_h * t3,
+            T::splat(self.norm) * t3 * t * (T::splat(1.0) + T::splat(2.0) * q),
+            T::splat(-5.0 * self.norm * self.inv_h * self.inv_h) * t3,
         )
+    }
+
+    /// [`Kernel::value_and_gradient_factor`] of the cubic spline (whatever `kind` is), each
+    /// piece computed and the one of `q` kept, so that it runs in lanes.
+    #[inline(always)]
+    pub fn cubic_value_and_gradient_factor<T: Real>(&self, r: T) -> (T, T) {
+        let (zero, one, two) = (T::splat(0.0), T::splat(1.0), T::splat(2.0));
+        let q = r * T::splat(self.inv_h);
+        let t = two - q;
+        let outer_w = T::splat(self.norm * 0.25) * t * t * t;
+        let inner_w =
+            T::splat(self.norm) * (one - T::splat(1.5) * q * q + T::splat(0.75) * q * q * q);
+        let outer_dw = T::splat(-0.75 * self.norm * self.inv_h) * t * t;
+        let inner_dw =
+            T::splat(self.norm * self.inv_h) * (T::splat(-3.0) * q + T::splat(2.25) * q * q);
+        let w = T::if_less(q, one, inner_w, T::if_less(q, two, outer_w, zero));
+        let dw = T::if_less(q, one, inner_dw, T::if_less(q, two, outer_dw, zero));
+        (w, T::if_less(zero, r, dw / r, zero))
     }
 
     /// `(W(r), (dW/dr)/r)`: the value and the factor that turns `r_ij` into `grad_i W_ij`.
     /// For the Wendland kernel the factor needs no division, since `q/r = 1/h`.
     #[inline(always)]
-    pub fn value_and_gradient_factor(&self, r: f64) -> (f64, f64) {
+    pub fn value_and_gradient_factor<T: Real>(&self, r: T) -> (T, T) {
         match self.kind {
             KernelKind::WendlandC2 => self.wendland_value_and_gradient_factor(r),
-            KernelKind::CubicSpline => {
-                let dw = self.derivative(r);
-                (self.value(r), if r > 0.0 { dw / r } else { 0.0 })
-            }
+            KernelKind::CubicSpline => self.cubic_value_and_gradient_factor(r),
         }
     }
 
@@ -165,19 +180,22 @@ impl Kernel {
 }
 
 /// Evaluates `$body` with `$f` bound to the kernel's `(W(r), (dW/dr)/r)` as a closure the
-/// compiler inlines into a pair loop: the branch-free form for the Wendland kernel, the
-/// piecewise one for the cubic spline. The kernel is chosen once, outside the loop.
+/// compiler inlines into a pair loop, of distances `f64` or those of another [`Real`] given as
+/// `|f: Lanes|`. The kernel is chosen once, outside the loop.
 #[macro_export]
 macro_rules! with_kernel_function {
-    ($kernel:expr, |$f:ident| $body:expr) => {{
+    ($kernel:expr, |$f:ident| $body:expr) => {
+        $crate::with_kernel_function!($kernel, |$f: f64| $body)
+    };
+    ($kernel:expr, |$f:ident: $t:ty| $body:expr) => {{
         let kernel: &$crate::kernel::Kernel = $kernel;
         match kernel.kind() {
             $crate::kernel::KernelKind::WendlandC2 => {
-                let $f = |r: f64| kernel.wendland_value_and_gradient_factor(r);
+                let $f = |r: $t| kernel.wendland_value_and_gradient_factor(r);
                 $body
             }
             $crate::kernel::KernelKind::CubicSpline => {
-                let $f = |r: f64| kernel.value_and_gradient_factor(r);
+                let $f = |r: $t| kernel.cubic_value_and_gradient_factor(r);
                 $body
             }
         }

@@ -64,6 +64,36 @@ fn derivative_matches_finite_difference() {
     }
 }
 
+/// The kernels in [`Lanes`] give each lane the scalar kernel's value and factor bit for bit:
+/// at zero, inside both pieces of the cubic spline, at the breaks and beyond the support.
+#[test]
+fn kernels_in_lanes_equal_the_scalar_kernels() {
+    use crate::math::Lanes;
+    for kind in [KernelKind::WendlandC2, KernelKind::CubicSpline] {
+        for dim in [2, 3] {
+            let k = Kernel::new(kind, 0.0135, dim);
+            let h = k.smoothing_length();
+            let mut radii: Vec<f64> = (0..=60).map(|i| i as f64 * 0.04 * h).collect();
+            radii.extend([h, 2.0 * h, 1e-12 * h, 2.0 * h * (1.0 - 1e-15)]);
+            for r in radii.chunks(8) {
+                let mut lanes = [0.0; 8];
+                lanes[..r.len()].copy_from_slice(r);
+                let (w, factor) = k.value_and_gradient_factor(Lanes::new(lanes));
+                for l in 0..8 {
+                    let (w1, factor1) = k.value_and_gradient_factor(lanes[l]);
+                    assert_eq!(
+                        w.as_array()[l].to_bits(),
+                        w1.to_bits(),
+                        "{kind:?} {lanes:?}"
+                    );
+                    assert_eq!(factor.as_array()[l].to_bits(), factor1.to_bits());
+                    assert!((w1 - k.value(lanes[l])).abs() <= 1e-12 * k.value(0.0));
+                }
+            }
+        }
+    }
+}
+
 /// Gradient consistency: on a regular lattice, `sum_j V_j (x_j - x_i) (x) grad_i W_ij = I`
 /// and `sum_j V_j grad_i W_ij = 0` (first-order completeness of the SPH gradient, eq. 4).
 fn check_gradient_consistency<const D: usize>(kind: KernelKind) {

@@ -134,7 +134,7 @@ impl<const D: usize> Simulation<D> {
     ) -> Self {
         let neighbours =
             NeighbourList::new(physics.kernel.support_radius(), physics.neighbour_skin)
-                .with_clusters(D == 2 && crate::dynamics::lanes::CLUSTERS_2D);
+                .with_clusters(crate::dynamics::lanes::CLUSTERS);
         let grid = CellGrid::new(lower, upper, 0.5 * neighbours.build_radius());
         let h = physics.kernel.smoothing_length();
         let damping_rates = physics

@@ -156,18 +156,22 @@ mod tests {
     use crate::scenes::{build, parse_scene};
 
     /// The pass with the clusters' loops gives every particle the rates of the pass that takes
-    /// each particle's own row, to rounding: on the coarse column in motion, with walls in
-    /// some clusters and a third of the soil asleep.
-    #[test]
-    fn clusters_give_the_rates_of_the_rows() {
-        let text = include_str!("../../scenes/column_collapse.toml");
-        let overrides = ["simulation.spacing=0.005".to_string()];
-        let mut sim = build::<2>(&parse_scene(text, &overrides).unwrap()).simulation;
-        for _ in 0..300 {
+    /// each particle's own row, to rounding: on a scene in motion after `steps` steps, with
+    /// walls in some clusters and a third of the material asleep; at least `least_mixed`
+    /// clusters of mixed particles take the clusters' loop.
+    fn clusters_give_the_rates_of_the_rows<const D: usize>(
+        text: &str,
+        overrides: &[&str],
+        steps: usize,
+        least_mixed: usize,
+    ) {
+        let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        let mut sim = build::<D>(&parse_scene(text, &overrides).unwrap()).simulation;
+        for _ in 0..steps {
             sim.step().unwrap();
         }
         for i in (0..sim.particles.len()).step_by(3) {
-            sim.particles.asleep[i] = sim.particles.kind[i] == Kind::Soil;
+            sim.particles.asleep[i] = sim.particles.kind[i].is_material();
         }
         let _ = sim.rates_now().unwrap();
         let ctx = RatesContext {
@@ -180,7 +184,7 @@ mod tests {
         };
         let rows = sim.neighbours.clone().with_clusters(false);
         let n = sim.particles.len();
-        let evaluate = |list: &NeighbourList<2>| {
+        let evaluate = |list: &NeighbourList<D>| {
             let mut rates = Rates::zeros(n);
             let (p, m, inputs) = (&sim.particles, &sim.physics.materials, &sim.pair_inputs);
             material_rates(p, m, inputs, list, &ctx, &mut rates, Terms::All);
@@ -195,7 +199,7 @@ mod tests {
                 sim.neighbours.cluster_row(c).is_some() && integrated < CLUSTER
             })
             .count();
-        assert!(mixed > 50, "{mixed} clusters of mixed particles");
+        assert!(mixed >= least_mixed, "{mixed} clusters of mixed particles");
         let near = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-11 * scale.max(1e-300);
         for i in 0..n {
             let (a, b) = (&together, &alone);
@@ -211,8 +215,26 @@ mod tests {
             assert!((a.sigma[i] - b.sigma[i]).norm() <= 1e-11 * b.sigma[i].norm().max(1e3));
             assert!(near(a.approach[i], b.approach[i], b.approach[i]), "{i}");
             if !sim.particles.integrated(i) && sim.particles.kind[i] != Kind::Rigid {
-                assert_eq!(a.v[i], Vector::<2>::zeros(), "{i}");
+                assert_eq!(a.v[i], Vector::<D>::zeros(), "{i}");
             }
         }
+    }
+
+    #[test]
+    fn clusters_give_the_rates_of_the_rows_in_the_2d_column() {
+        let text = include_str!("../../scenes/column_collapse.toml");
+        clusters_give_the_rates_of_the_rows::<2>(text, &["simulation.spacing=0.005"], 300, 50);
+    }
+
+    #[test]
+    fn clusters_give_the_rates_of_the_rows_in_the_3d_column() {
+        let text = include_str!("../../scenes/column_collapse_3d.toml");
+        clusters_give_the_rates_of_the_rows::<3>(text, &[], 300, 40);
+    }
+
+    #[test]
+    fn clusters_give_the_rates_of_the_rows_in_the_3d_dam_break() {
+        let text = include_str!("../../scenes/dambreak_3d.toml");
+        clusters_give_the_rates_of_the_rows::<3>(text, &[], 100, 40);
     }
 }

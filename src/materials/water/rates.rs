@@ -13,8 +13,8 @@
 //!
 //! The neighbours are taken in lanes, every term computed for all of them without a branch, so
 //! that on a processor with AVX-512 the pair loop runs on SIMD registers (see
-//! [`lanes`](crate::dynamics::lanes)); in 2D, eight particles at a time over the union of their
-//! rows ([`cluster_water_rates`]).
+//! [`lanes`](crate::dynamics::lanes)), where it can eight particles at a time over the union of
+//! their rows ([`cluster_water_rates`]).
 //!
 //! [`Water::stress`]: super::Water::stress
 //!
@@ -26,10 +26,11 @@ use crate::dynamics::equations::{
     regularised_inverse_square, xsph,
 };
 use crate::dynamics::lanes::{
-    LanePair, LaneVectors, kind_mask, lane_pair, lanes_of, per_lane, sum_lanes,
+    ClusterLanes, ClusterPair, LanePair, LaneVectors, cluster_pair, dot, kind_mask, lane_pair,
+    lane_vector, lanes_of, per_lane, sum_lanes,
 };
 use crate::dynamics::{PairInputs, ParticleRates, RatesContext};
-use crate::math::Vector;
+use crate::math::{Lanes, Real, Vector};
 use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 
@@ -67,7 +68,7 @@ pub fn cluster_water_rates<const D: usize, const MOMENTUM: bool, const KINEMATIC
     inputs: &PairInputs<D>,
     ctx: &RatesContext<'_, D>,
 ) -> [ParticleRates<D>; CLUSTER] {
-    let sums = crate::with_kernel_function!(ctx.kernel, |kernel| {
+    let sums = crate::with_kernel_function!(ctx.kernel, |kernel: Lanes| {
         cluster_pair_sums::<D, MOMENTUM, KINEMATICS>(
             first, union, water, particles, inputs, ctx, kernel,
         )
@@ -121,9 +122,10 @@ fn pair_constants<const D: usize>(
 /// $inv_rho_i)` with neighbour `$p`, which is water where `$is_water` is 1: the continuity
 /// term, the density diffusion among water particles, XSPH among water particles, the largest
 /// approach rate inside the support, the pressure momentum with Monaghan's `Pi_ij`, and the
-/// laminar viscosity. A macro, not a function, for both pair loops, as the solid's
-/// (`dynamics/solid.rs`): with the sums and constants as local variables the compiler keeps the
-/// lanes in SIMD registers.
+/// laminar viscosity. A macro, not a function, as the solid's (`dynamics/solid.rs`): with the
+/// sums and constants as local variables the compiler keeps the lanes in SIMD registers. The
+/// clusters' loop ([`cluster_pair_sums`]) writes the same terms on [`Lanes`], operation for
+/// operation.
 macro_rules! add_pair {
     ($l:expr, ($xi:expr, $vi:expr, $rho_i:expr, $inv_rho_i:expr), $p:expr, $is_water:expr,
      ($divergence:ident, $diffusion:ident, $max_approach:ident, $mass_gradient:ident,
@@ -237,7 +239,8 @@ fn pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool, const
 }
 
 /// The pair sums of the cluster `first..first + CLUSTER` over `union`, the union of its rows,
-/// each particle in a lane of its own (see [`cluster_water_rates`]).
+/// each particle in a lane of [`Lanes`] (see [`cluster_water_rates`]): the terms of
+/// [`add_pair`], each lane rounded as the scalar terms round.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: bool>(
@@ -247,67 +250,85 @@ fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: boo
     particles: &Particles<D>,
     inputs: &PairInputs<D>,
     ctx: &RatesContext<'_, D>,
-    kernel: impl Fn(f64) -> (f64, f64),
+    kernel: impl Fn(Lanes) -> (Lanes, Lanes),
 ) -> [PairSums<D>; CLUSTER] {
-    const L: usize = CLUSTER;
     let (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon) = pair_constants(water, ctx);
-    // The cluster's own values by lane, as the SIMD registers hold them.
-    let me = &inputs.packed[first..first + L];
-    let mut x = [[0.0; L]; D];
-    let mut v = [[0.0; L]; D];
-    let mut rho = [0.0; L];
-    for l in 0..L {
-        for a in 0..D {
-            x[a][l] = me[l].x[a];
-            v[a][l] = me[l].v[a];
-        }
-        rho[l] = me[l].rho;
-    }
-    let inv_rho = rho.map(|r| 1.0 / r);
+    let me = ClusterLanes::of(&inputs.packed[first..]);
+    let inv_rho = Lanes::ONE / me.rho;
+    let zero = Lanes::ZERO;
     // The sums, one particle per lane.
-    let mut divergence = [0.0; L];
-    let mut diffusion = [0.0; L];
-    let mut max_approach = [0.0f64; L];
-    let mut mass_gradient = LaneVectors::<D, L>::zero();
-    let mut neighbour_terms = LaneVectors::<D, L>::zero();
-    let mut viscous = LaneVectors::<D, L>::zero();
-    let mut xsph_correction = LaneVectors::<D, L>::zero();
+    let mut divergence = zero;
+    let mut diffusion = zero;
+    let mut max_approach = zero;
+    let mut mass_gradient = [zero; D];
+    let mut neighbour_terms = [zero; D];
+    let mut viscous = [zero; D];
+    let mut xsph_correction = [zero; D];
+    let hydrostatic: [Lanes; D] = std::array::from_fn(|a| Lanes::splat(hydrostatic[a]));
     let packed = &inputs.packed[..];
     let kinds = &particles.kind[..packed.len()];
     for &j in union {
         let j = j as usize;
         let p = &packed[j];
-        let is_water = f64::from(u8::from(kinds[j] == Kind::Water));
-        for l in 0..L {
-            let xi = Vector::<D>::from_fn(|a, _| x[a][l]);
-            let vi = Vector::<D>::from_fn(|a, _| v[a][l]);
-            add_pair!(
-                l,
-                (&xi, &vi, rho[l], inv_rho[l]),
-                p,
-                is_water,
-                (
-                    divergence,
-                    diffusion,
-                    max_approach,
-                    mass_gradient,
-                    neighbour_terms,
-                    viscous,
-                    xsph_correction
-                ),
-                (h, r2max, c0, nu, hydrostatic, av, xsph_epsilon),
-                &kernel
+        let is_water = Lanes::splat(f64::from(u8::from(kinds[j] == Kind::Water)));
+        let ClusterPair {
+            r_ij,
+            r2,
+            w,
+            factor,
+            grad_w,
+            v_ij,
+        } = cluster_pair(&me, p, &kernel);
+        if KINEMATICS {
+            divergence += Lanes::splat(p.volume) * dot(&v_ij, &grad_w);
+            diffusion += is_water
+                * density_diffusion(p.volume, me.rho, p.rho, dot(&hydrostatic, &r_ij), factor);
+            if xsph_epsilon > 0.0 {
+                // As `xsph`, among water particles.
+                let inv_rho_ij = Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho));
+                let weight = Lanes::splat(xsph_epsilon * p.mass) * inv_rho_ij * w;
+                for a in 0..D {
+                    xsph_correction[a] += -v_ij[a] * weight * is_water;
+                }
+            }
+        }
+        if MOMENTUM {
+            let inv_r2 = regularised_inverse_square(r2, h);
+            let approach = Lanes::splat(h) * dot(&v_ij, &r_ij) * inv_r2;
+            let counted = Lanes::if_less(r2, Lanes::splat(r2max), approach.abs(), zero);
+            max_approach = max_approach.max(counted);
+            let pi_ij = av.pi(
+                approach,
+                c0,
+                Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho)),
             );
+            // As `pressure_momentum`.
+            let mg: [Lanes; D] = std::array::from_fn(|a| grad_w[a] * Lanes::splat(p.mass));
+            let pressure = Lanes::splat(p.pressure_over_rho2) + pi_ij;
+            for a in 0..D {
+                mass_gradient[a] += mg[a];
+                neighbour_terms[a] += -mg[a] * pressure;
+            }
+            if nu > 0.0 {
+                // As `laminar_viscosity`.
+                let weight = (Lanes::splat(p.mass) * inv_rho + Lanes::splat(p.volume))
+                    * factor
+                    * r2
+                    * inv_r2;
+                for a in 0..D {
+                    viscous[a] += v_ij[a] * weight;
+                }
+            }
         }
     }
     std::array::from_fn(|l| PairSums {
-        divergence: divergence[l],
-        diffusion: diffusion[l],
-        max_approach: max_approach[l],
-        mass_gradient: mass_gradient.lane(l),
-        neighbour_terms: neighbour_terms.lane(l),
-        viscous: viscous.lane(l),
-        xsph_correction: xsph_correction.lane(l),
+        divergence: divergence.as_array()[l],
+        diffusion: diffusion.as_array()[l],
+        max_approach: max_approach.as_array()[l],
+        mass_gradient: lane_vector(&mass_gradient, l),
+        neighbour_terms: lane_vector(&neighbour_terms, l),
+        viscous: lane_vector(&viscous, l),
+        xsph_correction: lane_vector(&xsph_correction, l),
     })
 }
 
