@@ -240,12 +240,6 @@ impl<const D: usize, const L: usize> LaneVectors<D, L> {
         }
     }
 
-    /// Lane `l`.
-    #[inline(always)]
-    pub fn lane(&self, l: usize) -> Vector<D> {
-        Vector::<D>::from_fn(|a, _| self.component[a][l])
-    }
-
     /// The sum over the lanes.
     #[inline(always)]
     pub fn sum(&self) -> Vector<D> {
@@ -277,12 +271,6 @@ impl<const D: usize, const L: usize> LaneMatrices<D, L> {
                 self.entry[a][b][l] += m[(a, b)];
             }
         }
-    }
-
-    /// Lane `l`.
-    #[inline(always)]
-    pub fn lane(&self, l: usize) -> Matrix<D> {
-        Matrix::<D>::from_fn(|a, b| self.entry[a][b][l])
     }
 
     /// The sum over the lanes.
