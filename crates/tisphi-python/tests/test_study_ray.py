@@ -37,7 +37,9 @@ def test_two_node_cluster_gives_the_local_results_and_survives_a_killed_worker(t
     # A process namespace of its own too, whose processes the kernel kills with it: `unshare`
     # dies on the timeout, its child (the namespace's first process) with it, and so every Ray
     # process the script started, which would otherwise outlive the test.
+    # It takes about 110 s on an idle two-core machine; beside the other tests, which pytest-xdist
+    # runs at the same time on the same cores, it took over 300 s once (2026-12-25).
     namespace = ["unshare", "--map-root-user", "--net", "--pid", "--mount-proc", "--kill-child"]
-    run = subprocess.run([*namespace, "sh", "-c", script], capture_output=True, text=True, timeout=300)
+    run = subprocess.run([*namespace, "sh", "-c", script], capture_output=True, text=True, timeout=900)
     tail = (run.stdout + run.stderr)[-6000:]
     assert run.returncode == 0 and run.stdout.strip().endswith("ok"), tail
