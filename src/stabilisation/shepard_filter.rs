@@ -41,7 +41,7 @@ pub fn shepard_filter<const D: usize, T>(
 
 /// Writes `filter(i)` into `out[i]` for every soil particle `i` that is awake, in parallel, and
 /// `values[i]` for every other particle (sleeping soil included).
-pub fn for_each_awake_soil<const D: usize, T: Copy + Send + Sync + Default>(
+pub(super) fn for_each_awake_soil<const D: usize, T: Copy + Send + Sync + Default>(
     p: &Particles<D>,
     values: &[T],
     out: &mut Vec<T>,
