@@ -84,16 +84,7 @@ impl Kernel {
                     self.norm * t2 * t2 * (1.0 + 2.0 * q)
                 }
             }
-            KernelKind::CubicSpline => {
-                if q >= 2.0 {
-                    0.0
-                } else if q >= 1.0 {
-                    let t = 2.0 - q;
-                    self.norm * 0.25 * t * t * t
-                } else {
-                    self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-                }
-            }
+            KernelKind::CubicSpline => self.cubic_value_and_derivative(r).0,
         }
     }
 
@@ -110,16 +101,7 @@ impl Kernel {
                     -5.0 * self.norm * self.inv_h * q * t * t * t
                 }
             }
-            KernelKind::CubicSpline => {
-                if q >= 2.0 {
-                    0.0
-                } else if q >= 1.0 {
-                    let t = 2.0 - q;
-                    -0.75 * self.norm * self.inv_h * t * t
-                } else {
-                    self.norm * self.inv_h * (-3.0 * q + 2.25 * q * q)
-                }
-            }
+            KernelKind::CubicSpline => self.cubic_value_and_derivative(r).1,
         }
     }
 
@@ -141,10 +123,11 @@ impl Kernel {
         )
     }
 
-    /// [`Kernel::value_and_gradient_factor`] of the cubic spline (whatever `kind` is), each
-    /// piece computed and the one of `q` kept, so that it runs in lanes.
+    /// `(W(r), dW/dr)` of the cubic spline (whatever `kind` is): each piece computed and the
+    /// one of `q = r/h` kept (`q < 1`, `1 <= q < 2`, beyond the support), so that it runs in
+    /// lanes.
     #[inline(always)]
-    pub fn cubic_value_and_gradient_factor<T: Real>(&self, r: T) -> (T, T) {
+    fn cubic_value_and_derivative<T: Real>(&self, r: T) -> (T, T) {
         let (zero, one, two) = (T::splat(0.0), T::splat(1.0), T::splat(2.0));
         let q = r * T::splat(self.inv_h);
         let t = two - q;
@@ -154,8 +137,18 @@ impl Kernel {
         let outer_dw = T::splat(-0.75 * self.norm * self.inv_h) * t * t;
         let inner_dw =
             T::splat(self.norm * self.inv_h) * (T::splat(-3.0) * q + T::splat(2.25) * q * q);
-        let w = T::if_less(q, one, inner_w, T::if_less(q, two, outer_w, zero));
-        let dw = T::if_less(q, one, inner_dw, T::if_less(q, two, outer_dw, zero));
+        (
+            T::if_less(q, one, inner_w, T::if_less(q, two, outer_w, zero)),
+            T::if_less(q, one, inner_dw, T::if_less(q, two, outer_dw, zero)),
+        )
+    }
+
+    /// [`Kernel::value_and_gradient_factor`] of the cubic spline (whatever `kind` is), without
+    /// a branch.
+    #[inline(always)]
+    pub fn cubic_value_and_gradient_factor<T: Real>(&self, r: T) -> (T, T) {
+        let (w, dw) = self.cubic_value_and_derivative(r);
+        let zero = T::splat(0.0);
         (w, T::if_less(zero, r, dw / r, zero))
     }
 
