@@ -145,12 +145,12 @@ macro_rules! add_pair {
             grad_w,
             v_ij,
         } = lane_pair(($xi, $vi), p, $r2max, $kernel);
+        let inv_rho_ij = 2.0 / (rho_i + p.rho);
         if KINEMATICS {
             $divergence[l] += p.volume * v_ij.dot(&grad_w);
             $diffusion[l] += $is_water
                 * density_diffusion(p.volume, rho_i, p.rho, $hydrostatic.dot(&r_ij), factor);
             if $xsph_epsilon > 0.0 {
-                let inv_rho_ij = 2.0 / (rho_i + p.rho);
                 let correction = xsph($xsph_epsilon, p.mass, inv_rho_ij, &v_ij, w);
                 $xsph_correction.add(l, &(correction * $is_water));
             }
@@ -160,7 +160,7 @@ macro_rules! add_pair {
             let approach = approach_rate(&v_ij, &r_ij, $h, inv_r2);
             let counted = if inside { approach.abs() } else { 0.0 };
             $max_approach[l] = $max_approach[l].max(counted);
-            let pi_ij = $av.pi(approach, $c0, 2.0 / (rho_i + p.rho));
+            let pi_ij = $av.pi(approach, $c0, inv_rho_ij);
             let mg = grad_w * p.mass;
             $mass_gradient.add(l, &mg);
             $neighbour_terms.add(l, &pressure_momentum(p.pressure_over_rho2, pi_ij, &mg));
@@ -279,13 +279,13 @@ fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: boo
             grad_w,
             v_ij,
         } = cluster_pair(&me, p, &kernel);
+        let inv_rho_ij = Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho));
         if KINEMATICS {
             divergence += Lanes::splat(p.volume) * dot(&v_ij, &grad_w);
             diffusion += is_water
                 * density_diffusion(p.volume, me.rho, p.rho, dot(&hydrostatic, &r_ij), factor);
             if xsph_epsilon > 0.0 {
                 // As `xsph`, among water particles.
-                let inv_rho_ij = Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho));
                 let weight = Lanes::splat(xsph_epsilon * p.mass) * inv_rho_ij * w;
                 for a in 0..D {
                     xsph_correction[a] += -v_ij[a] * weight * is_water;
@@ -297,11 +297,7 @@ fn cluster_pair_sums<const D: usize, const MOMENTUM: bool, const KINEMATICS: boo
             let approach = Lanes::splat(h) * dot(&v_ij, &r_ij) * inv_r2;
             let counted = Lanes::if_less(r2, Lanes::splat(r2max), approach.abs(), zero);
             max_approach = max_approach.max(counted);
-            let pi_ij = av.pi(
-                approach,
-                c0,
-                Lanes::splat(2.0) / (me.rho + Lanes::splat(p.rho)),
-            );
+            let pi_ij = av.pi(approach, c0, inv_rho_ij);
             // As `pressure_momentum`.
             let mg: [Lanes; D] = std::array::from_fn(|a| grad_w[a] * Lanes::splat(p.mass));
             let pressure = Lanes::splat(p.pressure_over_rho2) + pi_ij;
