@@ -40,11 +40,12 @@
 
 use super::stress_gradient::{StressGradients, change_along};
 use super::{FaceConditions, WallExtrapolation, WallRule};
+use crate::dynamics::lanes::{CLUSTERS, dot, lane_vector};
 use crate::kernel::Kernel;
 use crate::materials::Water;
 use crate::materials::invariants::mean_pressure;
-use crate::math::{Tensor, Vector, from_3d, to_3d};
-use crate::neighbour::NeighbourList;
+use crate::math::{Lanes, Tensor, Vector, from_3d, to_3d};
+use crate::neighbour::{CLUSTER, NeighbourList};
 use crate::particles::{Kind, Particles};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -72,20 +73,29 @@ pub struct WallValues<const D: usize> {
 /// the rows once.
 #[derive(Clone, Debug, Default)]
 pub struct WallBuffer<const D: usize> {
-    values: Vec<WallValues<D>>,
-    /// Whether the entry's values came from material that all slept.
-    settled: Vec<bool>,
-    /// Whether every listed material neighbour of the wall sleeps.
-    among_sleepers: Vec<bool>,
+    entries: Vec<WallEntry<D>>,
     /// The build of the neighbour list `among_sleepers` was read from, while the sleep flags
     /// are those it was read with.
     sleepers_read_on: Option<u64>,
 }
 
+/// One boundary particle's entry in the [`WallBuffer`].
+#[derive(Clone, Copy, Debug)]
+struct WallEntry<const D: usize> {
+    /// The boundary particle.
+    w: u32,
+    /// Its values of the last extrapolation.
+    values: WallValues<D>,
+    /// Whether these values came from material that all slept.
+    settled: bool,
+    /// Whether every listed material neighbour of the wall sleeps.
+    among_sleepers: bool,
+}
+
 impl<const D: usize> WallBuffer<D> {
     /// Forgets which values may be kept (the boundary particles were renumbered).
     pub fn invalidate(&mut self) {
-        self.settled.fill(false);
+        self.entries.iter_mut().for_each(|e| e.settled = false);
         self.forget_sleepers();
     }
 
@@ -167,6 +177,202 @@ fn mirror<const D: usize>(
     }
 }
 
+/// The kernel-weighted sums over a boundary particle's material neighbours `f` that its values
+/// are made of (see the module's notes).
+#[derive(Clone, Copy, Debug)]
+struct MaterialSums<const D: usize> {
+    /// `sum_f W_wf`.
+    w: f64,
+    /// `sum_f v_f W_wf`.
+    v: Vector<D>,
+    /// `sum_f (sigma_f + dsigma_f) W_wf` over the soil, with the fitted changes only.
+    sigma: Tensor,
+    /// `sum_f (p_f - dsigma_f,xx) W_wf` over the water (its stress is isotropic: one term, not
+    /// nine), with the fitted changes only.
+    water_pressure: f64,
+    /// `sum_f W_wf` over the water.
+    w_water: f64,
+    /// `sum_f rho_f W_wf`.
+    rho: f64,
+    /// `sum_f rho_f (x_w - x_f) W_wf` over the neighbours carried along the equilibrium
+    /// gradient.
+    rho_r: Vector<D>,
+    /// `sum_f (x_w - x_f) W_wf`, for a frictional surface's normal only.
+    r: Vector<D>,
+}
+
+/// The [`MaterialSums`] of boundary particle `w` over its own row, each neighbour's stress
+/// carried along its fitted gradient where `fitted` (and it has one).
+#[inline(always)]
+fn row_sums<const D: usize>(
+    w: usize,
+    particles: &Particles<D>,
+    neighbours: &NeighbourList<D>,
+    kernel: &Kernel,
+    gradients: Option<&StressGradients<D>>,
+    frictional: bool,
+) -> MaterialSums<D> {
+    let s = &particles.state;
+    let mut sums = MaterialSums {
+        w: 0.0,
+        v: Vector::<D>::zeros(),
+        sigma: Tensor::zeros(),
+        water_pressure: 0.0,
+        w_water: 0.0,
+        rho: 0.0,
+        rho_r: Vector::<D>::zeros(),
+        r: Vector::<D>::zeros(),
+    };
+    // A wall's list holds only material particles.
+    neighbours.for_each_neighbour(w, &s.x, |f, r_wf, r2| {
+        let wk = kernel.value(r2.sqrt());
+        sums.w += wk;
+        sums.v += s.v[f] * wk;
+        // The neighbour's stress carried to the wall along its fitted gradient, or (in
+        // `values_from`, in one term for all such neighbours) along the equilibrium gradient.
+        let fitted_change = gradients
+            .and_then(|g| g.at(f))
+            .map(|g| change_along(g, &r_wf));
+        if particles.kind[f] == Kind::Water {
+            let change = fitted_change.map_or(0.0, |c| c[(0, 0)]);
+            sums.water_pressure -= (s.sigma[f][(0, 0)] + change) * wk;
+            sums.w_water += wk;
+        } else {
+            sums.sigma += (s.sigma[f] + fitted_change.unwrap_or_else(Tensor::zeros)) * wk;
+        }
+        sums.rho += s.rho[f] * wk;
+        if fitted_change.is_none() {
+            sums.rho_r += r_wf * (s.rho[f] * wk);
+        }
+        if frictional {
+            sums.r += r_wf * wk;
+        }
+    });
+    sums
+}
+
+/// The [`MaterialSums`] of the static walls among the [`CLUSTER`] particles
+/// `first..first + CLUSTER`, one particle per lane of [`Lanes`], over the material of `union`,
+/// the union of their rows (ascending), each stress carried along the equilibrium gradient
+/// ([`WallExtrapolation::BodyForce`]); the lanes of the cluster's other particles mean nothing.
+/// Each wall's lane is rounded as [`row_sums`] rounds it; a neighbour beyond its support has a
+/// zero kernel and adds zeros.
+#[inline(always)]
+fn cluster_sums<const D: usize>(
+    first: usize,
+    union: &[u32],
+    particles: &Particles<D>,
+    kernel: &Kernel,
+) -> [MaterialSums<D>; CLUSTER] {
+    let s = &particles.state;
+    let x_w: [Lanes; D] =
+        std::array::from_fn(|a| Lanes::new(std::array::from_fn(|l| s.x[first + l][a])));
+    let zero = Lanes::splat(0.0);
+    let (mut w, mut water_pressure, mut w_water, mut rho) = (zero, zero, zero, zero);
+    let (mut v, mut rho_r) = ([zero; D], [zero; D]);
+    let mut sigma = [zero; 9];
+    for &f in union {
+        let f = f as usize;
+        // The union of a cluster of walls and material holds walls too: not the walls'
+        // neighbours.
+        if !particles.kind[f].is_material() {
+            continue;
+        }
+        let r_wf: [Lanes; D] = std::array::from_fn(|a| x_w[a] - Lanes::splat(s.x[f][a]));
+        let wk = kernel.value_of(dot(&r_wf, &r_wf).sqrt());
+        w += wk;
+        for (sum, v_f) in v.iter_mut().zip(s.v[f].iter()) {
+            *sum += Lanes::splat(*v_f) * wk;
+        }
+        // As in `row_sums`, with no fitted change: `sigma_f + 0`.
+        if particles.kind[f] == Kind::Water {
+            water_pressure -= Lanes::splat(s.sigma[f][(0, 0)] + 0.0) * wk;
+            w_water += wk;
+        } else {
+            for (k, sum) in sigma.iter_mut().enumerate() {
+                *sum += Lanes::splat(s.sigma[f][k] + 0.0) * wk;
+            }
+        }
+        let rho_wk = Lanes::splat(s.rho[f]) * wk;
+        rho += rho_wk;
+        for (sum, r) in rho_r.iter_mut().zip(&r_wf) {
+            *sum += *r * rho_wk;
+        }
+    }
+    std::array::from_fn(|l| MaterialSums {
+        w: w.as_array()[l],
+        v: lane_vector(&v, l),
+        sigma: Tensor::from_fn(|a, b| sigma[a + 3 * b].as_array()[l]),
+        water_pressure: water_pressure.as_array()[l],
+        w_water: w_water.as_array()[l],
+        rho: rho.as_array()[l],
+        rho_r: lane_vector(&rho_r, l),
+        r: Vector::<D>::zeros(),
+    })
+}
+
+/// The values of a boundary particle of `rule`, moving at `v_wall` with acceleration `a_wall`
+/// (a frictional body surface of coefficient `friction`), from the [`MaterialSums`] of its
+/// neighbours.
+#[inline(always)]
+fn values_from<const D: usize>(
+    sums: &MaterialSums<D>,
+    rule: &WallRule,
+    (v_wall, a_wall): (Vector<D>, Vector<D>),
+    friction: Option<f64>,
+    setting: &WallSetting<D>,
+    kernel: &Kernel,
+) -> WallValues<D> {
+    if sums.w <= 0.0 {
+        return WallValues {
+            v: v_wall,
+            sigma: Tensor::zeros(),
+            rho: setting.rest_density,
+        };
+    }
+    let inv = 1.0 / sums.w;
+    let v_smooth = sums.v * inv;
+    let body = (setting.gravity - a_wall).dot(&sums.rho_r);
+    let mut sigma = (sums.sigma - Tensor::identity() * (body + sums.water_pressure)) * inv;
+    // A frictional surface that slips: the normal into the material, opposite to the material's
+    // offsets `x_w - x_f`.
+    let slipping = friction.and_then(|mu| {
+        let offset = to_3d(&(-sums.r));
+        let n = offset.try_normalize(0.1 * kernel.smoothing_length() * sums.w)?;
+        coulomb_limit(&mut sigma, &n, mu).then(|| from_3d(&n))
+    });
+    let v = match slipping {
+        Some(n) => {
+            let u = v_smooth - v_wall;
+            v_wall + u - n * (2.0 * u.dot(&n))
+        }
+        None => mirror(rule, &mut sigma, &v_smooth, &v_wall),
+    };
+    let rho = match setting.water {
+        Some(water) if sums.w_water > 0.5 * sums.w => {
+            // A wall cannot pull on water: tension extrapolated from the fluid (near a free
+            // surface or in a splash) would hold particles against the wall or let them through.
+            let p = mean_pressure(&sigma);
+            if p < 0.0 {
+                sigma += Tensor::identity() * p;
+            }
+            water.density_at(p.max(0.0))
+        }
+        _ => sums.rho * inv,
+    };
+    WallValues { v, sigma, rho }
+}
+
+/// The rule of the static wall particle `w`: the conditions of the faces it lies on.
+#[inline(always)]
+fn static_wall_rule<const D: usize>(
+    w: usize,
+    particles: &Particles<D>,
+    setting: &WallSetting<D>,
+) -> WallRule {
+    setting.conditions.at(&particles.wall_normal[w])
+}
+
 /// Extrapolated values at one boundary particle `w`: a static wall (`motion` `None`,
 /// `v_wall = a_wall = 0`, the conditions of its faces in `setting`) or a moving body's surface,
 /// no-slip or Coulomb-frictional.
@@ -180,14 +386,6 @@ pub fn wall_values<const D: usize>(
     gradients: &StressGradients<D>,
     motion: Option<BoundaryMotion<D>>,
 ) -> WallValues<D> {
-    let WallSetting {
-        conditions,
-        gravity,
-        rest_density,
-        water,
-        extrapolation,
-    } = *setting;
-    let fitted = extrapolation == WallExtrapolation::Linear;
     let body_surface = WallRule {
         no_slip: true,
         mirrored: [false; 3],
@@ -195,97 +393,33 @@ pub fn wall_values<const D: usize>(
     let (rule, v_wall, a_wall, friction) = match motion {
         Some(m) => (body_surface, m.velocity, m.acceleration, m.friction),
         None => (
-            conditions.at(&particles.wall_normal[w]),
+            static_wall_rule(w, particles, setting),
             Vector::<D>::zeros(),
             Vector::<D>::zeros(),
             None,
         ),
     };
-    let s = &particles.state;
-    let mut sum_w = 0.0;
-    let mut sum_v = Vector::<D>::zeros();
-    let mut sum_sigma = Tensor::zeros();
-    // Water's stress is isotropic: its pressure is summed as a scalar (one term, not nine).
-    let mut sum_water_pressure = 0.0;
-    let mut sum_rho = 0.0;
-    let mut sum_rho_r = Vector::<D>::zeros();
-    // The material's offsets, for a frictional surface's normal only.
-    let frictional = friction.is_some();
-    let mut sum_r = Vector::<D>::zeros();
-    let mut sum_w_water = 0.0;
-    // A wall's list holds only material particles.
-    neighbours.for_each_neighbour(w, &s.x, |f, r_wf, r2| {
-        let wk = kernel.value(r2.sqrt());
-        sum_w += wk;
-        sum_v += s.v[f] * wk;
-        // The neighbour's stress carried to the wall along its fitted gradient, or (below, in
-        // one term for all such neighbours) along the equilibrium gradient.
-        let fitted_change = fitted
-            .then(|| gradients.at(f))
-            .flatten()
-            .map(|g| change_along(g, &r_wf));
-        if particles.kind[f] == Kind::Water {
-            let change = fitted_change.map_or(0.0, |c| c[(0, 0)]);
-            sum_water_pressure -= (s.sigma[f][(0, 0)] + change) * wk;
-            sum_w_water += wk;
-        } else {
-            sum_sigma += (s.sigma[f] + fitted_change.unwrap_or_else(Tensor::zeros)) * wk;
-        }
-        sum_rho += s.rho[f] * wk;
-        if fitted_change.is_none() {
-            sum_rho_r += r_wf * (s.rho[f] * wk);
-        }
-        if frictional {
-            sum_r += r_wf * wk;
-        }
-    });
-    if sum_w <= 0.0 {
-        return WallValues {
-            v: v_wall,
-            sigma: Tensor::zeros(),
-            rho: rest_density,
-        };
-    }
-    let inv = 1.0 / sum_w;
-    let v_smooth = sum_v * inv;
-    let body = (gravity - a_wall).dot(&sum_rho_r);
-    let mut sigma = (sum_sigma - Tensor::identity() * (body + sum_water_pressure)) * inv;
-    // A frictional surface that slips: the normal into the material, opposite to the material's
-    // offsets `x_w - x_f`.
-    let slipping = friction.and_then(|mu| {
-        let offset = to_3d(&(-sum_r));
-        let n = offset.try_normalize(0.1 * kernel.smoothing_length() * sum_w)?;
-        coulomb_limit(&mut sigma, &n, mu).then(|| from_3d(&n))
-    });
-    let v = match slipping {
-        Some(n) => {
-            let u = v_smooth - v_wall;
-            v_wall + u - n * (2.0 * u.dot(&n))
-        }
-        None => mirror(&rule, &mut sigma, &v_smooth, &v_wall),
-    };
-    let rho = match water {
-        Some(water) if sum_w_water > 0.5 * sum_w => {
-            // A wall cannot pull on water: tension extrapolated from the fluid (near a free
-            // surface or in a splash) would hold particles against the wall or let them through.
-            let p = mean_pressure(&sigma);
-            if p < 0.0 {
-                sigma += Tensor::identity() * p;
-            }
-            water.density_at(p.max(0.0))
-        }
-        _ => sum_rho * inv,
-    };
-    WallValues { v, sigma, rho }
+    let fitted = (setting.extrapolation == WallExtrapolation::Linear).then_some(gradients);
+    let sums = row_sums(w, particles, neighbours, kernel, fitted, friction.is_some());
+    values_from(&sums, &rule, (v_wall, a_wall), friction, setting, kernel)
 }
 
+/// The cost of a neighbour in lanes against a pair of one row, for the choice between the two:
+/// the static walls of a cluster take the lanes where the material of the union of the
+/// cluster's rows, times this, is at most the pairs of their own rows. Timed on the 3D column
+/// (34k particles, 26k of them walls, in motion): 1.0, 1.5 and 2.5 give about the same time,
+/// 4 more; at 1.5 the extrapolation takes about 0.75 of the time of the rows alone.
+const LANE_PAIR_COST: f64 = 1.5;
+
 /// Computes the values of the boundary particles `walls` (indices of wall and rigid-body
-/// particles, `motion(i)` the motion of a moving one) into `buffer` and writes them into the
-/// particle state; their masses follow the extrapolated density. `gradients` are the
-/// material's stress gradients beside the boundaries for [`WallExtrapolation::Linear`]
-/// (empty for the body-force extrapolation). A wall particle among sleeping material keeps the
-/// values of the last call ([`WallBuffer`]); with the linear extrapolation, whose gradients
-/// reach the neighbours' neighbours, every particle is computed.
+/// particles, ascending; `motion(i)` the motion of a moving one) into `buffer` and writes them
+/// into the particle state; their masses follow the extrapolated density. `gradients` are the
+/// material's stress gradients beside the boundaries for [`WallExtrapolation::Linear`] (empty
+/// for the body-force extrapolation). A wall particle among sleeping material keeps the values
+/// of the last call ([`WallBuffer`]); with the linear extrapolation, whose gradients reach the
+/// neighbours' neighbours, every particle is computed. With the body-force extrapolation a
+/// cluster of [`CLUSTER`] static walls whose union of rows the list keeps is computed in lanes
+/// ([`CLUSTERS`]), to the same bits.
 #[allow(clippy::too_many_arguments)]
 pub fn extrapolate_walls<const D: usize>(
     particles: &mut Particles<D>,
@@ -302,57 +436,99 @@ pub fn extrapolate_walls<const D: usize>(
         sigma: Tensor::zeros(),
         rho: setting.rest_density,
     };
-    if buffer.values.len() != walls.len() {
-        buffer.values.resize(walls.len(), rest);
-        buffer.settled.clear();
-        buffer.settled.resize(walls.len(), false);
-        buffer.among_sleepers.clear();
-        buffer.among_sleepers.resize(walls.len(), false);
+    if buffer.entries.len() != walls.len() {
+        let empty = WallEntry {
+            w: 0,
+            values: rest,
+            settled: false,
+            among_sleepers: false,
+        };
+        buffer.entries.clear();
+        buffer.entries.resize(walls.len(), empty);
         buffer.sleepers_read_on = None;
     }
-    let may_keep = setting.extrapolation != WallExtrapolation::Linear;
+    buffer
+        .entries
+        .par_iter_mut()
+        .zip(walls.par_iter())
+        .with_min_len(crate::parallel::STREAM_CHUNK)
+        .for_each(|(e, &w)| e.w = w);
+    let body_force = setting.extrapolation == WallExtrapolation::BodyForce;
     let read_rows = buffer.sleepers_read_on != Some(neighbours.builds());
     buffer.sleepers_read_on = Some(neighbours.builds());
+    let p = &*particles;
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
-    {
-        let p = &*particles;
-        buffer
-            .values
-            .par_iter_mut()
-            .zip(buffer.settled.par_iter_mut())
-            .zip(buffer.among_sleepers.par_iter_mut())
-            .zip(walls.par_iter())
-            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-            .for_each(|(((out, settled), sleepers), &w)| {
-                let w = w as usize;
-                let m = motion(p, w);
-                if read_rows {
-                    *sleepers = may_keep
+    let one = |w: usize, m: Option<BoundaryMotion<D>>| {
+        if neighbours.has_neighbours(w) {
+            wall_values(w, p, neighbours, kernel, setting, gradients, m)
+        } else {
+            WallValues {
+                v: m.map_or(Vector::<D>::zeros(), |m| m.velocity),
+                ..rest
+            }
+        }
+    };
+    // The boundary particles of one cluster of the particle order at a time.
+    buffer
+        .entries
+        .par_chunk_by_mut(|a, b| a.w as usize / CLUSTER == b.w as usize / CLUSTER)
+        .for_each(|group| {
+            let motions: [Option<BoundaryMotion<D>>; CLUSTER] =
+                std::array::from_fn(|k| group.get(k).and_then(|e| motion(p, e.w as usize)));
+            if read_rows {
+                for (e, m) in group.iter_mut().zip(&motions) {
+                    e.among_sleepers = body_force
                         && m.is_none()
-                        && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+                        && neighbours
+                            .row(e.w as usize)
+                            .iter()
+                            .all(|&j| p.asleep[j as usize]);
                 }
-                let among_sleepers = *sleepers;
-                if *settled && among_sleepers {
-                    return;
+            }
+            let due = |e: &WallEntry<D>| !(e.settled && e.among_sleepers);
+            if !group.iter().any(due) {
+                return;
+            }
+            let first = group[0].w as usize / CLUSTER * CLUSTER;
+            let together = (CLUSTERS && body_force && motions.iter().all(Option::is_none))
+                .then(|| neighbours.cluster_row(first / CLUSTER))
+                .flatten()
+                .filter(|union| {
+                    let pairs: usize = group
+                        .iter()
+                        .map(|e| neighbours.row(e.w as usize).len())
+                        .sum();
+                    let material = union
+                        .iter()
+                        .filter(|&&f| p.kind[f as usize].is_material())
+                        .count();
+                    material as f64 * LANE_PAIR_COST <= pairs as f64
+                })
+                .map(|union| cluster_sums(first, union, p, kernel));
+            for (e, m) in group.iter_mut().zip(motions) {
+                if !due(e) {
+                    continue;
                 }
-                *settled = among_sleepers;
-                *out = if neighbours.has_neighbours(w) {
-                    wall_values(w, p, neighbours, kernel, setting, gradients, m)
-                } else {
-                    WallValues {
-                        v: m.map_or(Vector::<D>::zeros(), |m| m.velocity),
-                        ..rest
+                e.settled = e.among_sleepers;
+                let w = e.w as usize;
+                e.values = match &together {
+                    Some(sums) => {
+                        let sums = &sums[w - first];
+                        let rule = static_wall_rule(w, p, setting);
+                        let still = (Vector::<D>::zeros(), Vector::<D>::zeros());
+                        values_from(sums, &rule, still, None, setting, kernel)
                     }
+                    None => one(w, m),
                 };
-            });
-    }
+            }
+        });
     let s = &mut particles.state;
-    for (b, &w) in buffer.values.iter().zip(walls) {
-        let w = w as usize;
-        s.v[w] = b.v;
-        s.sigma[w] = b.sigma;
-        s.rho[w] = b.rho;
-        particles.mass[w] = b.rho * particles.volume[w];
+    for e in &buffer.entries {
+        let w = e.w as usize;
+        s.v[w] = e.values.v;
+        s.sigma[w] = e.values.sigma;
+        s.rho[w] = e.values.rho;
+        particles.mass[w] = e.values.rho * particles.volume[w];
     }
 }

@@ -51,7 +51,9 @@ pub const SOLID_LANES_3D: usize = 1;
 /// four neighbours side by side, those of the dam break 0.70-0.77 (in motion, one thread, this
 /// repository's 2-core AVX-512 VM, 2026-12-24). In 3D the terms are written on [`Lanes`]
 /// (the compiler did not put the 3D loop of eight `f64` in registers by itself, and it took
-/// twice the time of one neighbour at a time; see BENCHMARKS.md, 2026-12-25).
+/// twice the time of one neighbour at a time; see BENCHMARKS.md, 2026-12-25). The walls'
+/// extrapolation takes the static walls of a cluster the same way
+/// ([`extrapolate_walls`](crate::boundaries::extrapolation::extrapolate_walls)).
 pub const CLUSTERS: bool = cfg!(target_feature = "avx512f");
 
 /// A cluster's particles fill the lanes of one [`Lanes`].

@@ -88,6 +88,21 @@ impl Kernel {
         }
     }
 
+    /// `W(r)` in lanes (or for one `f64`), without a branch: [`Kernel::value`] to the bit
+    /// wherever `r` is finite.
+    #[inline(always)]
+    pub fn value_of<T: Real>(&self, r: T) -> T {
+        match self.kind {
+            KernelKind::WendlandC2 => {
+                let q = r * T::splat(self.inv_h);
+                let t = (T::splat(1.0) - T::splat(0.5) * q).max(T::splat(0.0));
+                let t2 = t * t;
+                T::splat(self.norm) * t2 * t2 * (T::splat(1.0) + T::splat(2.0) * q)
+            }
+            KernelKind::CubicSpline => self.cubic_value_and_derivative(r).0,
+        }
+    }
+
     /// `dW/dr`, non-positive everywhere.
     #[inline(always)]
     pub fn derivative(&self, r: f64) -> f64 {

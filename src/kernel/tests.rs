@@ -64,8 +64,9 @@ fn derivative_matches_finite_difference() {
     }
 }
 
-/// The kernels in [`Lanes`] give each lane the scalar kernel's value and factor bit for bit:
-/// at zero, inside both pieces of the cubic spline, at the breaks and beyond the support.
+/// The kernels in [`Lanes`] give each lane the scalar kernel's value and factor bit for bit
+/// (and [`Kernel::value_of`] the value of [`Kernel::value`]): at zero, inside both pieces of the
+/// cubic spline, at the breaks and beyond the support.
 #[test]
 fn kernels_in_lanes_equal_the_scalar_kernels() {
     use crate::math::Lanes;
@@ -88,6 +89,8 @@ fn kernels_in_lanes_equal_the_scalar_kernels() {
                     );
                     assert_eq!(factor.as_array()[l].to_bits(), factor1.to_bits());
                     assert!((w1 - k.value(lanes[l])).abs() <= 1e-12 * k.value(0.0));
+                    let value = k.value_of(Lanes::new(lanes)).as_array()[l];
+                    assert_eq!(value.to_bits(), k.value(lanes[l]).to_bits(), "{kind:?}");
                 }
             }
         }

@@ -237,4 +237,89 @@ mod tests {
         let text = include_str!("../../scenes/dambreak_3d.toml");
         clusters_give_the_rates_of_the_rows::<3>(text, &[], 100, 40);
     }
+
+    /// The static walls of a cluster extrapolated in lanes over the union of the cluster's rows
+    /// take the values the walls' own rows give them, to rounding: on a scene in motion after
+    /// `steps` steps, where at least `least` clusters of walls take the lanes.
+    fn walls_in_lanes_take_the_values_of_their_rows<const D: usize>(
+        text: &str,
+        steps: usize,
+        least: usize,
+    ) {
+        use crate::boundaries::extrapolation::{WallBuffer, WallSetting, extrapolate_walls};
+        let mut sim = build::<D>(&parse_scene(text, &[]).unwrap()).simulation;
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let _ = sim.rates_now().unwrap();
+        let physics = &sim.physics;
+        let setting = WallSetting {
+            conditions: physics.wall_conditions,
+            gravity: physics.gravity,
+            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
+            water: physics.materials.iter().find_map(|m| m.as_water().copied()),
+            extrapolation: physics.wall_extrapolation,
+        };
+        let p = &sim.particles;
+        let in_lanes = (0..p.len() / CLUSTER)
+            .filter(|&c| {
+                let members = c * CLUSTER..(c + 1) * CLUSTER;
+                let pairs: usize = members.clone().map(|w| sim.neighbours.row(w).len()).sum();
+                members.clone().all(|w| p.kind[w] == Kind::Wall)
+                    && sim.neighbours.cluster_row(c).is_some_and(|union| {
+                        let material = union.iter().filter(|&&f| p.kind[f as usize].is_material());
+                        pairs > 0 && material.count() as f64 * 1.5 <= pairs as f64
+                    })
+            })
+            .count();
+        assert!(in_lanes >= least, "{in_lanes} clusters of walls in lanes");
+        let extrapolated = |list: &NeighbourList<D>| {
+            let mut p = sim.particles.clone();
+            let walls = &sim.boundary_indices;
+            let (kernel, gradients) = (&physics.kernel, &sim.stress_gradients);
+            let mut buffer = WallBuffer::default();
+            extrapolate_walls(
+                &mut p,
+                walls,
+                list,
+                kernel,
+                &setting,
+                gradients,
+                &mut buffer,
+                |_, _| None,
+            );
+            p
+        };
+        let rows = sim.neighbours.clone().with_clusters(false);
+        let (together, alone) = (extrapolated(&sim.neighbours), extrapolated(&rows));
+        for &w in &sim.boundary_indices {
+            let (a, b) = (&together.state, &alone.state);
+            let w = w as usize;
+            assert!(
+                (a.v[w] - b.v[w]).norm() <= 1e-12 * b.v[w].norm().max(1.0),
+                "{w}"
+            );
+            let scale = b.sigma[w].norm().max(1.0);
+            assert!((a.sigma[w] - b.sigma[w]).norm() <= 1e-12 * scale, "{w}");
+            assert!((a.rho[w] - b.rho[w]).abs() <= 1e-12 * b.rho[w], "{w}");
+        }
+    }
+
+    #[test]
+    fn walls_in_lanes_take_the_values_of_their_rows_in_the_3d_column() {
+        let text = include_str!("../../scenes/column_collapse_3d.toml");
+        walls_in_lanes_take_the_values_of_their_rows::<3>(text, 300, 100);
+    }
+
+    #[test]
+    fn walls_in_lanes_take_the_values_of_their_rows_in_the_3d_dam_break() {
+        let text = include_str!("../../scenes/dambreak_3d.toml");
+        walls_in_lanes_take_the_values_of_their_rows::<3>(text, 100, 100);
+    }
+
+    #[test]
+    fn walls_in_lanes_take_the_values_of_their_rows_in_the_2d_dam_break() {
+        let text = include_str!("../../scenes/dambreak.toml");
+        walls_in_lanes_take_the_values_of_their_rows::<2>(text, 300, 5);
+    }
 }
