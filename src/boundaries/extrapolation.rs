@@ -459,7 +459,7 @@ pub fn extrapolate_walls<const D: usize>(
     let p = &*particles;
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
-    let one = |w: usize, m: Option<BoundaryMotion<D>>| {
+    let from_own_row = |w: usize, m: Option<BoundaryMotion<D>>| {
         if neighbours.has_neighbours(w) {
             wall_values(w, p, neighbours, kernel, setting, gradients, m)
         } else {
@@ -519,7 +519,7 @@ pub fn extrapolate_walls<const D: usize>(
                         let still = (Vector::<D>::zeros(), Vector::<D>::zeros());
                         values_from(sums, &rule, still, None, setting, kernel)
                     }
-                    None => one(w, m),
+                    None => from_own_row(w, m),
                 };
             }
         });

@@ -19,7 +19,7 @@ pub use passes::{BackendKind, Buffer, Execution, Pass, STEP, StepBackend, refusa
 pub use snapshot::Snapshot;
 
 use crate::boundaries::collision::WallBox;
-use crate::boundaries::extrapolation::WallBuffer;
+use crate::boundaries::extrapolation::{WallBuffer, WallSetting};
 use crate::boundaries::stress_gradient::StressGradients;
 use crate::boundaries::{FaceConditions, WallExtrapolation};
 use crate::dynamics::equations::ArtificialViscosity;
@@ -82,6 +82,19 @@ pub struct Physics<const D: usize> {
     pub neighbour_skin: f64,
     /// When material at rest sleeps, if it does ([`sleep`]).
     pub sleep: Option<sleep::SleepSettings>,
+}
+
+impl<const D: usize> Physics<D> {
+    /// What the walls' extrapolation needs to know of these parameters.
+    pub fn wall_setting(&self) -> WallSetting<D> {
+        WallSetting {
+            conditions: self.wall_conditions,
+            gravity: self.gravity,
+            rest_density: self.materials.first().map_or(1000.0, |m| m.density()),
+            water: self.materials.iter().find_map(|m| m.as_water().copied()),
+            extrapolation: self.wall_extrapolation,
+        }
+    }
 }
 
 /// A running simulation in `D` dimensions.

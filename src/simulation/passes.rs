@@ -14,9 +14,7 @@ use super::sleep::update_sleep;
 use super::{Physics, Simulation, StepError, check_finite, left_domain};
 use crate::boundaries::WallExtrapolation;
 use crate::boundaries::collision::enforce_walls;
-use crate::boundaries::extrapolation::{
-    BoundaryMotion, WallBuffer, WallSetting, extrapolate_walls,
-};
+use crate::boundaries::extrapolation::{BoundaryMotion, WallBuffer, extrapolate_walls};
 use crate::boundaries::stress_gradient::StressGradients;
 use crate::dynamics::{PairInputs, RatesContext, Terms};
 use crate::integrators::{CpuStages, IntegratorBuffers, IntegratorKind, ensure_len, run_stages};
@@ -601,13 +599,7 @@ impl<const D: usize> RightHandSide<'_, D> {
         self.neighbours
             .update(self.grid, &p.state.x, &p.kind)
             .map_err(|e| left_domain(p, e.index))?;
-        let wall_setting = WallSetting {
-            conditions: physics.wall_conditions,
-            gravity: physics.gravity,
-            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
-            water: physics.materials.iter().find_map(|m| m.as_water().copied()),
-            extrapolation: physics.wall_extrapolation,
-        };
+        let wall_setting = physics.wall_setting();
         if physics.wall_extrapolation == WallExtrapolation::Linear {
             self.stress_gradients.compute(
                 p,

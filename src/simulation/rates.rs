@@ -246,20 +246,14 @@ mod tests {
         steps: usize,
         least: usize,
     ) {
-        use crate::boundaries::extrapolation::{WallBuffer, WallSetting, extrapolate_walls};
+        use crate::boundaries::extrapolation::{WallBuffer, extrapolate_walls};
         let mut sim = build::<D>(&parse_scene(text, &[]).unwrap()).simulation;
         for _ in 0..steps {
             sim.step().unwrap();
         }
         let _ = sim.rates_now().unwrap();
         let physics = &sim.physics;
-        let setting = WallSetting {
-            conditions: physics.wall_conditions,
-            gravity: physics.gravity,
-            rest_density: physics.materials.first().map_or(1000.0, |m| m.density()),
-            water: physics.materials.iter().find_map(|m| m.as_water().copied()),
-            extrapolation: physics.wall_extrapolation,
-        };
+        let setting = physics.wall_setting();
         let p = &sim.particles;
         let in_lanes = (0..p.len() / CLUSTER)
             .filter(|&c| {
