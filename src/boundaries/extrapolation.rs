@@ -409,7 +409,7 @@ pub fn wall_values<const D: usize>(
 /// cluster's rows, times this, is at most the pairs of their own rows. Timed on the 3D column
 /// (34k particles, 26k of them walls, in motion): 1.0, 1.5 and 2.5 give about the same time,
 /// 4 more; at 1.5 the extrapolation takes about 0.75 of the time of the rows alone.
-const LANE_PAIR_COST: f64 = 1.5;
+pub(crate) const LANE_PAIR_COST: f64 = 1.5;
 
 /// Computes the values of the boundary particles `walls` (indices of wall and rigid-body
 /// particles, ascending; `motion(i)` the motion of a moving one) into `buffer` and writes them

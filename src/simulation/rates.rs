@@ -246,7 +246,7 @@ mod tests {
         steps: usize,
         least: usize,
     ) {
-        use crate::boundaries::extrapolation::{WallBuffer, extrapolate_walls};
+        use crate::boundaries::extrapolation::{LANE_PAIR_COST, WallBuffer, extrapolate_walls};
         let mut sim = build::<D>(&parse_scene(text, &[]).unwrap()).simulation;
         for _ in 0..steps {
             sim.step().unwrap();
@@ -262,7 +262,7 @@ mod tests {
                 members.clone().all(|w| p.kind[w] == Kind::Wall)
                     && sim.neighbours.cluster_row(c).is_some_and(|union| {
                         let material = union.iter().filter(|&&f| p.kind[f as usize].is_material());
-                        pairs > 0 && material.count() as f64 * 1.5 <= pairs as f64
+                        pairs > 0 && material.count() as f64 * LANE_PAIR_COST <= pairs as f64
                     })
             })
             .count();
