@@ -70,26 +70,19 @@ impl Kernel {
         2.0 * self.h
     }
 
-    /// `W(r)`.
+    /// `W(r)`: [`Kernel::value_of`], and zero beyond the support however far (an infinite `r`
+    /// included).
     #[inline(always)]
     pub fn value(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        match self.kind {
-            KernelKind::WendlandC2 => {
-                if q >= 2.0 {
-                    0.0
-                } else {
-                    let t = 1.0 - 0.5 * q;
-                    let t2 = t * t;
-                    self.norm * t2 * t2 * (1.0 + 2.0 * q)
-                }
-            }
-            KernelKind::CubicSpline => self.cubic_value_and_derivative(r).0,
+        if r * self.inv_h >= 2.0 {
+            0.0
+        } else {
+            self.value_of(r)
         }
     }
 
-    /// `W(r)` in lanes (or for one `f64`), without a branch: [`Kernel::value`] to the bit
-    /// wherever `r` is finite.
+    /// `W(r)` in lanes (or for one `f64`), without a branch: [`Kernel::value`] wherever `r` is
+    /// finite.
     #[inline(always)]
     pub fn value_of<T: Real>(&self, r: T) -> T {
         match self.kind {
