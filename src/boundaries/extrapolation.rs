@@ -70,7 +70,7 @@ pub struct WallValues<const D: usize> {
 /// Which walls lie among sleeping material is found by reading each wall's row of the
 /// neighbour list, and kept for the evaluations that follow on the same list until
 /// [`WallBuffer::forget_sleepers`] (the sleep flags changed): the evaluations of one step read
-/// the rows once.
+/// the rows once. So is which clusters of walls take the lanes.
 #[derive(Clone, Debug, Default)]
 pub struct WallBuffer<const D: usize> {
     entries: Vec<WallEntry<D>>,
@@ -90,6 +90,9 @@ struct WallEntry<const D: usize> {
     settled: bool,
     /// Whether every listed material neighbour of the wall sleeps.
     among_sleepers: bool,
+    /// Whether the wall's cluster takes the lanes ([`LANE_PAIR_COST`]); read from the list
+    /// with `among_sleepers`.
+    in_lanes: bool,
 }
 
 impl<const D: usize> WallBuffer<D> {
@@ -442,6 +445,7 @@ pub fn extrapolate_walls<const D: usize>(
             values: rest,
             settled: false,
             among_sleepers: false,
+            in_lanes: false,
         };
         buffer.entries.clear();
         buffer.entries.resize(walls.len(), empty);
@@ -476,6 +480,7 @@ pub fn extrapolate_walls<const D: usize>(
         .for_each(|group| {
             let motions: [Option<BoundaryMotion<D>>; CLUSTER] =
                 std::array::from_fn(|k| group.get(k).and_then(|e| motion(p, e.w as usize)));
+            let first = group[0].w as usize / CLUSTER * CLUSTER;
             if read_rows {
                 for (e, m) in group.iter_mut().zip(&motions) {
                     e.among_sleepers = body_force
@@ -485,26 +490,32 @@ pub fn extrapolate_walls<const D: usize>(
                             .iter()
                             .all(|&j| p.asleep[j as usize]);
                 }
+                let in_lanes = CLUSTERS
+                    && body_force
+                    && motions.iter().all(Option::is_none)
+                    && neighbours
+                        .cluster_row(first / CLUSTER)
+                        .is_some_and(|union| {
+                            let pairs: usize = group
+                                .iter()
+                                .map(|e| neighbours.row(e.w as usize).len())
+                                .sum();
+                            let material = union
+                                .iter()
+                                .filter(|&&f| p.kind[f as usize].is_material())
+                                .count();
+                            material as f64 * LANE_PAIR_COST <= pairs as f64
+                        });
+                group.iter_mut().for_each(|e| e.in_lanes = in_lanes);
             }
             let due = |e: &WallEntry<D>| !(e.settled && e.among_sleepers);
             if !group.iter().any(due) {
                 return;
             }
-            let first = group[0].w as usize / CLUSTER * CLUSTER;
-            let together = (CLUSTERS && body_force && motions.iter().all(Option::is_none))
+            let together = group[0]
+                .in_lanes
                 .then(|| neighbours.cluster_row(first / CLUSTER))
                 .flatten()
-                .filter(|union| {
-                    let pairs: usize = group
-                        .iter()
-                        .map(|e| neighbours.row(e.w as usize).len())
-                        .sum();
-                    let material = union
-                        .iter()
-                        .filter(|&&f| p.kind[f as usize].is_material())
-                        .count();
-                    material as f64 * LANE_PAIR_COST <= pairs as f64
-                })
                 .map(|union| cluster_sums(first, union, p, kernel));
             for (e, m) in group.iter_mut().zip(motions) {
                 if !due(e) {
