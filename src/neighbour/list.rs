@@ -52,8 +52,8 @@ pub const CLUSTER: usize = 8;
 /// one by one: a pair loop over a cluster row evaluates `CLUSTER` pairs per neighbour of the
 /// union in one SIMD step, where the rows one by one take about four times as long per pair
 /// (their neighbours gathered into lanes). Clusters of particles sorted by cell cost about 2.3
-/// times the pairs of their rows in 2D and 2.2 times in 3D (the 3D column in motion); a cluster of particles far apart (not sorted, or split
-/// by a free surface) falls back to the rows.
+/// times the pairs of their rows in 2D and 2.2 times in 3D (the 3D column in motion); a cluster
+/// of particles far apart (not sorted, or split by a free surface) falls back to the rows.
 pub const CLUSTER_WORK: f64 = 3.0;
 
 /// The most listed neighbours the rows of one cluster may hold together for its union to be
