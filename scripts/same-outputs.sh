@@ -3,7 +3,8 @@
 # refactor: final.csv, probes.csv, checkpoint.bin and every ParaView frame of short runs of the
 # column collapse (leap-frog, symplectic Euler, RK4; and with viscous damping), the Verlet dam
 # break, the cylinder drop (a free body, two-way coupled), the plate drag (a prescribed body),
-# the 3D hydrostatic box, and the wheel with a Coulomb (frictional) rim.
+# the 3D hydrostatic box, the wheel with a Coulomb (frictional) rim, and the wheel and the
+# cylinder drop with sleeping soil.
 #
 #   scripts/same-outputs.sh OLD_BINARY NEW_BINARY [WORK_DIR]
 #
@@ -26,6 +27,8 @@ cases=(
   "plate_drag|scenes/plate_drag.toml|simulation.spacing=0.002 simulation.end_time=0.01 output.interval=0.005"
   "hydrostatic_3d|scenes/hydrostatic_3d.toml|simulation.end_time=0.05 output.interval=0.025"
   "wheel_coulomb|scenes/wheel.toml|simulation.spacing=0.004 simulation.end_time=0.02 output.interval=0.01 bodies.0.friction_angle=20"
+  "wheel_sleep|scenes/wheel.toml|simulation.spacing=0.008 simulation.end_time=0.15 output.interval=0.05 sleep.enabled=true sleep.speed=0.003 sleep.body_zone=1"
+  "cylinder_sleep|scenes/cylinder_drop.toml|simulation.spacing=0.004 simulation.end_time=0.1 output.interval=0.05 sleep.enabled=true sleep.speed=0.003 sleep.body_zone=1"
 )
 
 status=0

@@ -67,16 +67,24 @@ pub struct WallValues<const D: usize> {
 /// particle's fields do not change), so it keeps its values instead of computing them again:
 /// the same bits, at a cost that follows the material that is awake.
 ///
-/// Which walls lie among sleeping material is found by reading each wall's row of the
-/// neighbour list, and kept for the evaluations that follow on the same list until
-/// [`WallBuffer::forget_sleepers`] (the sleep flags changed): the evaluations of one step read
-/// the rows once. So is which clusters of walls take the lanes.
+/// Which walls lie among sleeping material, and which clusters of walls take the lanes, is read
+/// from the neighbour list once per build of it. Between builds only the walls beside a particle
+/// whose sleep flag changed read their rows again: the buffer keeps the flags it read, compares
+/// them with the particles' at each extrapolation and marks the rows of the particles that
+/// changed (the list is symmetric, so those rows hold every wall that lists them). Whatever sets
+/// the flags (the sleep pass, a restored state, a user), the walls follow.
 #[derive(Clone, Debug, Default)]
 pub struct WallBuffer<const D: usize> {
     entries: Vec<WallEntry<D>>,
-    /// The build of the neighbour list `among_sleepers` was read from, while the sleep flags
-    /// are those it was read with.
-    sleepers_read_on: Option<u64>,
+    /// The build of the neighbour list the entries' rows were read from.
+    read_on: Option<u64>,
+    /// The sleep flags `among_sleepers` was read with, one per particle.
+    flags_read: Vec<bool>,
+    /// Per particle: a boundary particle whose row holds a particle whose sleep flag changed
+    /// since its row was read.
+    stale: Vec<bool>,
+    /// The particles whose sleep flag changed since the last extrapolation.
+    changed: Vec<u32>,
 }
 
 /// One boundary particle's entry in the [`WallBuffer`].
@@ -90,8 +98,8 @@ struct WallEntry<const D: usize> {
     settled: bool,
     /// Whether every listed material neighbour of the wall sleeps.
     among_sleepers: bool,
-    /// Whether the wall's cluster takes the lanes ([`LANE_PAIR_COST`]); read from the list
-    /// with `among_sleepers`.
+    /// Whether the wall's cluster takes the lanes ([`LANE_PAIR_COST`]); read once per build
+    /// of the list.
     in_lanes: bool,
 }
 
@@ -99,13 +107,47 @@ impl<const D: usize> WallBuffer<D> {
     /// Forgets which values may be kept (the boundary particles were renumbered).
     pub fn invalidate(&mut self) {
         self.entries.iter_mut().for_each(|e| e.settled = false);
-        self.forget_sleepers();
+        self.read_on = None;
     }
 
-    /// Forgets which walls lie among sleeping material: to be called whenever a sleep flag
-    /// may have changed (the sleep pass, a restored state).
-    pub fn forget_sleepers(&mut self) {
-        self.sleepers_read_on = None;
+    /// Marks the boundary particles beside a particle whose sleep flag differs from the one
+    /// their rows were read with, to be read again; `asleep` the particles' flags.
+    fn mark_changed(&mut self, asleep: &[bool], neighbours: &NeighbourList<D>) {
+        self.changed.clear();
+        if asleep == self.flags_read.as_slice() {
+            return;
+        }
+        const BLOCK: usize = 256;
+        for (b, (now, then)) in asleep
+            .chunks(BLOCK)
+            .zip(self.flags_read.chunks_mut(BLOCK))
+            .enumerate()
+        {
+            if now == then {
+                continue;
+            }
+            for (k, (a, read)) in now.iter().zip(then.iter_mut()).enumerate() {
+                if a != read {
+                    *read = *a;
+                    self.changed.push((b * BLOCK + k) as u32);
+                }
+            }
+        }
+        for &j in &self.changed {
+            for &w in neighbours.row(j as usize) {
+                self.stale[w as usize] = true;
+            }
+        }
+    }
+
+    /// Clears the marks of [`WallBuffer::mark_changed`] once the marked rows are read.
+    fn clear_marks(&mut self, neighbours: &NeighbourList<D>) {
+        for &j in &self.changed {
+            for &w in neighbours.row(j as usize) {
+                self.stale[w as usize] = false;
+            }
+        }
+        self.changed.clear();
     }
 }
 
@@ -449,7 +491,7 @@ pub fn extrapolate_walls<const D: usize>(
         };
         buffer.entries.clear();
         buffer.entries.resize(walls.len(), empty);
-        buffer.sleepers_read_on = None;
+        buffer.read_on = None;
     }
     buffer
         .entries
@@ -458,9 +500,17 @@ pub fn extrapolate_walls<const D: usize>(
         .with_min_len(crate::parallel::STREAM_CHUNK)
         .for_each(|(e, &w)| e.w = w);
     let body_force = setting.extrapolation == WallExtrapolation::BodyForce;
-    let read_rows = buffer.sleepers_read_on != Some(neighbours.builds());
-    buffer.sleepers_read_on = Some(neighbours.builds());
     let p = &*particles;
+    let read_all = buffer.read_on != Some(neighbours.builds()) || buffer.stale.len() != p.len();
+    if read_all {
+        buffer.read_on = Some(neighbours.builds());
+        buffer.flags_read.clone_from(&p.asleep);
+        buffer.stale.clear();
+        buffer.stale.resize(p.len(), false);
+        buffer.changed.clear();
+    } else {
+        buffer.mark_changed(&p.asleep, neighbours);
+    }
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
     let from_own_row = |w: usize, m: Option<BoundaryMotion<D>>| {
@@ -473,26 +523,17 @@ pub fn extrapolate_walls<const D: usize>(
             }
         }
     };
+    let stale = &buffer.stale;
     // The boundary particles of one cluster of the particle order at a time.
     buffer
         .entries
         .par_chunk_by_mut(|a, b| a.w as usize / CLUSTER == b.w as usize / CLUSTER)
         .for_each(|group| {
-            let motions: [Option<BoundaryMotion<D>>; CLUSTER] =
-                std::array::from_fn(|k| group.get(k).and_then(|e| motion(p, e.w as usize)));
             let first = group[0].w as usize / CLUSTER * CLUSTER;
-            if read_rows {
-                for (e, m) in group.iter_mut().zip(&motions) {
-                    e.among_sleepers = body_force
-                        && m.is_none()
-                        && neighbours
-                            .row(e.w as usize)
-                            .iter()
-                            .all(|&j| p.asleep[j as usize]);
-                }
+            if read_all {
                 let in_lanes = CLUSTERS
                     && body_force
-                    && motions.iter().all(Option::is_none)
+                    && group.iter().all(|e| motion(p, e.w as usize).is_none())
                     && neighbours
                         .cluster_row(first / CLUSTER)
                         .is_some_and(|union| {
@@ -508,6 +549,14 @@ pub fn extrapolate_walls<const D: usize>(
                         });
                 group.iter_mut().for_each(|e| e.in_lanes = in_lanes);
             }
+            for e in group.iter_mut() {
+                let w = e.w as usize;
+                if read_all || stale[w] {
+                    e.among_sleepers = body_force
+                        && motion(p, w).is_none()
+                        && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+                }
+            }
             let due = |e: &WallEntry<D>| !(e.settled && e.among_sleepers);
             if !group.iter().any(due) {
                 return;
@@ -517,10 +566,7 @@ pub fn extrapolate_walls<const D: usize>(
                 .then(|| neighbours.cluster_row(first / CLUSTER))
                 .flatten()
                 .map(|union| cluster_sums(first, union, p, kernel));
-            for (e, m) in group.iter_mut().zip(motions) {
-                if !due(e) {
-                    continue;
-                }
+            for e in group.iter_mut().filter(|e| due(e)) {
                 e.settled = e.among_sleepers;
                 let w = e.w as usize;
                 e.values = match &together {
@@ -530,10 +576,11 @@ pub fn extrapolate_walls<const D: usize>(
                         let still = (Vector::<D>::zeros(), Vector::<D>::zeros());
                         values_from(sums, &rule, still, None, setting, kernel)
                     }
-                    None => from_own_row(w, m),
+                    None => from_own_row(w, motion(p, w)),
                 };
             }
         });
+    buffer.clear_marks(neighbours);
     let s = &mut particles.state;
     for e in &buffer.entries {
         let w = e.w as usize;

@@ -392,9 +392,6 @@ impl<const D: usize> Simulation<D> {
 
     /// [`Pass::Sleep`].
     pub(super) fn sleep(&mut self) -> Result<(), StepError> {
-        // The walls among sleepers are read again in each step, whatever set the sleep flags
-        // between steps.
-        self.wall_buffer.forget_sleepers();
         let Some(settings) = self.physics.sleep else {
             return Ok(());
         };
@@ -446,7 +443,6 @@ impl<const D: usize> Simulation<D> {
     /// (neighbour list brought up to date, wall values extrapolated into the wall particles, every
     /// material's equations): the CPU reference of the device passes.
     pub fn rates_now(&mut self) -> Result<Rates<D>, StepError> {
-        self.wall_buffer.forget_sleepers();
         let mut rates = Rates::zeros(self.particles.len());
         let (mut rhs, particles, _) = self.right_hand_side();
         rhs.evaluate(particles, &mut rates, Terms::All)?;

@@ -264,16 +264,14 @@ fn wall_values_kept_beside_sleeping_soil_are_those_computed_afresh() {
         changed > 10 && quiet > 10,
         "{changed} walls changed, {quiet} beside sleeping soil only"
     );
-    // The sleeping half wakes and its stress changes: once the buffer forgets which walls lay
-    // among sleepers (as the sleep pass makes it at every step), every wall beside it computes
-    // its values again.
+    // The sleeping half wakes and its stress changes: the buffer sees the flags that changed
+    // since it read them, and every wall beside the woken soil computes its values again.
     for i in 0..p.len() {
         if p.kind[i] == Kind::Soil && p.asleep[i] {
             p.asleep[i] = false;
             p.state.sigma[i] *= 1.1;
         }
     }
-    kept.forget_sleepers();
     extrapolate(p, &mut kept);
     let woken = values(p);
     extrapolate(p, &mut WallBuffer::default());
