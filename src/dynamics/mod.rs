@@ -14,6 +14,7 @@ pub mod solid;
 
 use crate::kernel::Kernel;
 use crate::math::{Tensor, Vector};
+use crate::neighbour::NeighbourList;
 use crate::particles::Particles;
 use equations::{ArtificialViscosity, MomentumSums};
 use rayon::prelude::*;
@@ -71,12 +72,51 @@ pub struct PairInputs<const D: usize> {
     pub stress_over_rho2: Vec<Tensor>,
     /// The state, volume and `p/rho^2` of each particle in one record.
     pub packed: Vec<PairState<D>>,
+    /// Per particle: whether its inputs are kept by [`PairInputs::refresh`] (see there).
+    kept: Vec<bool>,
 }
 
 impl<const D: usize> PairInputs<D> {
-    /// Recomputes the inputs from the current state.
+    /// Recomputes the inputs of every particle from the current state.
     pub fn update(&mut self, particles: &Particles<D>) {
+        self.kept.clear();
+        self.refresh_where(particles, |_, _| true);
+    }
+
+    /// Recomputes the inputs from the current state where they may have changed or are read.
+    /// Kept are those of a sleeping material particle computed while it slept (its state does
+    /// not change while it sleeps, [`crate::simulation::sleep`]) and those of a boundary
+    /// particle with no listed neighbour (no pair loop reads them: the list is symmetric); each
+    /// is computed at least once. The same values as [`PairInputs::update`] wherever a pair loop
+    /// reads them; [`PairInputs::invalidate`] after the particles are renumbered.
+    pub fn refresh(&mut self, particles: &Particles<D>, neighbours: &NeighbourList<D>) {
+        let (kinds, asleep) = (&particles.kind, &particles.asleep);
+        self.refresh_where(particles, |i, kept| {
+            let unchanged = if kinds[i].is_material() {
+                asleep[i]
+            } else {
+                !neighbours.has_neighbours(i)
+            };
+            !(kept && unchanged)
+        });
+    }
+
+    /// Forgets which inputs may be kept (the particles were renumbered or replaced).
+    pub fn invalidate(&mut self) {
+        self.kept.clear();
+    }
+
+    /// Computes the inputs of the particles `i` for which `due(i, kept)` holds.
+    fn refresh_where(
+        &mut self,
+        particles: &Particles<D>,
+        due: impl Fn(usize, bool) -> bool + Sync,
+    ) {
         let n = particles.len();
+        if self.kept.len() != n {
+            self.kept.clear();
+            self.kept.resize(n, false);
+        }
         self.stress_over_rho2.resize(n, Tensor::zeros());
         self.packed.resize(
             n,
@@ -90,12 +130,19 @@ impl<const D: usize> PairInputs<D> {
             },
         );
         let s = &particles.state;
-        self.stress_over_rho2
-            .par_iter_mut()
-            .zip(self.packed.par_iter_mut())
+        let (kinds, asleep) = (&particles.kind, &particles.asleep);
+        (
+            self.stress_over_rho2.par_iter_mut(),
+            self.packed.par_iter_mut(),
+            self.kept.par_iter_mut(),
+        )
+            .into_par_iter()
             .enumerate()
             .with_min_len(crate::parallel::STREAM_CHUNK)
-            .for_each(|(i, (sr, packed))| {
+            .for_each(|(i, (sr, packed, kept))| {
+                if !due(i, *kept) {
+                    return;
+                }
                 let inv_rho = 1.0 / s.rho[i];
                 let inv_rho2 = inv_rho * inv_rho;
                 *sr = s.sigma[i] * inv_rho2;
@@ -107,6 +154,7 @@ impl<const D: usize> PairInputs<D> {
                     volume: particles.mass[i] * inv_rho,
                     pressure_over_rho2: -s.sigma[i].trace() / 3.0 * inv_rho2,
                 };
+                *kept = !kinds[i].is_material() || asleep[i];
             });
     }
 }

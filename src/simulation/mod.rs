@@ -297,9 +297,10 @@ impl<const D: usize> Simulation<D> {
 
     /// After the particles were renumbered or replaced: finds the boundary particles and each
     /// body's particles at their current indices, and forgets the walls' values kept beside
-    /// sleeping material (they are kept by index).
+    /// sleeping material and the pair inputs kept (they are kept by index).
     fn index_boundaries(&mut self) {
         self.wall_buffer.invalidate();
+        self.pair_inputs.invalidate();
         let p = &self.particles;
         self.boundary_indices.clear();
         self.boundary_indices

@@ -624,7 +624,7 @@ impl<const D: usize> RightHandSide<'_, D> {
                 })
             },
         );
-        self.pair_inputs.update(p);
+        self.pair_inputs.refresh(p, self.neighbours);
         let ctx = RatesContext {
             kernel: &physics.kernel,
             gravity: physics.gravity,

@@ -316,4 +316,54 @@ mod tests {
         let text = include_str!("../../scenes/dambreak.toml");
         walls_in_lanes_take_the_values_of_their_rows::<2>(text, 300, 5);
     }
+
+    /// The pair inputs that a step keeps (those of sleeping soil and of boundary particles with
+    /// no listed neighbour) are, wherever a pair loop reads them, the inputs computed afresh:
+    /// on the wheel with sleeping soil, soon after the bed fell asleep.
+    #[test]
+    fn kept_pair_inputs_are_those_computed_afresh() {
+        let text = include_str!("../../scenes/wheel.toml");
+        let overrides: Vec<String> = [
+            "simulation.spacing=0.008",
+            "sleep.enabled=true",
+            "sleep.speed=0.003",
+            "sleep.body_zone=1",
+            "simulation.reorder_every=100000",
+        ]
+        .iter()
+        .map(|o| o.to_string())
+        .collect();
+        let mut sim = build::<2>(&parse_scene(text, &overrides).unwrap()).simulation;
+        // Past the settling time, with no reordering of the particles (which would make every
+        // input be computed afresh) since the bed fell asleep.
+        while sim.time < 0.03 {
+            sim.step().unwrap();
+        }
+        let _ = sim.rates_now().unwrap();
+        let p = &sim.particles;
+        let mut fresh = PairInputs::default();
+        fresh.update(p);
+        let read = |i: usize| p.kind[i].is_material() || sim.neighbours.has_neighbours(i);
+        let asleep = (0..p.len()).filter(|&i| p.asleep[i]).count();
+        let unread = (0..p.len()).filter(|&i| !read(i)).count();
+        assert!(
+            asleep > 100 && unread > 100,
+            "{asleep} asleep, {unread} unread"
+        );
+        for i in (0..p.len()).filter(|&i| read(i)) {
+            let (a, b) = (&sim.pair_inputs.packed[i], &fresh.packed[i]);
+            assert!(
+                a.x == b.x && a.v == b.v && a.rho == b.rho && a.mass == b.mass,
+                "{i}: state"
+            );
+            assert!(
+                a.volume == b.volume && a.pressure_over_rho2 == b.pressure_over_rho2,
+                "{i}: volume, pressure"
+            );
+            assert_eq!(
+                sim.pair_inputs.stress_over_rho2[i], fresh.stress_over_rho2[i],
+                "{i}: stress"
+            );
+        }
+    }
 }
