@@ -591,6 +591,7 @@ impl<const D: usize> GpuSimulation<D> {
             p.retain(&keep);
             sim.particles = p;
         }
+        sim.particles_replaced();
         sim.escaped = self.escaped_at_upload + removed;
         if let Some(bodies) = &mut self.bodies {
             // The host's bodies take the device's state and add the impulse of the steps since
