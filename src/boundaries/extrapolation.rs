@@ -110,6 +110,47 @@ impl<const D: usize> WallBuffer<D> {
         self.read_on = None;
     }
 
+    /// Fits the entries to the boundary particles `walls` and returns whether every entry
+    /// reads its row again (a new build of the list, new particles); else marks the walls
+    /// beside changed sleep flags ([`WallBuffer::mark_changed`]). `rest` the values of a new
+    /// entry.
+    fn prepare(
+        &mut self,
+        walls: &[u32],
+        p: &Particles<D>,
+        neighbours: &NeighbourList<D>,
+        rest: WallValues<D>,
+    ) -> bool {
+        if self.entries.len() != walls.len() {
+            let empty = WallEntry {
+                w: 0,
+                values: rest,
+                settled: false,
+                among_sleepers: false,
+                in_lanes: false,
+            };
+            self.entries.clear();
+            self.entries.resize(walls.len(), empty);
+            self.read_on = None;
+        }
+        self.entries
+            .par_iter_mut()
+            .zip(walls.par_iter())
+            .with_min_len(crate::parallel::STREAM_CHUNK)
+            .for_each(|(e, &w)| e.w = w);
+        let read_all = self.read_on != Some(neighbours.builds()) || self.stale.len() != p.len();
+        if read_all {
+            self.read_on = Some(neighbours.builds());
+            self.flags_read.clone_from(&p.asleep);
+            self.stale.clear();
+            self.stale.resize(p.len(), false);
+            self.changed.clear();
+        } else {
+            self.mark_changed(&p.asleep, neighbours);
+        }
+        read_all
+    }
+
     /// Marks the boundary particles beside a particle whose sleep flag differs from the one
     /// their rows were read with, to be read again; `asleep` the particles' flags.
     fn mark_changed(&mut self, asleep: &[bool], neighbours: &NeighbourList<D>) {
@@ -449,6 +490,48 @@ pub fn wall_values<const D: usize>(
     values_from(&sums, &rule, (v_wall, a_wall), friction, setting, kernel)
 }
 
+/// Reads from the list what the entries of one cluster's boundary particles keep between its
+/// builds: whether the cluster takes the lanes (with `lanes`, at a new build), and whether each
+/// wall for which `read(w)` holds lies among sleeping material.
+fn read_rows<const D: usize>(
+    group: &mut [WallEntry<D>],
+    lanes: bool,
+    read: impl Fn(usize) -> bool,
+    p: &Particles<D>,
+    neighbours: &NeighbourList<D>,
+    body_force: bool,
+    motion: &impl Fn(&Particles<D>, usize) -> Option<BoundaryMotion<D>>,
+) {
+    let first = group[0].w as usize / CLUSTER * CLUSTER;
+    if lanes {
+        let in_lanes = CLUSTERS
+            && body_force
+            && group.iter().all(|e| motion(p, e.w as usize).is_none())
+            && neighbours
+                .cluster_row(first / CLUSTER)
+                .is_some_and(|union| {
+                    let pairs: usize = group
+                        .iter()
+                        .map(|e| neighbours.row(e.w as usize).len())
+                        .sum();
+                    let material = union
+                        .iter()
+                        .filter(|&&f| p.kind[f as usize].is_material())
+                        .count();
+                    material as f64 * LANE_PAIR_COST <= pairs as f64
+                });
+        group.iter_mut().for_each(|e| e.in_lanes = in_lanes);
+    }
+    for e in group.iter_mut() {
+        let w = e.w as usize;
+        if read(w) {
+            e.among_sleepers = body_force
+                && motion(p, w).is_none()
+                && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
+        }
+    }
+}
+
 /// The cost of a neighbour in lanes against a pair of one row, for the choice between the two:
 /// the static walls of a cluster take the lanes where the material of the union of the
 /// cluster's rows, times this, is at most the pairs of their own rows. Timed on the 3D column
@@ -481,36 +564,9 @@ pub fn extrapolate_walls<const D: usize>(
         sigma: Tensor::zeros(),
         rho: setting.rest_density,
     };
-    if buffer.entries.len() != walls.len() {
-        let empty = WallEntry {
-            w: 0,
-            values: rest,
-            settled: false,
-            among_sleepers: false,
-            in_lanes: false,
-        };
-        buffer.entries.clear();
-        buffer.entries.resize(walls.len(), empty);
-        buffer.read_on = None;
-    }
-    buffer
-        .entries
-        .par_iter_mut()
-        .zip(walls.par_iter())
-        .with_min_len(crate::parallel::STREAM_CHUNK)
-        .for_each(|(e, &w)| e.w = w);
     let body_force = setting.extrapolation == WallExtrapolation::BodyForce;
+    let read_all = buffer.prepare(walls, particles, neighbours, rest);
     let p = &*particles;
-    let read_all = buffer.read_on != Some(neighbours.builds()) || buffer.stale.len() != p.len();
-    if read_all {
-        buffer.read_on = Some(neighbours.builds());
-        buffer.flags_read.clone_from(&p.asleep);
-        buffer.stale.clear();
-        buffer.stale.resize(p.len(), false);
-        buffer.changed.clear();
-    } else {
-        buffer.mark_changed(&p.asleep, neighbours);
-    }
     // Walls with no material neighbour take the rest values: in a 3D tank most wall particles
     // are such.
     let from_own_row = |w: usize, m: Option<BoundaryMotion<D>>| {
@@ -530,33 +586,8 @@ pub fn extrapolate_walls<const D: usize>(
         .par_chunk_by_mut(|a, b| a.w as usize / CLUSTER == b.w as usize / CLUSTER)
         .for_each(|group| {
             let first = group[0].w as usize / CLUSTER * CLUSTER;
-            if read_all {
-                let in_lanes = CLUSTERS
-                    && body_force
-                    && group.iter().all(|e| motion(p, e.w as usize).is_none())
-                    && neighbours
-                        .cluster_row(first / CLUSTER)
-                        .is_some_and(|union| {
-                            let pairs: usize = group
-                                .iter()
-                                .map(|e| neighbours.row(e.w as usize).len())
-                                .sum();
-                            let material = union
-                                .iter()
-                                .filter(|&&f| p.kind[f as usize].is_material())
-                                .count();
-                            material as f64 * LANE_PAIR_COST <= pairs as f64
-                        });
-                group.iter_mut().for_each(|e| e.in_lanes = in_lanes);
-            }
-            for e in group.iter_mut() {
-                let w = e.w as usize;
-                if read_all || stale[w] {
-                    e.among_sleepers = body_force
-                        && motion(p, w).is_none()
-                        && neighbours.row(w).iter().all(|&j| p.asleep[j as usize]);
-                }
-            }
+            let read = |w: usize| read_all || stale[w];
+            read_rows(group, read_all, read, p, neighbours, body_force, &motion);
             let due = |e: &WallEntry<D>| !(e.settled && e.among_sleepers);
             if !group.iter().any(due) {
                 return;
