@@ -591,7 +591,6 @@ impl<const D: usize> GpuSimulation<D> {
             p.retain(&keep);
             sim.particles = p;
         }
-        sim.particles_replaced();
         sim.escaped = self.escaped_at_upload + removed;
         if let Some(bodies) = &mut self.bodies {
             // The host's bodies take the device's state and add the impulse of the steps since
@@ -602,8 +601,9 @@ impl<const D: usize> GpuSimulation<D> {
                 copy.impulse = host.impulse;
                 copy.impulse.add(&device.take_impulse());
             }
-            sim.set_bodies(copies);
+            sim.bodies = copies;
         }
+        sim.index_boundaries();
         if self.integrator == IntegratorKind::Verlet {
             let mut previous = self.mirror.state.clone();
             self.particles

@@ -295,17 +295,11 @@ impl<const D: usize> Simulation<D> {
         self.index_boundaries();
     }
 
-    /// To be called after the particles were replaced from outside (a backend that ran the steps
-    /// elsewhere read them back): finds the boundary and body particles at their indices again
-    /// and forgets what was kept by index (the walls' values, the pair inputs).
-    pub fn particles_replaced(&mut self) {
-        self.index_boundaries();
-    }
-
-    /// After the particles were renumbered or replaced: finds the boundary particles and each
-    /// body's particles at their current indices, and forgets the walls' values kept beside
-    /// sleeping material and the pair inputs kept (they are kept by index).
-    fn index_boundaries(&mut self) {
+    /// After the particles were renumbered or replaced (here, or by a backend that ran the
+    /// steps elsewhere and read them back): finds the boundary particles and each body's
+    /// particles at their current indices, and forgets the walls' values kept beside sleeping
+    /// material and the pair inputs kept (they are kept by index).
+    pub(crate) fn index_boundaries(&mut self) {
         self.wall_buffer.invalidate();
         self.pair_inputs.invalidate();
         let p = &self.particles;
