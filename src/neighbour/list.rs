@@ -12,13 +12,18 @@
 //! buffer. The stride grows (once, rarely) when a row overflows. Boundary particles (walls,
 //! rigid bodies) list only material neighbours: that is all any pass asks of them.
 //!
+//! The rows are found a cluster of [`CLUSTER`] consecutive particles at a time: one block of
+//! cells around the cluster, each candidate's distances to its particles in the lanes of one
+//! SIMD register, rather than a block around each particle with the candidates tested one by
+//! one. Each row is the one a search around its particle alone finds, in the same order.
+//!
 //! A list made [`NeighbourList::with_clusters`] also keeps, for each cluster of [`CLUSTER`]
 //! consecutive particles, the union of their rows (the cluster pair lists of Páll & Hess 2013,
 //! with one cluster of particles against single neighbours): a pair loop then reads each
 //! neighbour once for the whole cluster.
 
 use super::CellGrid;
-use crate::math::Vector;
+use crate::math::{Lanes, Vector};
 use crate::particles::Kind;
 use rayon::prelude::*;
 
@@ -57,12 +62,12 @@ pub const CLUSTER: usize = 8;
 pub const CLUSTER_WORK: f64 = 3.0;
 
 /// The most listed neighbours the rows of one cluster may hold together for its union to be
-/// kept (the union is sorted in a buffer of this size on the stack): eight rows of 256, where
+/// kept (the union is sorted in a buffer of this size): eight rows of 256, where
 /// a 2D row holds about 30 and a 3D row about 120.
 const CLUSTER_SCRATCH: usize = 2048;
 
-/// The widest range of indices whose union [`union_of`] finds with a bitset (4 KiB on the
-/// stack) rather than by sorting.
+/// The widest range of indices whose union [`UnionScratch::union_of`] finds with a bitset
+/// (4 KiB) rather than by sorting.
 const UNION_WINDOW: usize = 32768;
 
 impl<const D: usize> NeighbourList<D> {
@@ -154,40 +159,22 @@ impl<const D: usize> NeighbourList<D> {
             let stride = self.stride;
             self.count.resize(n, 0);
             self.neighbours.resize(n * stride, 0);
-            let flags = &self.material_cells;
+            let search = Search {
+                grid,
+                x,
+                kind,
+                material_cells: &self.material_cells,
+                r2max,
+                radius: search,
+                stride,
+            };
             let longest = self
                 .neighbours
-                .par_chunks_mut(stride)
-                .zip(self.count.par_iter_mut())
+                .par_chunks_mut(stride * CLUSTER)
+                .zip(self.count.par_chunks_mut(CLUSTER))
                 .enumerate()
-                .with_min_len(crate::parallel::NEIGHBOUR_CHUNK)
-                .map(|(i, (row, count))| {
-                    let material = kind[i].is_material();
-                    let xi = x[i];
-                    let mut k = 0usize;
-                    // A boundary particle far from all material (most of a 3D tank's walls)
-                    // has an empty row without a neighbour loop.
-                    if material || grid.any_marked_near(&xi, search, flags) {
-                        grid.for_each_candidate_row(&xi, search, |candidates| {
-                            // Branch-free compaction: about half the candidates of the cell
-                            // block are within the radius, in no predictable pattern once the
-                            // particles move, so every candidate is written and only the kept
-                            // ones advance the count.
-                            for &j in candidates {
-                                let ju = j as usize;
-                                let keep = ((xi - x[ju]).norm_squared() < r2max)
-                                    & (ju != i)
-                                    & (material | kind[ju].is_material());
-                                if k < stride {
-                                    row[k] = j;
-                                }
-                                k += keep as usize;
-                            }
-                        });
-                    }
-                    *count = k.min(stride) as u32;
-                    k
-                })
+                .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
+                .map(|(c, (rows, counts))| search.rows(c * CLUSTER, rows, counts))
                 .max()
                 .unwrap_or(0);
             if longest <= stride {
@@ -223,7 +210,7 @@ impl<const D: usize> NeighbourList<D> {
             .zip(self.cluster_count.par_iter_mut())
             .enumerate()
             .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
-            .for_each(|(c, (slot, cluster_count))| {
+            .for_each_init(UnionScratch::new, |scratch, (c, (slot, cluster_count))| {
                 let rows = (c * CLUSTER..(c + 1) * CLUSTER)
                     .map(|i| &neighbours[i * stride..i * stride + count[i] as usize]);
                 *cluster_count = 0;
@@ -231,12 +218,11 @@ impl<const D: usize> NeighbourList<D> {
                 if listed > CLUSTER_SCRATCH {
                     return;
                 }
-                let mut scratch = [0u32; CLUSTER_SCRATCH];
-                let kept = union_of(rows, &mut scratch[..listed]);
-                let pays = (kept * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
-                if pays && kept <= slot.len() {
-                    slot[..kept].copy_from_slice(&scratch[..kept]);
-                    *cluster_count = kept as u32;
+                let union = scratch.union_of(rows);
+                let pays = (union.len() * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
+                if pays && union.len() <= slot.len() {
+                    slot[..union.len()].copy_from_slice(union);
+                    *cluster_count = union.len() as u32;
                 }
             });
     }
@@ -289,50 +275,217 @@ impl<const D: usize> NeighbourList<D> {
     }
 }
 
-/// Writes the union of `rows` into `out` (as long as the rows together), ascending, and returns
-/// its length. Particles sorted by cell give a cluster's rows a narrow range of indices: where it
-/// spans at most [`UNION_WINDOW`] indices the union is read off a bitset of that range on the
-/// stack (one pass over the rows, one over the words), else the rows are sorted together.
-pub(super) fn union_of<'a>(
-    rows: impl Iterator<Item = &'a [u32]> + Clone,
-    out: &mut [u32],
-) -> usize {
-    let (lo, hi) = rows
-        .clone()
-        .flatten()
-        .fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j)));
-    if lo > hi {
-        return 0;
-    }
-    if ((hi - lo) as usize) < UNION_WINDOW {
-        let mut seen = [0u64; UNION_WINDOW / 64];
-        for &j in rows.flatten() {
-            let k = (j - lo) as usize;
-            seen[k / 64] |= 1 << (k % 64);
+/// What a build of the list searches: the grid built on positions `x`, the cells holding
+/// material, and the squared search radius; rows of `stride` slots.
+pub(super) struct Search<'a, const D: usize> {
+    pub(super) grid: &'a CellGrid<D>,
+    pub(super) x: &'a [Vector<D>],
+    pub(super) kind: &'a [Kind],
+    pub(super) material_cells: &'a [bool],
+    pub(super) r2max: f64,
+    pub(super) radius: f64,
+    pub(super) stride: usize,
+}
+
+/// The most cells the block around a cluster's particles may hold, in blocks around one
+/// particle, for the cluster to be searched as one: particles sorted by cell give about 1.4 in
+/// 2D; a cluster spread wider (not sorted for a while) searches its particles one by one.
+const CLUSTER_BLOCK: usize = 3;
+
+impl<const D: usize> Search<'_, D> {
+    /// The rows of the particles `first ..` (as many as `counts`) into `rows` and their lengths
+    /// (at most the stride) into `counts`; returns the longest row found, which may exceed the
+    /// stride. A whole cluster is searched in one block of cells, each candidate tested against
+    /// its [`CLUSTER`] particles side by side; every row is the one [`Search::row`] finds, in
+    /// the same order.
+    fn rows(&self, first: usize, rows: &mut [u32], counts: &mut [u32]) -> usize {
+        if counts.len() == CLUSTER
+            && let Some(longest) = self.cluster_rows(first, rows, counts)
+        {
+            return longest;
         }
+        (first..)
+            .zip(rows.chunks_mut(self.stride))
+            .zip(counts.iter_mut())
+            .map(|((i, row), count)| {
+                let k = self.row(i, row);
+                *count = k.min(self.stride) as u32;
+                k
+            })
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The row of particle `i` from the block of cells around it: every particle closer than the
+    /// search radius other than `i` (for a boundary particle, every material one), in the
+    /// order of the grid's cells; returns its length, which may exceed the row.
+    pub(super) fn row(&self, i: usize, row: &mut [u32]) -> usize {
+        let (x, kind, r2max) = (self.x, self.kind, self.r2max);
+        let material = kind[i].is_material();
+        let xi = x[i];
+        let mut k = 0usize;
+        // A boundary particle far from all material (most of a 3D tank's walls) has an empty
+        // row without a neighbour loop.
+        if material
+            || self
+                .grid
+                .any_marked_near(&xi, self.radius, self.material_cells)
+        {
+            self.grid
+                .for_each_candidate_row(&xi, self.radius, |candidates| {
+                    // Branch-free compaction: about half the candidates of the cell block are
+                    // within the radius, in no predictable pattern once the particles move, so
+                    // every candidate is written and only the kept ones advance the count.
+                    for &j in candidates {
+                        let ju = j as usize;
+                        let keep = ((xi - x[ju]).norm_squared() < r2max)
+                            & (ju != i)
+                            & (material | kind[ju].is_material());
+                        if k < row.len() {
+                            row[k] = j;
+                        }
+                        k += keep as usize;
+                    }
+                });
+        }
+        k
+    }
+
+    /// The rows of the cluster of particles `first .. first + CLUSTER` from one block of cells
+    /// around them all, each candidate's squared distances to the eight particles in the lanes
+    /// of one [`Lanes`] (each lane rounded as [`Search::row`] rounds it); `None` where that block
+    /// would be more than [`CLUSTER_BLOCK`] times the block around one particle.
+    pub(super) fn cluster_rows(
+        &self,
+        first: usize,
+        rows: &mut [u32],
+        counts: &mut [u32],
+    ) -> Option<usize> {
+        let (x, kind, stride) = (self.x, self.kind, self.stride);
+        let members = &x[first..first + CLUSTER];
+        let (mut lo, mut hi) = (members[0], members[0]);
+        for xi in members {
+            lo = lo.inf(xi);
+            hi = hi.sup(xi);
+        }
+        let one = self.grid.block(&lo, &lo, self.radius)?.cells();
+        let block = self.grid.block(&lo, &hi, self.radius)?;
+        if block.cells() > CLUSTER_BLOCK * one {
+            return None;
+        }
+        let mut material = 0u32;
+        for l in 0..CLUSTER {
+            material |= (kind[first + l].is_material() as u32) << l;
+        }
+        let mut k = [0usize; CLUSTER];
+        if material != 0 || self.grid.any_marked_in(&block, self.material_cells) {
+            let at: [Lanes; D] = std::array::from_fn(|a| {
+                Lanes::from(std::array::from_fn::<f64, CLUSTER, _>(|l| members[l][a]))
+            });
+            let r2max = Lanes::splat(self.r2max);
+            let mut split = rows.chunks_exact_mut(stride);
+            let mut row_of: [&mut [u32]; CLUSTER] =
+                std::array::from_fn(|_| split.next().expect("a row per particle"));
+            self.grid.for_each_candidate_row_in(&block, |candidates| {
+                for &j in candidates {
+                    let ju = j as usize;
+                    let xj = x[ju];
+                    let mut r2 = Lanes::ZERO;
+                    for a in 0..D {
+                        let d = at[a] - Lanes::splat(xj[a]);
+                        r2 = if a == 0 { d * d } else { r2 + d * d };
+                    }
+                    let own = ju.wrapping_sub(first);
+                    let not_own = if own < CLUSTER {
+                        !(1u32 << own)
+                    } else {
+                        u32::MAX
+                    };
+                    let takes = if kind[ju].is_material() {
+                        u32::MAX
+                    } else {
+                        material
+                    };
+                    let keep = r2.simd_lt(r2max).to_bitmask() & not_own & takes;
+                    for (l, (kl, row)) in k.iter_mut().zip(row_of.iter_mut()).enumerate() {
+                        if let Some(slot) = row.get_mut(*kl) {
+                            *slot = j;
+                        }
+                        *kl += ((keep >> l) & 1) as usize;
+                    }
+                }
+            });
+        }
+        for (count, kl) in counts.iter_mut().zip(&k) {
+            *count = (*kl).min(stride) as u32;
+        }
+        Some(k.into_iter().max().unwrap_or(0))
+    }
+}
+
+/// The buffers [`UnionScratch::union_of`] works in, made once per worker's share of a build
+/// and reused by every cluster of it: a bitset over [`UNION_WINDOW`] indices, all clear
+/// between calls, and room for [`CLUSTER_SCRATCH`] indices.
+pub(super) struct UnionScratch {
+    seen: Vec<u64>,
+    out: Vec<u32>,
+}
+
+impl UnionScratch {
+    pub(super) fn new() -> Self {
+        UnionScratch {
+            seen: vec![0; UNION_WINDOW / 64],
+            out: vec![0; CLUSTER_SCRATCH],
+        }
+    }
+
+    /// The union of `rows` (together at most [`CLUSTER_SCRATCH`] long), ascending. Particles
+    /// sorted by cell give a cluster's rows a narrow range of indices: where it spans at most
+    /// [`UNION_WINDOW`] indices the union is read off the bitset of that range (one pass over
+    /// the rows, one over the words, each cleared as it is read), else the rows are sorted
+    /// together.
+    pub(super) fn union_of<'a>(&mut self, rows: impl Iterator<Item = &'a [u32]> + Clone) -> &[u32] {
+        let (lo, hi) = rows
+            .clone()
+            .flatten()
+            .fold((u32::MAX, 0), |(lo, hi), &j| (lo.min(j), hi.max(j)));
+        if lo > hi {
+            return &[];
+        }
+        let (seen, out) = (&mut self.seen, &mut self.out);
+        if ((hi - lo) as usize) < UNION_WINDOW {
+            for &j in rows.flatten() {
+                let k = (j - lo) as usize;
+                seen[k / 64] |= 1 << (k % 64);
+            }
+            let mut kept = 0;
+            for (w, word) in seen
+                .iter_mut()
+                .enumerate()
+                .take((hi - lo) as usize / 64 + 1)
+            {
+                let mut bits = std::mem::take(word);
+                while bits != 0 {
+                    out[kept] = lo + (w * 64) as u32 + bits.trailing_zeros();
+                    kept += 1;
+                    bits &= bits - 1;
+                }
+            }
+            return &out[..kept];
+        }
+        let mut end = 0;
+        for row in rows {
+            out[end..end + row.len()].copy_from_slice(row);
+            end += row.len();
+        }
+        out[..end].sort_unstable();
         let mut kept = 0;
-        for (w, &word) in seen.iter().enumerate().take((hi - lo) as usize / 64 + 1) {
-            let mut bits = word;
-            while bits != 0 {
-                out[kept] = lo + (w * 64) as u32 + bits.trailing_zeros();
+        for k in 0..end {
+            if kept == 0 || out[k] != out[kept - 1] {
+                out[kept] = out[k];
                 kept += 1;
-                bits &= bits - 1;
             }
         }
-        return kept;
+        &out[..kept]
     }
-    let mut end = 0;
-    for row in rows {
-        out[end..end + row.len()].copy_from_slice(row);
-        end += row.len();
-    }
-    out[..end].sort_unstable();
-    let mut kept = 0;
-    for k in 0..end {
-        if kept == 0 || out[k] != out[kept - 1] {
-            out[kept] = out[k];
-            kept += 1;
-        }
-    }
-    kept
 }

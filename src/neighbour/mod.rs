@@ -46,6 +46,20 @@ pub struct OutsideGrid {
     pub index: usize,
 }
 
+/// A box of cells of a [`CellGrid`]: `first[a] ..= last[a]` along each axis `a`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CellBlock<const D: usize> {
+    first: [usize; D],
+    last: [usize; D],
+}
+
+impl<const D: usize> CellBlock<D> {
+    /// How many cells the block holds.
+    pub fn cells(&self) -> usize {
+        (0..D).map(|a| self.last[a] - self.first[a] + 1).product()
+    }
+}
+
 /// A uniform cell grid over a fixed axis-aligned region.
 #[derive(Debug, Clone)]
 pub struct CellGrid<const D: usize> {
@@ -103,42 +117,58 @@ impl<const D: usize> CellGrid<D> {
 
     /// Whether any cell within `radius` of `xi` is marked in `flags` (from [`CellGrid::mark_cells`]).
     pub fn any_marked_near(&self, xi: &Vector<D>, radius: f64, flags: &[bool]) -> bool {
+        self.block(xi, xi, radius)
+            .is_some_and(|block| self.any_marked_in(&block, flags))
+    }
+
+    /// Whether any cell of `block` is marked in `flags` (from [`CellGrid::mark_cells`]).
+    pub fn any_marked_in(&self, block: &CellBlock<D>, flags: &[bool]) -> bool {
         let mut any = false;
-        self.for_each_row(xi, radius, |first, last| {
+        self.for_each_row(block, |first, last| {
             any |= flags[first..=last].iter().any(|&f| f);
         });
         any
     }
 
-    /// Calls `f(first, last)` with the first and last cell index of every row (cells contiguous
-    /// along x) of the block of cells within `radius` of `xi`, clipped to the grid.
+    /// The block of cells within `radius` of the box `[lo, hi]` (of a point where `lo = hi`),
+    /// clipped to the grid; `None` where nothing of it lies in the grid.
     #[inline(always)]
-    fn for_each_row(&self, xi: &Vector<D>, radius: f64, mut f: impl FnMut(usize, usize)) {
+    pub fn block(&self, lo: &Vector<D>, hi: &Vector<D>, radius: f64) -> Option<CellBlock<D>> {
         let reach = (radius * self.inv_cell - 1e-12).ceil().max(1.0) as i64;
-        let width = 2 * reach + 1;
-        let mut c = [0i64; D];
+        let mut first = [0usize; D];
+        let mut last = [0usize; D];
         for a in 0..D {
-            c[a] = ((xi[a] - self.origin[a]) * self.inv_cell).floor() as i64;
-        }
-        let xlo = (c[0] - reach).max(0);
-        let xhi = (c[0] + reach).min(self.dims[0] as i64 - 1);
-        if xlo > xhi {
-            return;
-        }
-        'rows: for row in 0..(width as usize).pow(D as u32 - 1) {
-            let mut cc = [0usize; D];
-            let mut rest = row as i64;
-            for a in 1..D {
-                let v = c[a] + rest % width - reach;
-                rest /= width;
-                if v < 0 || v >= self.dims[a] as i64 {
-                    continue 'rows;
-                }
-                cc[a] = v as usize;
+            let below = ((lo[a] - self.origin[a]) * self.inv_cell).floor() as i64 - reach;
+            let above = ((hi[a] - self.origin[a]) * self.inv_cell).floor() as i64 + reach;
+            let (below, above) = (below.max(0), above.min(self.dims[a] as i64 - 1));
+            if below > above {
+                return None;
             }
-            cc[0] = xlo as usize;
-            let first = self.linear(&cc);
-            f(first, first + (xhi - xlo) as usize);
+            (first[a], last[a]) = (below as usize, above as usize);
+        }
+        Some(CellBlock { first, last })
+    }
+
+    /// Calls `f(first, last)` with the first and last cell index of every row (cells contiguous
+    /// along x) of `block`, the rows in the order of their cell indices (y fastest, then z).
+    #[inline(always)]
+    fn for_each_row(&self, block: &CellBlock<D>, mut f: impl FnMut(usize, usize)) {
+        let mut cc = block.first;
+        loop {
+            let start = self.linear(&cc);
+            f(start, start + block.last[0] - block.first[0]);
+            let mut a = 1;
+            while a < D {
+                if cc[a] < block.last[a] {
+                    cc[a] += 1;
+                    break;
+                }
+                cc[a] = block.first[a];
+                a += 1;
+            }
+            if a == D {
+                return;
+            }
         }
     }
 
@@ -248,8 +278,17 @@ impl<const D: usize> CellGrid<D> {
     /// `xi`: a superset of the neighbours closer than `radius` (about half of them are, for
     /// cells of half the radius), for callers that test the distances themselves.
     #[inline(always)]
-    pub fn for_each_candidate_row(&self, xi: &Vector<D>, radius: f64, mut f: impl FnMut(&[u32])) {
-        self.for_each_row(xi, radius, |first, last| {
+    pub fn for_each_candidate_row(&self, xi: &Vector<D>, radius: f64, f: impl FnMut(&[u32])) {
+        if let Some(block) = self.block(xi, xi, radius) {
+            self.for_each_candidate_row_in(&block, f);
+        }
+    }
+
+    /// Calls `f(candidates)` with the particle indices of each row of cells of `block`, in the
+    /// order of the rows' cell indices.
+    #[inline(always)]
+    pub fn for_each_candidate_row_in(&self, block: &CellBlock<D>, mut f: impl FnMut(&[u32])) {
+        self.for_each_row(block, |first, last| {
             let start = self.cell_start[first] as usize;
             let end = self.cell_start[last + 1] as usize;
             f(&self.sorted[start..end]);

@@ -1,4 +1,4 @@
-use super::list::union_of;
+use super::list::{Search, UnionScratch};
 use super::*;
 use crate::particles::Kind;
 use rand::{RngExt, SeedableRng};
@@ -253,12 +253,117 @@ fn cluster_rows_are_the_unions_of_their_particles_rows() {
     }
 }
 
+/// A cluster searched as one ([`Search::cluster_rows`]) finds for each of its particles the row
+/// that a search around that particle alone finds ([`Search::row`]), in the same order, and the
+/// same length where a row overflows its stride: particles sorted by cell and then moved (not
+/// in cell order any more), walls among the material and a block of walls far from it.
+fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
+    let n = 4000;
+    let mut grid = CellGrid::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(1.0), radius / 2.0);
+    let random = random_points::<D>(n, 1.0, seed);
+    grid.build(&random).unwrap();
+    let sorted: Vec<_> = grid
+        .sorted_indices()
+        .iter()
+        .map(|&i| random[i as usize])
+        .collect();
+    let x = displaced(&sorted, 0.1 * radius, seed + 1);
+    grid.build(&x).unwrap();
+    let kind: Vec<Kind> = (0..n)
+        .map(|i| match i {
+            _ if x[i][0] > 0.8 => Kind::Wall,
+            _ if i % 3 == 0 => Kind::Wall,
+            _ => Kind::Soil,
+        })
+        .collect();
+    let mut material_cells = Vec::new();
+    grid.mark_cells(&mut material_cells, |i| kind[i].is_material());
+    for stride in [256, 6] {
+        let search = Search {
+            grid: &grid,
+            x: &x,
+            kind: &kind,
+            material_cells: &material_cells,
+            r2max: radius * radius,
+            radius,
+            stride,
+        };
+        let mut searched = 0;
+        for first in (0..n - CLUSTER).step_by(CLUSTER) {
+            let mut rows = vec![u32::MAX; CLUSTER * stride];
+            let mut counts = [0u32; CLUSTER];
+            let Some(longest) = search.cluster_rows(first, &mut rows, &mut counts) else {
+                continue;
+            };
+            searched += 1;
+            let mut most = 0;
+            for l in 0..CLUSTER {
+                let mut row = vec![u32::MAX; stride];
+                let k = search.row(first + l, &mut row);
+                most = most.max(k);
+                assert_eq!(
+                    counts[l] as usize,
+                    k.min(stride),
+                    "particle {} in {D}D",
+                    first + l
+                );
+                let found = &rows[l * stride..l * stride + k.min(stride)];
+                assert_eq!(
+                    found,
+                    &row[..k.min(stride)],
+                    "particle {} in {D}D",
+                    first + l
+                );
+            }
+            assert_eq!(longest, most, "cluster at {first} in {D}D");
+        }
+        // Those that straddle two rows of cells span the box, and are searched one by one.
+        assert!(
+            searched * 2 >= n / CLUSTER,
+            "{searched} clusters searched as one in {D}D"
+        );
+    }
+    // Eight particles from the corners of the box are searched one by one.
+    let spread: Vec<usize> = (0..CLUSTER).map(|l| l * (n / CLUSTER)).collect();
+    let apart: Vec<_> = spread
+        .iter()
+        .map(|&i| x[i])
+        .chain(x.iter().copied())
+        .collect();
+    let kinds: Vec<_> = spread
+        .iter()
+        .map(|&i| kind[i])
+        .chain(kind.iter().copied())
+        .collect();
+    grid.build(&apart).unwrap();
+    grid.mark_cells(&mut material_cells, |i| kinds[i].is_material());
+    let search = Search {
+        grid: &grid,
+        x: &apart,
+        kind: &kinds,
+        material_cells: &material_cells,
+        r2max: radius * radius,
+        radius,
+        stride: 256,
+    };
+    let (mut rows, mut counts) = (vec![0u32; CLUSTER * 256], [0u32; CLUSTER]);
+    assert!(search.cluster_rows(0, &mut rows, &mut counts).is_none());
+}
+
+#[test]
+fn a_cluster_searched_as_one_finds_the_rows_of_its_particles() {
+    // About 2.5 particles per cell, 31 neighbours per row in 2D and 82 in 3D.
+    check_cluster_search::<2>(0.05, 21);
+    check_cluster_search::<3>(0.17, 22);
+}
+
 /// The union of rows, by bitset over a narrow range of indices and by sorting over a wide one,
 /// is the ascending set of their entries.
 #[test]
 fn union_of_rows_by_bitset_and_by_sorting() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(18);
-    for (base, spread) in [(1000u32, 900u32), (5, 200_000)] {
+    let mut scratch = UnionScratch::new();
+    for (base, spread) in [(1000u32, 900u32), (5, 200_000), (3000, 700)] {
         let rows: Vec<Vec<u32>> = (0..CLUSTER)
             .map(|_| {
                 (0..40)
@@ -269,9 +374,8 @@ fn union_of_rows_by_bitset_and_by_sorting() {
         let mut expected: Vec<u32> = rows.iter().flatten().copied().collect();
         expected.sort_unstable();
         expected.dedup();
-        let mut out = vec![0u32; CLUSTER * 40];
-        let kept = union_of(rows.iter().map(Vec::as_slice), &mut out);
-        assert_eq!(&out[..kept], expected.as_slice(), "spread {spread}");
+        let union = scratch.union_of(rows.iter().map(Vec::as_slice));
+        assert_eq!(union, expected.as_slice(), "spread {spread}");
     }
-    assert_eq!(union_of(std::iter::empty(), &mut []), 0);
+    assert!(scratch.union_of(std::iter::empty()).is_empty());
 }
