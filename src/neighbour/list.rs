@@ -168,63 +168,56 @@ impl<const D: usize> NeighbourList<D> {
                 radius: search,
                 stride,
             };
-            let longest = self
+            // A kept union is at most CLUSTER_WORK / CLUSTER times the rows it joins, each at
+            // most `stride` long: a slot of CLUSTER_WORK strides holds it.
+            let clusters = if self.clustered {
+                n.div_ceil(CLUSTER)
+            } else {
+                0
+            };
+            let cluster_stride = (CLUSTER_WORK * stride as f64).ceil() as usize;
+            self.cluster_stride = cluster_stride;
+            self.cluster_count.resize(clusters, 0);
+            self.cluster_neighbours.resize(clusters * cluster_stride, 0);
+            let rows = self
                 .neighbours
                 .par_chunks_mut(stride * CLUSTER)
-                .zip(self.count.par_chunks_mut(CLUSTER))
-                .enumerate()
-                .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
-                .map(|(c, (rows, counts))| search.rows(c * CLUSTER, rows, counts))
-                .max()
-                .unwrap_or(0);
+                .zip(self.count.par_chunks_mut(CLUSTER));
+            let chunk = crate::parallel::NEIGHBOUR_CHUNK / CLUSTER;
+            let longest = if self.clustered {
+                rows.zip(self.cluster_neighbours.par_chunks_mut(cluster_stride))
+                    .zip(self.cluster_count.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(chunk)
+                    .map_init(
+                        UnionScratch::new,
+                        |scratch, (c, (((rows, counts), row), count))| {
+                            let union = UnionSlot {
+                                row,
+                                count,
+                                scratch,
+                            };
+                            search.rows(c * CLUSTER, rows, counts, Some(union))
+                        },
+                    )
+                    .max()
+            } else {
+                rows.enumerate()
+                    .with_min_len(chunk)
+                    .map(|(c, (rows, counts))| search.rows(c * CLUSTER, rows, counts, None))
+                    .max()
+            }
+            .unwrap_or(0);
             if longest <= stride {
                 break;
             }
             // A row overflowed: widen every row with a margin and build again.
             self.stride = longest + longest / 4 + 1;
         }
-        self.build_clusters(n);
         self.x_built.clear();
         self.x_built.extend_from_slice(x);
         self.valid = true;
         self.builds += 1;
-    }
-
-    /// Builds the cluster rows, if the list keeps them: for each cluster, the union of its
-    /// particles' rows, ascending, and an empty row for a cluster whose union would make a
-    /// pair loop over it do more than [`CLUSTER_WORK`] times the work of the rows one by one.
-    fn build_clusters(&mut self, n: usize) {
-        if !self.clustered {
-            return;
-        }
-        // A kept union is at most CLUSTER_WORK / CLUSTER times the rows it joins, each at most
-        // `stride` long: a slot of CLUSTER_WORK strides holds it.
-        let clusters = n / CLUSTER;
-        let cluster_stride = (CLUSTER_WORK * self.stride as f64).ceil() as usize;
-        self.cluster_stride = cluster_stride;
-        self.cluster_count.resize(clusters, 0);
-        self.cluster_neighbours.resize(clusters * cluster_stride, 0);
-        let (count, neighbours, stride) = (&self.count, &self.neighbours, self.stride);
-        self.cluster_neighbours
-            .par_chunks_mut(cluster_stride)
-            .zip(self.cluster_count.par_iter_mut())
-            .enumerate()
-            .with_min_len(crate::parallel::NEIGHBOUR_CHUNK / CLUSTER)
-            .for_each_init(UnionScratch::new, |scratch, (c, (slot, cluster_count))| {
-                let rows = (c * CLUSTER..(c + 1) * CLUSTER)
-                    .map(|i| &neighbours[i * stride..i * stride + count[i] as usize]);
-                *cluster_count = 0;
-                let listed: usize = rows.clone().map(<[u32]>::len).sum();
-                if listed > CLUSTER_SCRATCH {
-                    return;
-                }
-                let union = scratch.union_of(rows);
-                let pays = (union.len() * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64;
-                if pays && union.len() <= slot.len() {
-                    slot[..union.len()].copy_from_slice(union);
-                    *cluster_count = union.len() as u32;
-                }
-            });
     }
 
     /// The union of the rows of cluster `c` (particles `c CLUSTER .. (c + 1) CLUSTER`),
@@ -294,17 +287,22 @@ const CLUSTER_BLOCK: usize = 3;
 
 impl<const D: usize> Search<'_, D> {
     /// The rows of the particles `first ..` (as many as `counts`) into `rows` and their lengths
-    /// (at most the stride) into `counts`; returns the longest row found, which may exceed the
-    /// stride. A whole cluster is searched in one block of cells, each candidate tested against
-    /// its [`CLUSTER`] particles side by side; every row is the one [`Search::row`] finds, in
-    /// the same order.
-    fn rows(&self, first: usize, rows: &mut [u32], counts: &mut [u32]) -> usize {
-        if counts.len() == CLUSTER
-            && let Some(longest) = self.cluster_rows(first, rows, counts)
-        {
+    /// (at most the stride) into `counts`, and for a whole cluster its union into `union` where
+    /// the list keeps them; returns the longest row found, which may exceed the stride. A whole
+    /// cluster is searched in one block of cells, each candidate tested against its [`CLUSTER`]
+    /// particles side by side; every row is the one [`Search::row`] finds, in the same order.
+    fn rows(
+        &self,
+        first: usize,
+        rows: &mut [u32],
+        counts: &mut [u32],
+        mut union: Option<UnionSlot<'_>>,
+    ) -> usize {
+        let whole = counts.len() == CLUSTER;
+        if whole && let Some(longest) = self.cluster_rows(first, rows, counts, union.as_mut()) {
             return longest;
         }
-        (first..)
+        let longest = (first..)
             .zip(rows.chunks_mut(self.stride))
             .zip(counts.iter_mut())
             .map(|((i, row), count)| {
@@ -313,7 +311,14 @@ impl<const D: usize> Search<'_, D> {
                 k
             })
             .max()
-            .unwrap_or(0)
+            .unwrap_or(0);
+        if let Some(mut union) = union {
+            *union.count = 0;
+            if whole {
+                union.keep_union_of(rows, counts, self.stride);
+            }
+        }
+        longest
     }
 
     /// The row of particle `i` from the block of cells around it: every particle closer than the
@@ -353,13 +358,15 @@ impl<const D: usize> Search<'_, D> {
 
     /// The rows of the cluster of particles `first .. first + CLUSTER` from one block of cells
     /// around them all, each candidate's squared distances to the eight particles in the lanes
-    /// of one [`Lanes`] (each lane rounded as [`Search::row`] rounds it); `None` where that block
-    /// would be more than [`CLUSTER_BLOCK`] times the block around one particle.
+    /// of one [`Lanes`] (each lane rounded as [`Search::row`] rounds it), and the cluster's union
+    /// into `union` if given, marked in its bitset as the candidates are kept; `None` where that
+    /// block would be more than [`CLUSTER_BLOCK`] times the block around one particle.
     pub(super) fn cluster_rows(
         &self,
         first: usize,
         rows: &mut [u32],
         counts: &mut [u32],
+        union: Option<&mut UnionSlot<'_>>,
     ) -> Option<usize> {
         let (x, kind, stride) = (self.x, self.kind, self.stride);
         let members = &x[first..first + CLUSTER];
@@ -377,8 +384,22 @@ impl<const D: usize> Search<'_, D> {
         for l in 0..CLUSTER {
             material |= (kind[first + l].is_material() as u32) << l;
         }
+        let searched = material != 0 || self.grid.any_marked_in(&block, self.material_cells);
+        // The range of the candidates' indices, where the union is read off a bitset of it.
+        let span = (searched && union.is_some())
+            .then(|| {
+                let (mut least, mut most) = (u32::MAX, 0);
+                self.grid.for_each_candidate_row_in(&block, |candidates| {
+                    for &j in candidates {
+                        (least, most) = (least.min(j), most.max(j));
+                    }
+                });
+                (least, most)
+            })
+            .filter(|&(least, most)| least <= most && ((most - least) as usize) < UNION_WINDOW);
         let mut k = [0usize; CLUSTER];
-        if material != 0 || self.grid.any_marked_in(&block, self.material_cells) {
+        let mut union = union;
+        if searched {
             let at: [Lanes; D] = std::array::from_fn(|a| {
                 Lanes::from(std::array::from_fn::<f64, CLUSTER, _>(|l| members[l][a]))
             });
@@ -386,6 +407,10 @@ impl<const D: usize> Search<'_, D> {
             let mut split = rows.chunks_exact_mut(stride);
             let mut row_of: [&mut [u32]; CLUSTER] =
                 std::array::from_fn(|_| split.next().expect("a row per particle"));
+            let mut marks = match (&mut union, span) {
+                (Some(u), Some((least, _))) => Some((&mut u.scratch.seen, least)),
+                _ => None,
+            };
             self.grid.for_each_candidate_row_in(&block, |candidates| {
                 for &j in candidates {
                     let ju = j as usize;
@@ -413,14 +438,69 @@ impl<const D: usize> Search<'_, D> {
                         }
                         *kl += ((keep >> l) & 1) as usize;
                     }
+                    if let Some((seen, least)) = marks.as_mut() {
+                        let b = (j - *least) as usize;
+                        seen[b / 64] |= u64::from(keep != 0) << (b % 64);
+                    }
                 }
             });
         }
         for (count, kl) in counts.iter_mut().zip(&k) {
             *count = (*kl).min(stride) as u32;
         }
+        if let Some(union) = union {
+            *union.count = 0;
+            match span {
+                Some((least, most)) => union.keep_marked(least, most, counts),
+                None => union.keep_union_of(rows, counts, stride),
+            }
+        }
         Some(k.into_iter().max().unwrap_or(0))
     }
+}
+
+/// A cluster's slot in the list's cluster rows, its length, and the scratch of the worker that
+/// builds it. The slot keeps the union of the cluster's rows, ascending, or stays empty (length
+/// 0) where a pair loop over the union would do more than [`CLUSTER_WORK`] times the work of
+/// the rows one by one.
+pub(super) struct UnionSlot<'a> {
+    pub(super) row: &'a mut [u32],
+    pub(super) count: &'a mut u32,
+    pub(super) scratch: &'a mut UnionScratch,
+}
+
+impl UnionSlot<'_> {
+    /// Keeps the union of the rows of `counts` (each in `stride` slots of `rows`).
+    fn keep_union_of(&mut self, rows: &[u32], counts: &[u32], stride: usize) {
+        let listed = counts.iter().map(|&c| c as usize).sum();
+        if listed > CLUSTER_SCRATCH {
+            return;
+        }
+        let members = rows
+            .chunks(stride)
+            .zip(counts)
+            .map(|(row, &count)| &row[..count as usize]);
+        let union = self.scratch.union_of(members);
+        if pays(union.len(), listed) && union.len() <= self.row.len() {
+            self.row[..union.len()].copy_from_slice(union);
+            *self.count = union.len() as u32;
+        }
+    }
+
+    /// Keeps the union marked in the scratch's bitset over the indices `least ..= most` (which
+    /// it clears), of rows as long as `counts`.
+    fn keep_marked(&mut self, least: u32, most: u32, counts: &[u32]) {
+        let listed: usize = counts.iter().map(|&c| c as usize).sum();
+        let kept = self.scratch.drain(least, most, self.row);
+        if listed <= CLUSTER_SCRATCH && pays(kept, listed) && kept <= self.row.len() {
+            *self.count = kept as u32;
+        }
+    }
+}
+
+/// Whether a cluster's union of `union` neighbours pays against its rows of `listed` together.
+fn pays(union: usize, listed: usize) -> bool {
+    (union * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64
 }
 
 /// The buffers [`UnionScratch::union_of`] works in, made once per worker's share of a build
@@ -439,6 +519,24 @@ impl UnionScratch {
         }
     }
 
+    /// Writes the indices marked in the bitset over `lo ..= hi`, ascending, into `out` (as many
+    /// as fit), clears them, and returns how many there were.
+    fn drain(&mut self, lo: u32, hi: u32, out: &mut [u32]) -> usize {
+        let mut kept = 0;
+        let words = (hi - lo) as usize / 64 + 1;
+        for (w, word) in self.seen.iter_mut().enumerate().take(words) {
+            let mut bits = std::mem::take(word);
+            while bits != 0 {
+                if let Some(slot) = out.get_mut(kept) {
+                    *slot = lo + (w * 64) as u32 + bits.trailing_zeros();
+                }
+                kept += 1;
+                bits &= bits - 1;
+            }
+        }
+        kept
+    }
+
     /// The union of `rows` (together at most [`CLUSTER_SCRATCH`] long), ascending. Particles
     /// sorted by cell give a cluster's rows a narrow range of indices: where it spans at most
     /// [`UNION_WINDOW`] indices the union is read off the bitset of that range (one pass over
@@ -452,27 +550,17 @@ impl UnionScratch {
         if lo > hi {
             return &[];
         }
-        let (seen, out) = (&mut self.seen, &mut self.out);
         if ((hi - lo) as usize) < UNION_WINDOW {
             for &j in rows.flatten() {
                 let k = (j - lo) as usize;
-                seen[k / 64] |= 1 << (k % 64);
+                self.seen[k / 64] |= 1 << (k % 64);
             }
-            let mut kept = 0;
-            for (w, word) in seen
-                .iter_mut()
-                .enumerate()
-                .take((hi - lo) as usize / 64 + 1)
-            {
-                let mut bits = std::mem::take(word);
-                while bits != 0 {
-                    out[kept] = lo + (w * 64) as u32 + bits.trailing_zeros();
-                    kept += 1;
-                    bits &= bits - 1;
-                }
-            }
-            return &out[..kept];
+            let mut out = std::mem::take(&mut self.out);
+            let kept = self.drain(lo, hi, &mut out);
+            self.out = out;
+            return &self.out[..kept];
         }
+        let out = &mut self.out;
         let mut end = 0;
         for row in rows {
             out[end..end + row.len()].copy_from_slice(row);

@@ -1,4 +1,4 @@
-use super::list::{Search, UnionScratch};
+use super::list::{CLUSTER_WORK, Search, UnionScratch, UnionSlot};
 use super::*;
 use crate::particles::Kind;
 use rand::{RngExt, SeedableRng};
@@ -278,6 +278,7 @@ fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
         .collect();
     let mut material_cells = Vec::new();
     grid.mark_cells(&mut material_cells, |i| kind[i].is_material());
+    let mut scratch = UnionScratch::new();
     for stride in [256, 6] {
         let search = Search {
             grid: &grid,
@@ -292,7 +293,7 @@ fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
         for first in (0..n - CLUSTER).step_by(CLUSTER) {
             let mut rows = vec![u32::MAX; CLUSTER * stride];
             let mut counts = [0u32; CLUSTER];
-            let Some(longest) = search.cluster_rows(first, &mut rows, &mut counts) else {
+            let Some(longest) = search.cluster_rows(first, &mut rows, &mut counts, None) else {
                 continue;
             };
             searched += 1;
@@ -316,6 +317,34 @@ fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
                 );
             }
             assert_eq!(longest, most, "cluster at {first} in {D}D");
+            // The union marked while searching is the ascending union of the rows, kept where it
+            // pays.
+            let (mut slot, mut kept) = (vec![0u32; 3 * stride], 0u32);
+            let union = UnionSlot {
+                row: &mut slot,
+                count: &mut kept,
+                scratch: &mut scratch,
+            };
+            let mut again = vec![u32::MAX; CLUSTER * stride];
+            search.cluster_rows(first, &mut again, &mut counts, Some(&mut { union }));
+            assert!(again == rows, "cluster at {first} in {D}D searched again");
+            if longest <= stride {
+                let mut expected: Vec<u32> = (0..CLUSTER)
+                    .flat_map(|l| rows[l * stride..l * stride + counts[l] as usize].to_vec())
+                    .collect();
+                let listed = expected.len();
+                expected.sort_unstable();
+                expected.dedup();
+                if (expected.len() * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64 {
+                    assert_eq!(
+                        &slot[..kept as usize],
+                        expected.as_slice(),
+                        "cluster at {first}"
+                    );
+                } else {
+                    assert_eq!(kept, 0, "cluster at {first} in {D}D");
+                }
+            }
         }
         // Those that straddle two rows of cells span the box, and are searched one by one.
         assert!(
@@ -347,7 +376,11 @@ fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
         stride: 256,
     };
     let (mut rows, mut counts) = (vec![0u32; CLUSTER * 256], [0u32; CLUSTER]);
-    assert!(search.cluster_rows(0, &mut rows, &mut counts).is_none());
+    assert!(
+        search
+            .cluster_rows(0, &mut rows, &mut counts, None)
+            .is_none()
+    );
 }
 
 #[test]
