@@ -26,6 +26,7 @@ use super::CellGrid;
 use crate::math::{Lanes, Vector};
 use crate::particles::Kind;
 use rayon::prelude::*;
+use std::cell::RefCell;
 
 /// Slots per row of a list that has not been built yet.
 const INITIAL_STRIDE: usize = 32;
@@ -189,17 +190,16 @@ impl<const D: usize> NeighbourList<D> {
                     .zip(self.cluster_count.par_iter_mut())
                     .enumerate()
                     .with_min_len(chunk)
-                    .map_init(
-                        UnionScratch::new,
-                        |scratch, (c, (((rows, counts), row), count))| {
+                    .map(|(c, (((rows, counts), row), count))| {
+                        SCRATCH.with_borrow_mut(|scratch| {
                             let union = UnionSlot {
                                 row,
                                 count,
                                 scratch,
                             };
                             search.rows(c * CLUSTER, rows, counts, Some(union))
-                        },
-                    )
+                        })
+                    })
                     .max()
             } else {
                 rows.enumerate()
@@ -503,9 +503,15 @@ fn pays(union: usize, listed: usize) -> bool {
     (union * CLUSTER) as f64 <= CLUSTER_WORK * listed as f64
 }
 
-/// The buffers [`UnionScratch::union_of`] works in, made once per worker's share of a build
-/// and reused by every cluster of it: a bitset over [`UNION_WINDOW`] indices, all clear
-/// between calls, and room for [`CLUSTER_SCRATCH`] indices.
+thread_local! {
+    /// Each worker's [`UnionScratch`], made at its first build and kept, so that a build
+    /// allocates nothing.
+    static SCRATCH: RefCell<UnionScratch> = RefCell::new(UnionScratch::new());
+}
+
+/// The buffers [`UnionScratch::union_of`] works in, reused by every cluster a worker builds: a
+/// bitset over [`UNION_WINDOW`] indices, all clear between calls, and room for
+/// [`CLUSTER_SCRATCH`] indices.
 pub(super) struct UnionScratch {
     seen: Vec<u64>,
     out: Vec<u32>,
