@@ -206,6 +206,15 @@ fn neighbour_list_rows_widen_for_a_dense_cluster() {
     assert!(oracle[0].len() > 399);
 }
 
+/// The points `x` in the order of the cells of `grid`.
+fn sorted_by_cell<const D: usize>(grid: &mut CellGrid<D>, x: &[Vector<D>]) -> Vec<Vector<D>> {
+    grid.build(x).unwrap();
+    grid.sorted_indices()
+        .iter()
+        .map(|&i| x[i as usize])
+        .collect()
+}
+
 /// Every cluster row is the ascending union of its particles' rows, kept where it pays: for
 /// particles sorted by cell nearly every cluster, for the same particles in random order
 /// (clusters spread over the whole box) none.
@@ -217,12 +226,7 @@ fn cluster_rows_are_the_unions_of_their_particles_rows() {
     let random = random_points::<2>(n, 0.5, 17);
     let kind = vec![Kind::Soil; n];
     let mut grid = CellGrid::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), 0.018);
-    grid.build(&random).unwrap();
-    let sorted: Vec<_> = grid
-        .sorted_indices()
-        .iter()
-        .map(|&i| random[i as usize])
-        .collect();
+    let sorted = sorted_by_cell(&mut grid, &random);
     for (x, ordered) in [(&random, false), (&sorted, true)] {
         let mut list = NeighbourList::<2>::new(radius, 0.1 * radius).with_clusters(true);
         list.update(&mut grid, x, &kind).unwrap();
@@ -260,13 +264,7 @@ fn cluster_rows_are_the_unions_of_their_particles_rows() {
 fn check_cluster_search<const D: usize>(radius: f64, seed: u64) {
     let n = 4000;
     let mut grid = CellGrid::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(1.0), radius / 2.0);
-    let random = random_points::<D>(n, 1.0, seed);
-    grid.build(&random).unwrap();
-    let sorted: Vec<_> = grid
-        .sorted_indices()
-        .iter()
-        .map(|&i| random[i as usize])
-        .collect();
+    let sorted = sorted_by_cell(&mut grid, &random_points::<D>(n, 1.0, seed));
     let x = displaced(&sorted, 0.1 * radius, seed + 1);
     grid.build(&x).unwrap();
     let kind: Vec<Kind> = (0..n)
