@@ -366,7 +366,7 @@ impl<const D: usize> Search<'_, D> {
         first: usize,
         rows: &mut [u32],
         counts: &mut [u32],
-        union: Option<&mut UnionSlot<'_>>,
+        mut union: Option<&mut UnionSlot<'_>>,
     ) -> Option<usize> {
         let (x, kind, stride) = (self.x, self.kind, self.stride);
         let members = &x[first..first + CLUSTER];
@@ -398,7 +398,6 @@ impl<const D: usize> Search<'_, D> {
             })
             .filter(|&(least, most)| least <= most && ((most - least) as usize) < UNION_WINDOW);
         let mut k = [0usize; CLUSTER];
-        let mut union = union;
         if searched {
             let at: [Lanes; D] = std::array::from_fn(|a| {
                 Lanes::from(std::array::from_fn::<f64, CLUSTER, _>(|l| members[l][a]))
